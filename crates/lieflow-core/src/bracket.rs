@@ -1,0 +1,86 @@
+//! The Lie bracket [X, Y] = (∂Y/∂x) X − (∂X/∂x) Y of two vector fields, by one dual level.
+
+use num_dual::Dual;
+use num_traits::Zero;
+
+use crate::map::vector_field_dim;
+use crate::{LieError, Result, Scalar, SmoothMap};
+
+/// The Lie bracket of two vector fields on ℝⁿ,
+///
+/// ```text
+/// [X, Y](x) = ∂Y/∂x (x) · X(x) − ∂X/∂x (x) · Y(x),
+/// ```
+///
+/// so that L_[X,Y] h = L_X L_Y h − L_Y L_X h and ad_f g = [f, g].
+///
+/// **Sign convention.** This is the convention of Isidori (*Nonlinear Control Systems*, 1995,
+/// §1.2), Nijmeijer & van der Schaft (1990) and of Yun & Yamamoto (1992, §2.1); differential
+/// geometers who define vector fields as derivations get the same bracket, while some robotics
+/// texts (e.g. Murray, Li & Sastry) write `[X, Y] = (∂X/∂x)Y − (∂Y/∂x)X`, the negative.
+///
+/// Each directional derivative is taken exactly with one [`num_dual::Dual`] level; the bracket
+/// is a [`SmoothMap`] again, so iterated brackets nest: `[X, [X, Y]]` is
+/// `LieBracket::new(&x, LieBracket::new(&x, &y)?)?`.
+#[derive(Debug, Clone, Copy)]
+pub struct LieBracket<X, Y> {
+    x: X,
+    y: Y,
+}
+
+impl<X: SmoothMap, Y: SmoothMap> LieBracket<X, Y> {
+    /// [X, Y]; both must be vector fields on the same ℝⁿ.
+    pub fn new(x: X, y: Y) -> Result<Self> {
+        let n = vector_field_dim(&x, "the first field of a bracket")?;
+        let m = vector_field_dim(&y, "the second field of a bracket")?;
+        if n != m {
+            return Err(LieError::DimensionMismatch {
+                what: "second field of a bracket",
+                expected: n,
+                found: m,
+            });
+        }
+        Ok(Self { x, y })
+    }
+}
+
+impl<X: SmoothMap, Y: SmoothMap> SmoothMap for LieBracket<X, Y> {
+    fn dim_in(&self) -> usize {
+        self.x.dim_in()
+    }
+    fn dim_out(&self) -> usize {
+        self.x.dim_out()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        bracket_at(&self.x, &self.y, x, out);
+    }
+}
+
+/// [X, Y](x) = DY·X − DX·Y, the two directional derivatives taken with one dual level each.
+pub(crate) fn bracket_at<S: Scalar>(
+    x_field: &impl SmoothMap,
+    y_field: &impl SmoothMap,
+    x: &[S],
+    out: &mut [S],
+) {
+    let n = x.len();
+    let mut xv = vec![S::zero(); n];
+    let mut yv = vec![S::zero(); n];
+    x_field.eval(x, &mut xv);
+    y_field.eval(x, &mut yv);
+    let mut dy_x = vec![Dual::<S>::zero(); n];
+    let mut dx_y = vec![Dual::<S>::zero(); n];
+    y_field.eval(&seed(x, &xv), &mut dy_x);
+    x_field.eval(&seed(x, &yv), &mut dx_y);
+    for ((o, a), b) in out.iter_mut().zip(&dy_x).zip(&dx_y) {
+        *o = a.eps - b.eps;
+    }
+}
+
+/// The dual point x + ε v.
+pub(crate) fn seed<S: Scalar>(x: &[S], v: &[S]) -> Vec<Dual<S>> {
+    x.iter()
+        .zip(v)
+        .map(|(&xi, &vi)| Dual::new(xi, vi))
+        .collect()
+}

@@ -1,0 +1,182 @@
+//! Involutivity and the involutive closure Δ* of a distribution spanned by Lie words.
+
+use nalgebra::DMatrix;
+
+use crate::distribution::{RankPolicy, RankReport, numerical_rank};
+use crate::{FieldFamily, LieError, LieWord, MAX_BRACKET_DEPTH, Result};
+
+/// The values of `words` at `x`, one column per word (n × k).
+pub fn span_at<F: FieldFamily>(family: &F, words: &[LieWord], x: &[f64]) -> Result<DMatrix<f64>> {
+    let mut columns = DMatrix::zeros(family.dim(), words.len());
+    for (j, w) in words.iter().enumerate() {
+        columns
+            .column_mut(j)
+            .copy_from_slice(&w.eval_at(family, x)?);
+    }
+    Ok(columns)
+}
+
+/// Whether Δ = span{words} is involutive at a point, and the evidence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvolutivityReport {
+    /// Δ is involutive at the point: rank [Δ | all [wₐ, w_b]] = rank Δ.
+    pub involutive: bool,
+    /// The rank of Δ itself.
+    pub span: RankReport,
+    /// The rank of Δ with every pairwise bracket appended.
+    pub augmented: RankReport,
+    /// The pairs (a, b), a < b, whose bracket leaves Δ at this point.
+    pub escaping_pairs: Vec<(usize, usize)>,
+}
+
+/// The involutivity test at `x`: Δ = span{w₀, …} is involutive iff every bracket [wₐ, w_b]
+/// lies in Δ, i.e. rank [Δ | [wₐ, w_b] for all a < b] = rank Δ (Frobenius).
+pub fn involutivity_at<F: FieldFamily>(
+    family: &F,
+    words: &[LieWord],
+    x: &[f64],
+    scales: &[f64],
+    policy: &RankPolicy,
+) -> Result<InvolutivityReport> {
+    let base = span_at(family, words, x)?;
+    let span = numerical_rank(&base, scales, policy)?;
+    let mut all = base.clone();
+    let mut escaping_pairs = Vec::new();
+    for a in 0..words.len() {
+        for b in a + 1..words.len() {
+            let w = LieWord::bracket(words[a].clone(), words[b].clone());
+            let v = w.eval_at(family, x)?;
+            if numerical_rank(&with_column(&base, &v), scales, policy)?.rank > span.rank {
+                escaping_pairs.push((a, b));
+            }
+            all = with_column(&all, &v);
+        }
+    }
+    let augmented = numerical_rank(&all, scales, policy)?;
+    Ok(InvolutivityReport {
+        involutive: augmented.rank == span.rank,
+        span,
+        augmented,
+        escaping_pairs,
+    })
+}
+
+/// The involutive closure Δ* of a distribution, decided over sample points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosureReport {
+    /// dim Δ* at generic points (the rank reached at most samples).
+    pub dim: usize,
+    /// A basis of Δ* made of Lie words: the generators that are independent, then the brackets
+    /// that raised the rank, in the order they were found.
+    pub basis: Vec<LieWord>,
+    /// The rank of the basis at each sample point.
+    pub ranks: Vec<usize>,
+    /// The samples where the rank is below `dim` (the singular set found).
+    pub singular_samples: Vec<usize>,
+    /// The smallest gap σ_r/σ_{r+1} over the generic samples: the margin of the decision.
+    pub min_gap: f64,
+    /// False if the search stopped at the depth limit with brackets still unexamined.
+    pub complete: bool,
+}
+
+/// The smallest involutive distribution Δ* containing span{generators}, decided at `points`.
+///
+/// Brackets of pairs of basis words are examined breadth first (shallow words first); a
+/// bracket joins the basis when it raises the rank at a strict majority of the points. The
+/// search ends when every bracket of basis words lies in the span (Δ* found: the span is
+/// involutive), when the rank reaches n, or when words would exceed `max_depth`
+/// (`complete = false`). For a regular distribution span{all iterated brackets} is Δ*, and
+/// brackets of the basis words suffice by bilinearity and the Jacobi identity.
+pub fn involutive_closure<F: FieldFamily>(
+    family: &F,
+    generators: &[LieWord],
+    points: &[Vec<f64>],
+    scales: &[f64],
+    policy: &RankPolicy,
+    max_depth: usize,
+) -> Result<ClosureReport> {
+    if points.is_empty() {
+        return Err(LieError::EmptyCount {
+            what: "sample points",
+        });
+    }
+    if max_depth > MAX_BRACKET_DEPTH {
+        return Err(LieError::DepthTooHigh {
+            depth: max_depth,
+            max: MAX_BRACKET_DEPTH,
+        });
+    }
+    let n = family.dim();
+    let mut basis: Vec<LieWord> = Vec::new();
+    let mut spans: Vec<DMatrix<f64>> = vec![DMatrix::zeros(n, 0); points.len()];
+    let mut ranks = vec![0usize; points.len()];
+    let mut queue: Vec<LieWord> = generators.to_vec();
+    let mut complete = true;
+    let mut next = 0;
+    while next < queue.len() {
+        let candidate = queue[next].clone();
+        next += 1;
+        if ranks.iter().all(|&r| r == n) {
+            break;
+        }
+        if candidate.depth() > max_depth {
+            complete = false;
+            continue;
+        }
+        let mut raised = Vec::with_capacity(points.len());
+        let mut grown = Vec::with_capacity(points.len());
+        for (x, span) in points.iter().zip(&spans) {
+            let s = with_column(span, &candidate.eval_at(family, x)?);
+            let r = numerical_rank(&s, scales, policy)?.rank;
+            grown.push(s);
+            raised.push(r);
+        }
+        let votes = raised.iter().zip(&ranks).filter(|(r, old)| r > old).count();
+        if 2 * votes > points.len() {
+            for w in &basis {
+                queue.push(LieWord::bracket(w.clone(), candidate.clone()));
+            }
+            basis.push(candidate);
+            spans = grown;
+            ranks = raised;
+        }
+    }
+    let dim = generic_value(&ranks);
+    let singular_samples = ranks
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| **r < dim)
+        .map(|(i, _)| i)
+        .collect();
+    let mut min_gap = f64::INFINITY;
+    for (span, &r) in spans.iter().zip(&ranks) {
+        if r == dim {
+            min_gap = min_gap.min(numerical_rank(span, scales, policy)?.gap);
+        }
+    }
+    Ok(ClosureReport {
+        dim,
+        basis,
+        ranks,
+        singular_samples,
+        min_gap,
+        complete,
+    })
+}
+
+/// `m` with `v` appended as its last column.
+fn with_column(m: &DMatrix<f64>, v: &[f64]) -> DMatrix<f64> {
+    let c = m.ncols();
+    let mut out = m.clone().insert_column(c, 0.0);
+    out.column_mut(c).copy_from_slice(v);
+    out
+}
+
+/// The value taken at most samples (ties go to the larger value).
+pub(crate) fn generic_value(values: &[usize]) -> usize {
+    let max = values.iter().copied().max().unwrap_or(0);
+    (0..=max)
+        .rev()
+        .max_by_key(|v| values.iter().filter(|x| *x == v).count())
+        .unwrap_or(0)
+}

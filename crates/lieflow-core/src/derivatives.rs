@@ -1,0 +1,103 @@
+//! The Lie derivatives and brackets of a control system at a point, on either engine path.
+
+use nalgebra::DMatrix;
+
+use crate::map::check_point;
+use crate::{ControlAffine, Drift, InputField, Output, Result, Scalar, SmoothMap};
+use crate::{nested, taylor};
+
+/// Which engine computes derivatives of order k.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Path {
+    /// Taylor jets of the flow: cost polynomial in k, orders up to
+    /// [`taylor::TAYLOR_MAX_ORDER`].
+    #[default]
+    Taylor,
+    /// One dual level per order: cost ~2ᵏ, orders up to [`nested::NESTED_MAX_ORDER`].
+    Nested,
+}
+
+/// L_f^k h(x) for k = 0..=order: row k, column i is L_f^k hᵢ(x).
+pub fn lie_derivatives<Sys: ControlAffine>(
+    system: &Sys,
+    x: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<DMatrix<f64>> {
+    let (f, h) = (Drift(system), Output(system));
+    match path {
+        Path::Taylor => taylor::lie_derivatives(&f, &h, x, order),
+        Path::Nested => nested::lie_derivatives_nested(&f, &h, x, order),
+    }
+}
+
+/// L_gⱼ L_f^k hᵢ(x) for k = 0..=order: entry k of the result is the p × m matrix
+/// `[L_gⱼ L_f^k hᵢ]` — at k = rᵢ − 1 row i of the decoupling matrix.
+pub fn mixed_lie_derivatives<Sys: ControlAffine>(
+    system: &Sys,
+    x: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<Vec<DMatrix<f64>>> {
+    let signature = system.signature();
+    let (p, m) = (signature.p(), signature.m());
+    check_point(x, signature.n())?;
+    let (f, h) = (Drift(system), Output(system));
+    let mut tables = vec![DMatrix::zeros(p, m); order + 1];
+    for j in 0..m {
+        let g = InputField::new(system, j)?;
+        let column = match path {
+            Path::Taylor => taylor::mixed_lie_derivatives(&f, &g, &h, x, order)?,
+            Path::Nested => nested::mixed_lie_derivatives_nested(&f, &g, &h, x, order)?,
+        };
+        for (k, table) in tables.iter_mut().enumerate() {
+            for i in 0..p {
+                table[(i, j)] = column[(k, i)];
+            }
+        }
+    }
+    Ok(tables)
+}
+
+/// ad_f^k gⱼ(x) for k = 0..=order: entry k is the n × m matrix whose column j is ad_f^k gⱼ(x).
+pub fn ad_sequence<Sys: ControlAffine>(
+    system: &Sys,
+    x: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<Vec<DMatrix<f64>>> {
+    let signature = system.signature();
+    let (n, m) = (signature.n(), signature.m());
+    let f = Drift(system);
+    let mut tables = vec![DMatrix::zeros(n, m); order + 1];
+    match path {
+        Path::Taylor => {
+            tables = taylor::ad_stacked(&f, &StackedInputFields(system), x, order)?;
+        }
+        Path::Nested => {
+            for j in 0..m {
+                let column = nested::ad_nested(&f, &InputField::new(system, j)?, x, order)?;
+                for (k, table) in tables.iter_mut().enumerate() {
+                    table.column_mut(j).copy_from(&column.column(k));
+                }
+            }
+        }
+    }
+    Ok(tables)
+}
+
+/// All input fields of a system stacked into one map ℝⁿ → ℝⁿᵐ (column-major), so the Taylor
+/// path shares the flow and its Jacobian among them.
+struct StackedInputFields<'a, Sys>(&'a Sys);
+
+impl<Sys: ControlAffine> SmoothMap for StackedInputFields<'_, Sys> {
+    fn dim_in(&self) -> usize {
+        self.0.signature().n()
+    }
+    fn dim_out(&self) -> usize {
+        self.0.signature().n() * self.0.signature().m()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        self.0.input_fields(x, out);
+    }
+}

@@ -1,0 +1,169 @@
+//! Numerical rank of a span of vectors, the decision behind every distribution test.
+
+use faer::Mat;
+use nalgebra::DMatrix;
+
+use crate::{LieError, Result};
+
+/// How a numerical rank is decided.
+///
+/// The columns are first made unit-free: row i is divided by the natural scale of state i (the
+/// width of the system's sampling box, so a change of units of a state changes nothing), and
+/// each non-zero column is normalised to unit length (so a change of the time unit, which
+/// scales ad_f^k g by Tᵏ, changes nothing). Then, with σ₁ ≥ σ₂ ≥ … the singular values of the
+/// scaled matrix (faer's SVD),
+///
+/// ```text
+/// rank = #{ i : σᵢ > rtol · σ₁ }.
+/// ```
+///
+/// The default `rtol = 1e-9` leaves seven orders of magnitude between the round-off of exact
+/// AD values (~1e-16) and the smallest singular value accepted as non-zero. The report gives
+/// the gap σ_r / σ_{r+1} so the margin of every decision is visible.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RankPolicy {
+    rtol: f64,
+}
+
+impl RankPolicy {
+    /// The default relative threshold.
+    pub const DEFAULT_RTOL: f64 = 1e-9;
+
+    /// A policy with relative threshold `rtol`, finite and in (0, 1).
+    pub fn new(rtol: f64) -> Result<Self> {
+        if rtol.is_finite() && rtol > 0.0 && rtol < 1.0 {
+            Ok(Self { rtol })
+        } else {
+            Err(LieError::InvalidTolerance {
+                what: "rank tolerance",
+                value: rtol,
+            })
+        }
+    }
+
+    /// The relative threshold.
+    pub fn rtol(&self) -> f64 {
+        self.rtol
+    }
+}
+
+impl Default for RankPolicy {
+    fn default() -> Self {
+        Self {
+            rtol: Self::DEFAULT_RTOL,
+        }
+    }
+}
+
+/// The numerical rank of a set of vectors and the evidence behind it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankReport {
+    /// The numerical rank.
+    pub rank: usize,
+    /// Singular values of the scaled matrix, in non-increasing order.
+    pub singular_values: Vec<f64>,
+    /// The absolute threshold rtol · σ₁ the singular values were compared with.
+    pub threshold: f64,
+    /// σ_r / σ_{r+1}: how clearly the rank is separated (∞ when σ_{r+1} = 0 or r is full).
+    pub gap: f64,
+}
+
+/// The numerical rank of the columns of `vectors` (n × k) under `policy`, with state scales
+/// `scales` (length n; use [`crate::Domain::scales`], or ones).
+pub fn numerical_rank(
+    vectors: &DMatrix<f64>,
+    scales: &[f64],
+    policy: &RankPolicy,
+) -> Result<RankReport> {
+    let (n, k) = vectors.shape();
+    if scales.len() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "state scales",
+            expected: n,
+            found: scales.len(),
+        });
+    }
+    if let Some(index) = scales.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(LieError::InvalidTolerance {
+            what: "state scale",
+            value: scales[index],
+        });
+    }
+    if let Some(index) = vectors.iter().position(|v| !v.is_finite()) {
+        return Err(LieError::NonFiniteEntry {
+            what: "vectors of a span",
+            index,
+            value: vectors[index],
+        });
+    }
+    if n == 0 || k == 0 {
+        return Ok(RankReport {
+            rank: 0,
+            singular_values: Vec::new(),
+            threshold: 0.0,
+            gap: f64::INFINITY,
+        });
+    }
+    let mut scaled = Mat::<f64>::from_fn(n, k, |i, j| vectors[(i, j)] / scales[i]);
+    for j in 0..k {
+        let norm = (0..n).map(|i| scaled[(i, j)].powi(2)).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            for i in 0..n {
+                scaled[(i, j)] /= norm;
+            }
+        }
+    }
+    let singular_values = scaled
+        .singular_values()
+        .map_err(|_| LieError::SvdNoConvergence { rows: n, cols: k })?;
+    let sigma_max = singular_values.first().copied().unwrap_or(0.0);
+    let threshold = policy.rtol * sigma_max;
+    let rank = singular_values.iter().filter(|&&s| s > threshold).count();
+    let gap = match (rank.checked_sub(1), singular_values.get(rank)) {
+        (Some(last), Some(&next)) if next > 0.0 => singular_values[last] / next,
+        _ => f64::INFINITY,
+    };
+    Ok(RankReport {
+        rank,
+        singular_values,
+        threshold,
+        gap,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rank_of_simple_spans() -> Result<()> {
+        let policy = RankPolicy::default();
+        let m = DMatrix::from_column_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]);
+        let r = numerical_rank(&m, &[1.0; 3], &policy)?;
+        assert_eq!(r.rank, 2);
+        assert!(r.gap > 1e12);
+        let zero = DMatrix::zeros(3, 2);
+        assert_eq!(numerical_rank(&zero, &[1.0; 3], &policy)?.rank, 0);
+        Ok(())
+    }
+
+    #[test]
+    fn rank_ignores_units_of_states_and_of_time() -> Result<()> {
+        // Two independent columns of very different sizes (ad_f^k g after a time rescaling),
+        // in a state of very different units.
+        let m = DMatrix::from_column_slice(2, 2, &[1e-6, 0.0, 1e6, 1e9]);
+        let r = numerical_rank(&m, &[1e-3, 1e3], &RankPolicy::default())?;
+        assert_eq!(r.rank, 2);
+        Ok(())
+    }
+
+    #[test]
+    fn bad_policies_and_scales_are_errors() {
+        assert!(RankPolicy::new(0.0).is_err());
+        assert!(RankPolicy::new(-1e-9).is_err());
+        assert!(RankPolicy::new(f64::NAN).is_err());
+        let m = DMatrix::zeros(2, 1);
+        assert!(numerical_rank(&m, &[1.0], &RankPolicy::default()).is_err());
+        assert!(numerical_rank(&m, &[1.0, 0.0], &RankPolicy::default()).is_err());
+    }
+}

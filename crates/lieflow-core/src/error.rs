@@ -1,0 +1,126 @@
+//! The engine's error type.
+
+/// Everything that can go wrong in the engine, with the numbers that explain it.
+///
+/// The engine never panics on user data: dimensions, orders, tolerances and non-finite values
+/// are checked and reported through this type.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LieError {
+    /// A vector, point or name list does not have the length the system or field requires.
+    #[error("dimension mismatch in {what}: expected {expected}, found {found}")]
+    DimensionMismatch {
+        /// What was being checked (e.g. "point", "state names").
+        what: &'static str,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// A map that should be a vector field (R^n -> R^n) is not square.
+    #[error("{what} is not a vector field: it maps R^{dim_in} to R^{dim_out}")]
+    NotAVectorField {
+        /// Which argument.
+        what: &'static str,
+        /// Input dimension.
+        dim_in: usize,
+        /// Output dimension.
+        dim_out: usize,
+    },
+    /// A derivative order beyond what the chosen engine path supports.
+    #[error("order {order} exceeds the maximum {max} of the {path} path")]
+    OrderTooHigh {
+        /// The order asked for.
+        order: usize,
+        /// The largest order supported.
+        max: usize,
+        /// The engine path ("nested", "taylor").
+        path: &'static str,
+    },
+    /// A Lie word (iterated bracket) nested deeper than the engine evaluates.
+    #[error("bracket depth {depth} exceeds the maximum {max}")]
+    DepthTooHigh {
+        /// Depth of the word.
+        depth: usize,
+        /// Largest depth supported.
+        max: usize,
+    },
+    /// An index (input, output, generator) outside its range.
+    #[error("{what} index {index} out of range: there are {count}")]
+    IndexOutOfRange {
+        /// What is indexed.
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many there are.
+        count: usize,
+    },
+    /// The model produced NaN or an infinity.
+    #[error("non-finite value in {quantity} at x = {point:?}")]
+    NonFinite {
+        /// Which quantity was being computed.
+        quantity: &'static str,
+        /// The point at which it was evaluated.
+        point: Vec<f64>,
+    },
+    /// A point handed to the engine contains NaN or an infinity.
+    #[error("the point has a non-finite component {index}: {value}")]
+    NonFinitePoint {
+        /// The component.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A matrix or list handed to the engine contains NaN or an infinity.
+    #[error("{what} has a non-finite entry {index} (column-major): {value}")]
+    NonFiniteEntry {
+        /// What was checked.
+        what: &'static str,
+        /// Column-major index of the entry.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A tolerance that is not a finite number in (0, 1).
+    #[error("invalid {what} {value}: must be finite and in (0, 1)")]
+    InvalidTolerance {
+        /// Which tolerance.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A sampling box that is empty, inverted or not finite.
+    #[error("invalid domain for state {state}: [{lo}, {hi}]")]
+    InvalidDomain {
+        /// The state index.
+        state: usize,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// A count that must be positive (samples, points) is zero.
+    #[error("{what} must be at least 1")]
+    EmptyCount {
+        /// What is counted.
+        what: &'static str,
+    },
+    /// Two states, inputs or outputs share a name.
+    #[error("duplicate {what} name {name:?}")]
+    DuplicateName {
+        /// States, inputs or outputs.
+        what: &'static str,
+        /// The repeated name.
+        name: String,
+    },
+    /// faer's SVD did not converge (faer's `SvdError` is not an `std::error::Error`).
+    #[error("the SVD of a {rows}x{cols} matrix did not converge")]
+    SvdNoConvergence {
+        /// Rows of the matrix.
+        rows: usize,
+        /// Columns of the matrix.
+        cols: usize,
+    },
+}
+
+/// Shorthand for results of the engine.
+pub type Result<T> = std::result::Result<T, LieError>;

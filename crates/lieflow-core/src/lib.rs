@@ -1,0 +1,107 @@
+//! # lieflow-core: exact Lie derivatives and Lie brackets
+//!
+//! The engine of [lieflow](https://github.com/lieflow/lieflow). A control-affine system
+//!
+//! ```text
+//! ẋ = f(x) + Σⱼ gⱼ(x) uⱼ,     y = h(x)
+//! ```
+//!
+//! is written once, generically over a [`Scalar`] (any num-dual number or a Taylor [`Jet`]),
+//! and the engine returns its Lie derivatives L_f^k h, mixed derivatives L_g L_f^k h, Lie
+//! brackets ad_f^k g and the ranks of the distributions they span — exactly, by automatic
+//! differentiation, at orders chosen at run time.
+//!
+//! ## A first system
+//!
+//! The kinematic unicycle ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω with output (x, y):
+//!
+//! ```
+//! use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
+//!
+//! struct Unicycle(Signature);
+//!
+//! impl ControlAffine for Unicycle {
+//!     fn signature(&self) -> &Signature { &self.0 }
+//!     fn drift<S: Scalar>(&self, _x: &[S], f: &mut [S]) { f.fill(S::zero()) }
+//!     fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+//!         let (s, c) = x[2].sin_cos();
+//!         g.copy_from_slice(&[c, s, S::zero(), S::zero(), S::zero(), S::one()]);
+//!     }
+//!     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) { y.copy_from_slice(&x[..2]) }
+//! }
+//!
+//! # fn main() -> lieflow_core::Result<()> {
+//! let domain = Domain::cube(3, 3.0)?;
+//! let unicycle = Unicycle(Signature::new("unicycle", &["x", "y", "theta"], &["v", "omega"],
+//!                                        &["x", "y"], domain)?);
+//! let x = [0.0, 0.0, 0.5];
+//!
+//! // The decoupling matrix [L_gj h_i] at x: rows (cos θ, 0) and (sin θ, 0) — singular.
+//! let a = &lieflow_core::mixed_lie_derivatives(&unicycle, &x, 0, Path::Taylor)?[0];
+//! assert_eq!(a[(0, 0)], 0.5f64.cos());
+//! assert_eq!(a[(1, 1)], 0.0);
+//!
+//! // [g_v, g_omega] = (sin θ, −cos θ, 0): the unicycle is not involutive but accessible.
+//! use lieflow_core::{InputFields, LieWord};
+//! let bracket = LieWord::bracket(LieWord::Generator(0), LieWord::Generator(1));
+//! let v = bracket.eval_at(&InputFields(&unicycle), &x)?;
+//! assert!((v[0] - 0.5f64.sin()).abs() < 1e-15 && (v[1] + 0.5f64.cos()).abs() < 1e-15);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! ## The concepts, in the order you meet them
+//!
+//! - [`Scalar`]: `DualNum<Primitive = f64> + Copy`. Models are generic over it.
+//! - [`SmoothMap`]: a map ℝⁿ → ℝᵖ with a generic `eval`; vector fields are square ones.
+//!   [`ControlAffine`] systems expose theirs as [`Drift`], [`InputField`] and [`Output`].
+//! - [`LieDerivative`] (L_X h = ∂h/∂x · X) and [`LieBracket`]
+//!   ([X, Y] = ∂Y/∂x · X − ∂X/∂x · Y, the convention of Isidori and of Yun & Yamamoto) are
+//!   `SmoothMap`s again, so they nest.
+//! - Runtime orders: [`taylor`] (Taylor jets of the flow, cost polynomial in the order, up to
+//!   order 31) and [`nested`] (one dual level per order, cost ~2ᵏ, up to order 8). Both are
+//!   exact; they agree to round-off. [`lie_derivatives`], [`mixed_lie_derivatives`] and
+//!   [`ad_sequence`] give a system's tables on either [`Path`].
+//! - [`FieldFamily`] and [`LieWord`]: iterated brackets of runtime shape, for distributions.
+//! - [`numerical_rank`] with a [`RankPolicy`] (faer SVD, unit-free scaling, the gap reported),
+//!   [`involutivity_at`], [`involutive_closure`] and [`accessibility`] (the Lie algebra rank
+//!   condition), decided over seeded [`Sampling`] points of the system's [`Domain`].
+//!
+//! Every fallible function returns [`Result`] with a [`LieError`] that carries the numbers
+//! behind it; nothing panics on user input.
+
+mod accessibility;
+mod bracket;
+mod closure;
+mod derivatives;
+mod distribution;
+mod domain;
+mod error;
+mod family;
+mod jacobian;
+mod jet;
+mod lie_derivative;
+mod lie_word;
+mod map;
+pub mod nested;
+mod scalar;
+mod system;
+pub mod taylor;
+
+pub use accessibility::{AccessibilityReport, Algebra, accessibility};
+pub use bracket::LieBracket;
+pub use closure::{
+    ClosureReport, InvolutivityReport, involutive_closure, involutivity_at, span_at,
+};
+pub use derivatives::{Path, ad_sequence, lie_derivatives, mixed_lie_derivatives};
+pub use distribution::{RankPolicy, RankReport, numerical_rank};
+pub use domain::{Domain, Sampling, SplitMix64};
+pub use error::{LieError, Result};
+pub use family::{FieldFamily, InputFields, SystemFields};
+pub use jacobian::jacobian;
+pub use jet::Jet;
+pub use lie_derivative::LieDerivative;
+pub use lie_word::{LieWord, MAX_BRACKET_DEPTH};
+pub use map::{SmoothMap, eval_at};
+pub use scalar::Scalar;
+pub use system::{ControlAffine, Drift, InputField, Output, Signature};

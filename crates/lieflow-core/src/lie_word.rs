@@ -1,0 +1,103 @@
+//! Lie words: iterated brackets of the fields of a family, built and evaluated at run time.
+
+use std::fmt;
+
+use crate::map::{check_finite, check_point};
+use crate::nested::{MaxNesting, Nesting};
+use crate::{FieldFamily, LieError, Result};
+
+/// The deepest bracket the engine evaluates: a word of depth d nests d dual levels.
+pub const MAX_BRACKET_DEPTH: usize = 8;
+
+/// An iterated Lie bracket of the members of a [`FieldFamily`], e.g. `[X₀, [X₀, X₁]]`.
+///
+/// A word is a vector field; its value at a point is computed exactly with one dual level per
+/// bracket level (depth ≤ [`MAX_BRACKET_DEPTH`]).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum LieWord {
+    /// The family's field with this index.
+    Generator(usize),
+    /// The bracket [a, b] = (∂b/∂x) a − (∂a/∂x) b.
+    Bracket(Box<LieWord>, Box<LieWord>),
+}
+
+impl LieWord {
+    /// The word `[a, b]`.
+    pub fn bracket(a: LieWord, b: LieWord) -> Self {
+        Self::Bracket(Box::new(a), Box::new(b))
+    }
+
+    /// ad_{X_i}^k X_j = [X_i, [X_i, … [X_i, X_j]]] (k brackets).
+    pub fn ad(i: usize, k: usize, j: usize) -> Self {
+        (0..k).fold(Self::Generator(j), |w, _| {
+            Self::bracket(Self::Generator(i), w)
+        })
+    }
+
+    /// The number of nested brackets (0 for a generator).
+    pub fn depth(&self) -> usize {
+        match self {
+            Self::Generator(_) => 0,
+            Self::Bracket(a, b) => 1 + a.depth().max(b.depth()),
+        }
+    }
+
+    /// The largest generator index in the word.
+    pub fn max_generator(&self) -> usize {
+        match self {
+            Self::Generator(i) => *i,
+            Self::Bracket(a, b) => a.max_generator().max(b.max_generator()),
+        }
+    }
+
+    /// The word written with the family's names, e.g. `[f,[f,g_u1]]`.
+    pub fn display<'a, F: FieldFamily>(&'a self, family: &'a F) -> impl fmt::Display + 'a {
+        Named { word: self, family }
+    }
+
+    /// The value of the word at `x`, with dimension, depth and finiteness checks.
+    pub fn eval_at<F: FieldFamily>(&self, family: &F, x: &[f64]) -> Result<Vec<f64>> {
+        self.check(family)?;
+        check_point(x, family.dim())?;
+        let mut out = vec![0.0; family.dim()];
+        MaxNesting::word(family, self, x, &mut out);
+        check_finite(&out, "Lie bracket", x)?;
+        Ok(out)
+    }
+
+    /// Checks that every generator exists in `family` and the depth is supported.
+    pub fn check<F: FieldFamily>(&self, family: &F) -> Result<()> {
+        let depth = self.depth();
+        if depth > MAX_BRACKET_DEPTH {
+            return Err(LieError::DepthTooHigh {
+                depth,
+                max: MAX_BRACKET_DEPTH,
+            });
+        }
+        let index = self.max_generator();
+        if index >= family.len() {
+            return Err(LieError::IndexOutOfRange {
+                what: "generator",
+                index,
+                count: family.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+struct Named<'a, F> {
+    word: &'a LieWord,
+    family: &'a F,
+}
+
+impl<F: FieldFamily> fmt::Display for Named<'_, F> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.word {
+            LieWord::Generator(i) => write!(f, "{}", self.family.name(*i)),
+            LieWord::Bracket(a, b) => {
+                write!(f, "[{},{}]", a.display(self.family), b.display(self.family))
+            }
+        }
+    }
+}

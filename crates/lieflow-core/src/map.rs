@@ -1,0 +1,85 @@
+//! Smooth maps and vector fields: the objects every operation of the engine takes.
+
+use crate::{LieError, Result, Scalar};
+
+/// A smooth map φ: ℝⁿ → ℝᵖ whose evaluation is generic over the [`Scalar`] type.
+///
+/// A **vector field** is a `SmoothMap` with `dim_in() == dim_out()`; an output map y = h(x) is
+/// a `SmoothMap` too. Because `eval` is generic, the engine can run it on dual numbers and Taylor
+/// jets, and every map it derives (a Lie derivative, a Lie bracket) is again a `SmoothMap`, so
+/// derived objects nest without limit.
+///
+/// `eval` may assume `x.len() == dim_in()` and `out.len() == dim_out()`: the engine checks the
+/// lengths before it calls it.
+pub trait SmoothMap {
+    /// n, the dimension of the domain.
+    fn dim_in(&self) -> usize;
+    /// p, the dimension of the image.
+    fn dim_out(&self) -> usize;
+    /// Writes φ(x) into `out`.
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]);
+}
+
+impl<M: SmoothMap + ?Sized> SmoothMap for &M {
+    fn dim_in(&self) -> usize {
+        (**self).dim_in()
+    }
+    fn dim_out(&self) -> usize {
+        (**self).dim_out()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        (**self).eval(x, out);
+    }
+}
+
+/// Checks that `map` is a vector field (ℝⁿ → ℝⁿ) and returns n.
+pub fn vector_field_dim(map: &impl SmoothMap, what: &'static str) -> Result<usize> {
+    if map.dim_in() == map.dim_out() {
+        Ok(map.dim_in())
+    } else {
+        Err(LieError::NotAVectorField {
+            what,
+            dim_in: map.dim_in(),
+            dim_out: map.dim_out(),
+        })
+    }
+}
+
+/// Checks that a point has `n` components, all finite.
+pub fn check_point(x: &[f64], n: usize) -> Result<()> {
+    if x.len() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "point",
+            expected: n,
+            found: x.len(),
+        });
+    }
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(LieError::NonFinitePoint {
+            index,
+            value: x[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that every value the model returned is finite.
+pub fn check_finite(values: &[f64], quantity: &'static str, x: &[f64]) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(LieError::NonFinite {
+            quantity,
+            point: x.to_vec(),
+        })
+    }
+}
+
+/// Evaluates `map` at a plain `f64` point, with the dimension and finiteness checks.
+pub fn eval_at(map: &impl SmoothMap, x: &[f64]) -> Result<Vec<f64>> {
+    check_point(x, map.dim_in())?;
+    let mut out = vec![0.0; map.dim_out()];
+    map.eval(x, &mut out);
+    check_finite(&out, "map value", x)?;
+    Ok(out)
+}

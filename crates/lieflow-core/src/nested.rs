@@ -1,0 +1,204 @@
+//! The nested-dual path: derivatives of runtime order k by k static levels of
+//! [`num_dual::Dual`].
+//!
+//! Closures cannot be generic and a runtime order cannot choose a type, so the levels are a
+//! type-level counter: `Up<L>` handles order k by one dual level on top of `L`, which handles
+//! k − 1, down to `Base`. [`MaxNesting`] has [`NESTED_MAX_ORDER`] levels. Every order is exact;
+//! the cost of order k grows like 2ᵏ–3ᵏ, which is what the Taylor path ([`crate::taylor`])
+//! avoids.
+
+use std::marker::PhantomData;
+
+use nalgebra::DMatrix;
+use num_dual::Dual;
+use num_traits::Zero;
+
+use crate::bracket::seed;
+use crate::map::{check_finite, check_point, vector_field_dim};
+use crate::{FieldFamily, LieError, LieWord, Result, Scalar, SmoothMap};
+
+/// The largest order of the nested-dual path (k levels for L_f^k h and ad_f^k g).
+pub const NESTED_MAX_ORDER: usize = 8;
+
+/// A static number of dual levels, able to evaluate derivatives of any runtime order up to it.
+pub(crate) trait Nesting {
+    /// L_f^k h(x), `k <= levels`.
+    fn lie<S: Scalar, F: SmoothMap, H: SmoothMap>(f: &F, h: &H, k: usize, x: &[S], out: &mut [S]);
+    /// ad_f^k g(x), `k <= levels`.
+    fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(f: &F, g: &G, k: usize, x: &[S], out: &mut [S]);
+    /// The value of a Lie word of depth `<= levels`.
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]);
+}
+
+/// No dual level: order 0 only.
+pub(crate) struct Base;
+
+/// One dual level on top of `L`.
+pub(crate) struct Up<L>(PhantomData<L>);
+
+/// [`NESTED_MAX_ORDER`] = 8 levels (also [`crate::MAX_BRACKET_DEPTH`]).
+pub(crate) type MaxNesting = Up<Up<Up<Up<Up<Up<Up<Up<Base>>>>>>>>;
+
+impl Nesting for Base {
+    fn lie<S: Scalar, F: SmoothMap, H: SmoothMap>(_: &F, h: &H, _: usize, x: &[S], out: &mut [S]) {
+        h.eval(x, out);
+    }
+    fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(_: &F, g: &G, _: usize, x: &[S], out: &mut [S]) {
+        g.eval(x, out);
+    }
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]) {
+        match w {
+            LieWord::Generator(i) => family.eval(*i, x, out),
+            // Unreachable: callers check the depth first. Poison rather than panic.
+            LieWord::Bracket(..) => out.fill(S::from(f64::NAN)),
+        }
+    }
+}
+
+impl<L: Nesting> Nesting for Up<L> {
+    fn lie<S: Scalar, F: SmoothMap, H: SmoothMap>(f: &F, h: &H, k: usize, x: &[S], out: &mut [S]) {
+        if k == 0 {
+            return h.eval(x, out);
+        }
+        // L_f^k h(x) = d/dε L_f^{k-1} h(x + ε f(x)).
+        let mut fx = vec![S::zero(); x.len()];
+        f.eval(x, &mut fx);
+        let mut value = vec![Dual::<S>::zero(); out.len()];
+        L::lie(f, h, k - 1, &seed(x, &fx), &mut value);
+        for (o, v) in out.iter_mut().zip(&value) {
+            *o = v.eps;
+        }
+    }
+
+    fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(f: &F, g: &G, k: usize, x: &[S], out: &mut [S]) {
+        if k == 0 {
+            return g.eval(x, out);
+        }
+        // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g.
+        let n = x.len();
+        let mut fx = vec![S::zero(); n];
+        let mut yx = vec![S::zero(); n];
+        f.eval(x, &mut fx);
+        L::ad(f, g, k - 1, x, &mut yx);
+        let mut dy_f = vec![Dual::<S>::zero(); n];
+        let mut df_y = vec![Dual::<S>::zero(); n];
+        L::ad(f, g, k - 1, &seed(x, &fx), &mut dy_f);
+        f.eval(&seed(x, &yx), &mut df_y);
+        for ((o, a), b) in out.iter_mut().zip(&dy_f).zip(&df_y) {
+            *o = a.eps - b.eps;
+        }
+    }
+
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]) {
+        let (a, b) = match w {
+            LieWord::Generator(i) => return family.eval(*i, x, out),
+            LieWord::Bracket(a, b) => (a, b),
+        };
+        // [A, B] = DB·A − DA·B.
+        let n = x.len();
+        let mut av = vec![S::zero(); n];
+        let mut bv = vec![S::zero(); n];
+        L::word(family, a, x, &mut av);
+        L::word(family, b, x, &mut bv);
+        let mut db_a = vec![Dual::<S>::zero(); n];
+        let mut da_b = vec![Dual::<S>::zero(); n];
+        L::word(family, b, &seed(x, &av), &mut db_a);
+        L::word(family, a, &seed(x, &bv), &mut da_b);
+        for ((o, p), q) in out.iter_mut().zip(&db_a).zip(&da_b) {
+            *o = p.eps - q.eps;
+        }
+    }
+}
+
+fn check_order(order: usize) -> Result<()> {
+    if order > NESTED_MAX_ORDER {
+        Err(LieError::OrderTooHigh {
+            order,
+            max: NESTED_MAX_ORDER,
+            path: "nested",
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks f: ℝⁿ → ℝⁿ, a map on ℝⁿ, and the point; returns n.
+fn check_args(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
+    let n = vector_field_dim(f, "the drift")?;
+    if on.dim_in() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "domain of the differentiated map",
+            expected: n,
+            found: on.dim_in(),
+        });
+    }
+    check_point(x, n)?;
+    Ok(n)
+}
+
+/// L_f^k h(x) for k = 0..=order by nested duals; row k, column i is L_f^k hᵢ(x).
+pub fn lie_derivatives_nested(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<DMatrix<f64>> {
+    check_args(f, h, x)?;
+    check_order(order)?;
+    let p = h.dim_out();
+    let mut table = DMatrix::zeros(order + 1, p);
+    let mut row = vec![0.0; p];
+    for k in 0..=order {
+        MaxNesting::lie(f, h, k, x, &mut row);
+        check_finite(&row, "Lie derivative (nested path)", x)?;
+        table.row_mut(k).copy_from_slice(&row);
+    }
+    Ok(table)
+}
+
+/// L_g L_f^k h(x) for k = 0..=order by nested duals; row k, column i is L_g L_f^k hᵢ(x).
+pub fn mixed_lie_derivatives_nested(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<DMatrix<f64>> {
+    let n = check_args(f, h, x)?;
+    check_args(g, h, x)?;
+    check_order(order)?;
+    let p = h.dim_out();
+    let mut gx = vec![0.0; n];
+    g.eval(x, &mut gx);
+    check_finite(&gx, "input field", x)?;
+    let seeded = seed(x, &gx);
+    let mut table = DMatrix::zeros(order + 1, p);
+    let mut value = vec![Dual::<f64>::zero(); p];
+    for k in 0..=order {
+        MaxNesting::lie(f, h, k, &seeded, &mut value);
+        let row: Vec<f64> = value.iter().map(|v| v.eps).collect();
+        check_finite(&row, "mixed Lie derivative (nested path)", x)?;
+        table.row_mut(k).copy_from_slice(&row);
+    }
+    Ok(table)
+}
+
+/// ad_f^k g(x) for k = 0..=order by nested duals; column k is ad_f^k g(x).
+pub fn ad_nested(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<DMatrix<f64>> {
+    let n = check_args(f, g, x)?;
+    vector_field_dim(g, "the bracketed field")?;
+    check_order(order)?;
+    let mut table = DMatrix::zeros(n, order + 1);
+    let mut column = vec![0.0; n];
+    for k in 0..=order {
+        MaxNesting::ad(f, g, k, x, &mut column);
+        check_finite(&column, "ad_f^k g (nested path)", x)?;
+        table.column_mut(k).copy_from_slice(&column);
+    }
+    Ok(table)
+}

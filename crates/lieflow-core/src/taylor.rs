@@ -1,0 +1,346 @@
+//! The Taylor-mode path: derivatives of high runtime order at polynomial cost.
+//!
+//! Instead of nesting one dual level per order, the flow x(t) of the drift from x₀ is expanded
+//! as a truncated Taylor series with [`Jet`] scalars (Röbenack & Reinschke 1998; Griewank &
+//! Walther, *Evaluating Derivatives*, ch. 13):
+//!
+//! ```text
+//! x(t) = x₀ + ∫₀ᵗ f(x(s)) ds          (Picard step: one more exact coefficient per pass)
+//! L_f^k h(x₀) = k! · [h(x(t))]_k       (the k-th Taylor coefficient)
+//! L_g L_f^k h(x₀) = d/dε L_f^k h(x₀ + ε g(x₀))           (one dual level on the jet)
+//! ad_f^k g(x₀) = k! · [(∂φ_t/∂x₀)⁻¹ g(φ_t(x₀))]_k       (the pull-back of g by the flow)
+//! ```
+//!
+//! The last identity holds with the bracket convention [f, g] = (∂g/∂x) f − (∂f/∂x) g:
+//! d/dt (φ_t)^* g = (φ_t)^* [f, g]. The Jacobian of the flow comes from the same Picard
+//! iteration run on dual numbers seeded with the unit vectors (the variational equation).
+//!
+//! One jet operation at working degree d costs O(d²), and the k-th Picard pass works at
+//! degree k, so L_f^0..K h costs O(K³) elementary operations at most — against ~2ᴷ for the
+//! nested path. All functions here are generic over the coefficient scalar `T`, so they can be
+//! evaluated inside differentiated code (a jet of duals, or duals of jets).
+
+use nalgebra::DMatrix;
+use num_dual::Dual;
+use num_traits::Zero;
+
+use crate::bracket::seed;
+use crate::map::{check_finite, check_point, vector_field_dim};
+use crate::{Jet, LieError, Result, Scalar, SmoothMap};
+
+/// The largest order of the Taylor path (jets hold up to 32 coefficients).
+pub const TAYLOR_MAX_ORDER: usize = 31;
+
+/// Runs `$body` with `$cap` bound to a jet capacity of at least `$order + 1` coefficients,
+/// choosing among a few capacities so the models are compiled only a few times.
+macro_rules! with_capacity {
+    ($order:expr, $cap:ident => $body:expr) => {
+        match $order {
+            0..=3 => {
+                const $cap: usize = 4;
+                $body
+            }
+            4..=7 => {
+                const $cap: usize = 8;
+                $body
+            }
+            8..=15 => {
+                const $cap: usize = 16;
+                $body
+            }
+            _ => {
+                const $cap: usize = 32;
+                $body
+            }
+        }
+    };
+}
+
+/// The Taylor coefficients of the flow of `f` from `x0` to degree `order`, as jets.
+///
+/// Each pass x ← x₀ + ∫ f(x) dt fixes one more coefficient; all jets are kept at the working
+/// degree so that products of low-degree polynomials are not truncated early.
+pub(crate) fn flow_jets<T: Scalar, const N: usize>(
+    f: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<Jet<T, N>> {
+    let mut x: Vec<Jet<T, N>> = x0.iter().map(|&v| Jet::constant(v)).collect();
+    let mut fx = vec![Jet::<T, N>::zero(); x0.len()];
+    for k in 0..order {
+        f.eval(&x, &mut fx);
+        for ((xi, fi), &x0i) in x.iter_mut().zip(&fx).zip(x0) {
+            *xi = fi.integral(x0i).with_degree(k + 1);
+        }
+    }
+    x
+}
+
+/// k! for the conversion of Taylor coefficients into derivatives.
+fn factorial(k: usize) -> f64 {
+    (1..=k).map(|i| i as f64).product()
+}
+
+/// L_f^k h(x₀) for k = 0..=order, row-major `[k][i]` (length (order+1)·p), generic over `T`.
+/// `order <= TAYLOR_MAX_ORDER` is the caller's duty (larger orders are clamped).
+pub fn lie_series<T: Scalar>(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<T> {
+    let order = order.min(TAYLOR_MAX_ORDER);
+    with_capacity!(order, N => {
+        let x = flow_jets::<T, N>(f, x0, order);
+        let mut y = vec![Jet::<T, N>::zero(); h.dim_out()];
+        h.eval(&x, &mut y);
+        let mut out = Vec::with_capacity((order + 1) * y.len());
+        for k in 0..=order {
+            let kf = factorial(k);
+            out.extend(y.iter().map(|yi| yi.coeff(k) * kf));
+        }
+        out
+    })
+}
+
+/// L_g L_f^k h(x₀) for k = 0..=order, row-major `[k][i]`, generic over `T`: the Taylor path
+/// run on dual numbers seeded with g(x₀).
+pub fn mixed_series<T: Scalar>(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<T> {
+    let mut gx = vec![T::zero(); x0.len()];
+    g.eval(x0, &mut gx);
+    lie_series::<Dual<T>>(f, h, &seed(x0, &gx), order)
+        .into_iter()
+        .map(|v| v.eps)
+        .collect()
+}
+
+/// ad_f^k g(x₀) for k = 0..=order, generic over `T`. `g` may hold several fields stacked
+/// column by column (dim_out = n·m); the result is `[k][j][component]`, length
+/// (order+1)·n·m.
+pub fn ad_series<T: Scalar>(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<T> {
+    let order = order.min(TAYLOR_MAX_ORDER);
+    let n = x0.len();
+    let width = g.dim_out();
+    if n == 0 {
+        return Vec::new();
+    }
+    with_capacity!(order, N => {
+        // Columns of the flow's Jacobian Y(t) = ∂φ_t/∂x₀ (the variational equation).
+        let mut y_cols: Vec<Vec<Jet<Dual<T>, N>>> = Vec::with_capacity(n);
+        for l in 0..n {
+            let seeded: Vec<Dual<T>> = x0
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| Dual::new(v, if i == l { T::one() } else { T::zero() }))
+                .collect();
+            y_cols.push(flow_jets::<Dual<T>, N>(f, &seeded, order));
+        }
+        let flow = flow_jets::<T, N>(f, x0, order);
+        let mut gt = vec![Jet::<T, N>::zero(); width];
+        g.eval(&flow, &mut gt);
+        // Solve Y(t) w(t) = g(φ_t) coefficient by coefficient: Y₀ = I, so
+        // w_k = g_k − Σ_{i=1..k} Y_i w_{k−i}.
+        let mut w = vec![T::zero(); (order + 1) * width];
+        for k in 0..=order {
+            for c in 0..width {
+                let (j, r) = (c / n, c % n);
+                let mut acc = gt[c].coeff(k);
+                for i in 1..=k {
+                    let prev = (k - i) * width + j * n;
+                    for (l, col) in y_cols.iter().enumerate() {
+                        acc -= col[r].coeff(i).eps * w[prev + l];
+                    }
+                }
+                w[k * width + c] = acc;
+            }
+        }
+        for k in 0..=order {
+            let kf = factorial(k);
+            for v in &mut w[k * width..(k + 1) * width] {
+                *v *= kf;
+            }
+        }
+        w
+    })
+}
+
+fn check_order(order: usize) -> Result<()> {
+    if order > TAYLOR_MAX_ORDER {
+        Err(LieError::OrderTooHigh {
+            order,
+            max: TAYLOR_MAX_ORDER,
+            path: "taylor",
+        })
+    } else {
+        Ok(())
+    }
+}
+
+fn check_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
+    let n = vector_field_dim(f, "the drift")?;
+    if on.dim_in() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "domain of the differentiated map",
+            expected: n,
+            found: on.dim_in(),
+        });
+    }
+    check_point(x, n)?;
+    Ok(n)
+}
+
+/// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x).
+pub fn lie_derivatives(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<DMatrix<f64>> {
+    check_on(f, h, x)?;
+    check_order(order)?;
+    let values = lie_series(f, h, x, order);
+    check_finite(&values, "Lie derivative (Taylor path)", x)?;
+    Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
+}
+
+/// L_g L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_g L_f^k hᵢ(x).
+pub fn mixed_lie_derivatives(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<DMatrix<f64>> {
+    check_on(f, h, x)?;
+    check_on(g, h, x)?;
+    check_order(order)?;
+    let values = mixed_series(f, g, h, x, order);
+    check_finite(&values, "mixed Lie derivative (Taylor path)", x)?;
+    Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
+}
+
+/// ad_f^k g(x) for k = 0..=order on the Taylor path; column k is ad_f^k g(x).
+pub fn ad(f: &impl SmoothMap, g: &impl SmoothMap, x: &[f64], order: usize) -> Result<DMatrix<f64>> {
+    let n = check_on(f, g, x)?;
+    vector_field_dim(g, "the bracketed field")?;
+    let all = ad_stacked(f, g, x, order)?;
+    Ok(DMatrix::from_fn(n, order + 1, |i, k| all[k][(i, 0)]))
+}
+
+/// ad_f^k gⱼ(x) for k = 0..=order of m fields stacked column by column in one map
+/// (dim_out = n·m): entry k is the n × m matrix with columns ad_f^k gⱼ(x). The flow and its
+/// Jacobian are shared among the m fields.
+pub(crate) fn ad_stacked(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<Vec<DMatrix<f64>>> {
+    let n = check_on(f, g, x)?;
+    check_order(order)?;
+    if n == 0 || g.dim_out() % n != 0 {
+        return Err(LieError::DimensionMismatch {
+            what: "stacked input fields",
+            expected: n,
+            found: g.dim_out(),
+        });
+    }
+    let m = g.dim_out() / n;
+    if m == 0 {
+        return Ok(vec![DMatrix::zeros(n, 0); order + 1]);
+    }
+    let values = ad_series(f, g, x, order);
+    check_finite(&values, "ad_f^k g (Taylor path)", x)?;
+    Ok(values
+        .chunks(n * m)
+        .map(|c| DMatrix::from_column_slice(n, m, c))
+        .collect())
+}
+
+/// L_f^k h as a map of runtime order k, evaluated on the Taylor path: a [`SmoothMap`] that can
+/// be differentiated further (e.g. L_g L_f^{r−1} h as
+/// `LieDerivative::new(&g, IteratedLieDerivative::new(&f, &h, r − 1)?)?`).
+#[derive(Debug, Clone, Copy)]
+pub struct IteratedLieDerivative<F, H> {
+    f: F,
+    h: H,
+    order: usize,
+}
+
+impl<F: SmoothMap, H: SmoothMap> IteratedLieDerivative<F, H> {
+    /// L_f^order h; `order <= TAYLOR_MAX_ORDER`.
+    pub fn new(f: F, h: H, order: usize) -> Result<Self> {
+        let n = vector_field_dim(&f, "the drift")?;
+        if h.dim_in() != n {
+            return Err(LieError::DimensionMismatch {
+                what: "domain of the differentiated map",
+                expected: n,
+                found: h.dim_in(),
+            });
+        }
+        check_order(order)?;
+        Ok(Self { f, h, order })
+    }
+}
+
+impl<F: SmoothMap, H: SmoothMap> SmoothMap for IteratedLieDerivative<F, H> {
+    fn dim_in(&self) -> usize {
+        self.h.dim_in()
+    }
+    fn dim_out(&self) -> usize {
+        self.h.dim_out()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        let values = lie_series(&self.f, &self.h, x, self.order);
+        out.copy_from_slice(&values[self.order * out.len()..]);
+    }
+}
+
+/// ad_f^k g as a vector field of runtime order k, evaluated on the Taylor path.
+#[derive(Debug, Clone, Copy)]
+pub struct IteratedBracket<F, G> {
+    f: F,
+    g: G,
+    order: usize,
+}
+
+impl<F: SmoothMap, G: SmoothMap> IteratedBracket<F, G> {
+    /// ad_f^order g; both vector fields on the same ℝⁿ, `order <= TAYLOR_MAX_ORDER`.
+    pub fn new(f: F, g: G, order: usize) -> Result<Self> {
+        let n = vector_field_dim(&f, "the drift")?;
+        let m = vector_field_dim(&g, "the bracketed field")?;
+        if m != n {
+            return Err(LieError::DimensionMismatch {
+                what: "bracketed field",
+                expected: n,
+                found: m,
+            });
+        }
+        check_order(order)?;
+        Ok(Self { f, g, order })
+    }
+}
+
+impl<F: SmoothMap, G: SmoothMap> SmoothMap for IteratedBracket<F, G> {
+    fn dim_in(&self) -> usize {
+        self.g.dim_in()
+    }
+    fn dim_out(&self) -> usize {
+        self.g.dim_out()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        let values = ad_series(&self.f, &self.g, x, self.order);
+        out.copy_from_slice(&values[self.order * out.len()..]);
+    }
+}
