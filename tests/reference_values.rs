@@ -1,0 +1,200 @@
+//! The engine against independent reference values: `tests/reference/derive_core.py` derives
+//! them with SymPy (exact rationals, 40-digit evaluation) into `tests/reference/core.json`.
+//! Every quantity must agree to 1e-12 normwise relative error, on both engine paths.
+
+mod common;
+
+use common::{assert_close, core_reference, floats};
+use lieflow::core::{
+    ControlAffine, Domain, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, Scalar,
+    Signature, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+};
+use lieflow::models::{
+    BallBeam, ConstraintFields, FlexibleJoint, ReducedRobot, RobotOutput, RobotParams,
+};
+use serde_json::Value;
+
+const TOL: f64 = 1e-12;
+
+/// The synthetic "stress" system of the reference script: every elementary function a model
+/// may use, so that each jet recurrence is checked against SymPy.
+struct Stress(Signature);
+
+impl Stress {
+    fn new() -> Result<Self> {
+        Ok(Self(Signature::new(
+            "stress",
+            &["x1", "x2", "x3"],
+            &["u1", "u2"],
+            &["y1", "y2"],
+            Domain::cube(3, 1.0)?,
+        )?))
+    }
+}
+
+impl ControlAffine for Stress {
+    fn signature(&self) -> &Signature {
+        &self.0
+    }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        f[0] = x[1].sin() * x[2] + (x[0] * 0.3).exp();
+        f[1] = x[0].tanh() - (x[2] * x[2] + 1.0).sqrt();
+        f[2] = (x[0] * x[1]).atan() + (x[2].cos() + 2.0).ln();
+    }
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        g[0] = (x[1] * x[1] + 1.0).recip();
+        g[1] = S::zero();
+        g[2] = x[0].cos();
+        g[3] = (x[2].sin() + 2.0).powf(1.5);
+        g[4] = x[0] / (x[2] * x[2] + 1.0);
+        g[5] = S::zero();
+    }
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        y[0] = x[0] * x[1] + x[2].powi(3);
+        y[1] = x[1].asinh() + x[2].atan2(x[0] + 2.0);
+    }
+}
+
+fn robot(output: RobotOutput) -> ReducedRobot {
+    ReducedRobot::new(RobotParams::default(), output).expect("valid robot")
+}
+
+/// Checks one system against its reference entry, on both paths.
+fn check_system<Sys: ControlAffine>(system: &Sys, reference: &Value) -> Result<()> {
+    let name = system.signature().name().to_string();
+    let (n, m) = (system.signature().n(), system.signature().m());
+    let lie_order = reference["max_lie_order"].as_u64().expect("order") as usize;
+    let mixed_order = reference["max_mixed_order"].as_u64().expect("order") as usize;
+    let ad_order = reference["max_ad_order"].as_u64().expect("order") as usize;
+    for (pi, point) in reference["points"]
+        .as_array()
+        .expect("points")
+        .iter()
+        .enumerate()
+    {
+        let x = floats(point);
+        let at = |q: &str| format!("{name} point {pi}: {q}");
+        assert_close(
+            &eval_at(&Drift(system), &x)?,
+            &floats(&reference["f"][pi]),
+            TOL,
+            &at("f"),
+        );
+        assert_close(
+            &eval_at(&Output(system), &x)?,
+            &floats(&reference["h"][pi]),
+            TOL,
+            &at("h"),
+        );
+        for j in 0..m {
+            let gj = eval_at(&InputField::new(system, j)?, &x)?;
+            assert_close(
+                &gj,
+                &floats(&reference["g"][pi][j]),
+                TOL,
+                &at(&format!("g{j}")),
+            );
+        }
+        for path in [Path::Taylor, Path::Nested] {
+            let lie = lie_derivatives(system, &x, lie_order, path)?;
+            for k in 0..=lie_order {
+                let row: Vec<f64> = lie.row(k).iter().copied().collect();
+                let want = floats(&reference["lie"][pi][k]);
+                assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h ({path:?})")));
+            }
+            let mixed = mixed_lie_derivatives(system, &x, mixed_order, path)?;
+            for (k, table) in mixed.iter().enumerate() {
+                for i in 0..system.signature().p() {
+                    let row: Vec<f64> = table.row(i).iter().copied().collect();
+                    let want = floats(&reference["mixed"][pi][k][i]);
+                    assert_close(
+                        &row,
+                        &want,
+                        TOL,
+                        &at(&format!("L_g L_f^{k} h{i} ({path:?})")),
+                    );
+                }
+            }
+            let ad = ad_sequence(system, &x, ad_order, path)?;
+            for (k, table) in ad.iter().enumerate() {
+                for j in 0..m {
+                    let col: Vec<f64> = table.column(j).iter().copied().collect();
+                    let want = floats(&reference["ad"][pi][k][j]);
+                    assert_eq!(want.len(), n);
+                    assert_close(&col, &want, TOL, &at(&format!("ad_f^{k} g{j} ({path:?})")));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn robot_look_ahead_output_matches_sympy() -> Result<()> {
+    check_system(
+        &robot(RobotOutput::LookAhead),
+        &core_reference()["systems"]["robot_kin_look"],
+    )
+}
+
+#[test]
+fn robot_center_output_matches_sympy() -> Result<()> {
+    check_system(
+        &robot(RobotOutput::Center),
+        &core_reference()["systems"]["robot_kin_center"],
+    )
+}
+
+#[test]
+fn flexible_joint_matches_sympy() -> Result<()> {
+    let reference = core_reference();
+    let p = &reference["systems"]["flexible_joint"]["params"];
+    let get = |k: &str| p[k].as_f64().expect("param");
+    let system = FlexibleJoint::new(get("mgl"), get("I"), get("J"), get("k"))?;
+    check_system(&system, &reference["systems"]["flexible_joint"])
+}
+
+#[test]
+fn ball_and_beam_matches_sympy() -> Result<()> {
+    let reference = core_reference();
+    let p = &reference["systems"]["ball_beam"]["params"];
+    let system = BallBeam::new(p["B"].as_f64().expect("B"), p["G"].as_f64().expect("G"))?;
+    check_system(&system, &reference["systems"]["ball_beam"])
+}
+
+#[test]
+fn every_elementary_function_matches_sympy() -> Result<()> {
+    check_system(&Stress::new()?, &core_reference()["systems"]["stress"])
+}
+
+#[test]
+fn constraint_field_brackets_match_sympy() -> Result<()> {
+    let reference = core_reference();
+    let cf = &reference["constraint_fields"];
+    let family = ConstraintFields::new(RobotParams::default());
+    assert_eq!(family.dim(), 5);
+    let s1 = LieWord::Generator(0);
+    let s2 = LieWord::Generator(1);
+    let s3 = LieWord::bracket(s1.clone(), s2.clone());
+    let s4 = LieWord::bracket(s1.clone(), s3.clone());
+    let s5 = LieWord::bracket(s2.clone(), s3.clone());
+    for (pi, point) in cf["points"].as_array().expect("points").iter().enumerate() {
+        let q = floats(point);
+        for (name, word) in [
+            ("s1", &s1),
+            ("s2", &s2),
+            ("s3", &s3),
+            ("s4", &s4),
+            ("s5", &s5),
+        ] {
+            let v = word.eval_at(&family, &q)?;
+            assert_close(
+                &v,
+                &floats(&cf[name][pi]),
+                TOL,
+                &format!("{name} at point {pi}"),
+            );
+        }
+    }
+    Ok(())
+}
