@@ -2,12 +2,14 @@
 //! them with SymPy (exact rationals, 40-digit evaluation) into `tests/reference/core.json`.
 //! Every quantity must agree to 1e-12 normwise relative error, on both engine paths.
 
+#![expect(clippy::expect_used, reason = "a test fails loudly on a broken fixture")]
+
 mod common;
 
-use common::{assert_close, core_reference, floats};
+use common::{Stress, assert_close, core_reference, floats};
 use lieflow::core::{
-    ControlAffine, Domain, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, Scalar,
-    Signature, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+    ControlAffine, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, ad_sequence,
+    eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow::models::{
     BallBeam, ConstraintFields, FlexibleJoint, ReducedRobot, RobotOutput, RobotParams,
@@ -15,45 +17,6 @@ use lieflow::models::{
 use serde_json::Value;
 
 const TOL: f64 = 1e-12;
-
-/// The synthetic "stress" system of the reference script: every elementary function a model
-/// may use, so that each jet recurrence is checked against SymPy.
-struct Stress(Signature);
-
-impl Stress {
-    fn new() -> Result<Self> {
-        Ok(Self(Signature::new(
-            "stress",
-            &["x1", "x2", "x3"],
-            &["u1", "u2"],
-            &["y1", "y2"],
-            Domain::cube(3, 1.0)?,
-        )?))
-    }
-}
-
-impl ControlAffine for Stress {
-    fn signature(&self) -> &Signature {
-        &self.0
-    }
-    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        f[0] = x[1].sin() * x[2] + (x[0] * 0.3).exp();
-        f[1] = x[0].tanh() - (x[2] * x[2] + 1.0).sqrt();
-        f[2] = (x[0] * x[1]).atan() + (x[2].cos() + 2.0).ln();
-    }
-    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
-        g[0] = (x[1] * x[1] + 1.0).recip();
-        g[1] = S::zero();
-        g[2] = x[0].cos();
-        g[3] = (x[2].sin() + 2.0).powf(1.5);
-        g[4] = x[0] / (x[2] * x[2] + 1.0);
-        g[5] = S::zero();
-    }
-    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        y[0] = x[0] * x[1] + x[2].powi(3);
-        y[1] = x[1].asinh() + x[2].atan2(x[0] + 2.0);
-    }
-}
 
 fn robot(output: RobotOutput) -> ReducedRobot {
     ReducedRobot::new(RobotParams::default(), output).expect("valid robot")

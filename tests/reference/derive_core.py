@@ -43,6 +43,12 @@ Exactness
   (checked, the script aborts otherwise).  The result is then rounded to the
   nearest double.  (``expr.evalf(40, subs=...)`` gives the same numbers but
   takes minutes on the largest expressions.)
+* Constraint fields (section 2.1 of Yun & Yamamoto): s3, s4, s5 are simplified
+  with b, r symbolic (c = r/(2b), cb = r/2); their numbers come from
+  ``evalf(40, subs=...)`` with b = 0.75, r = 0.15 (exact decimals).  The script
+  prints whether SymPy agrees with the paper's s3 and s4 (it does not force it).
+* Exact zeros are reported as 0.0; a nonzero value below 1e-40 aborts the
+  script (it would indicate an unsimplified symbolic zero).
 """
 
 import json
@@ -346,11 +352,9 @@ def constraint_fields():
                 row.append(float(v))  # Float.__float__ rounds to nearest
             rows.append(row)
         out[name] = rows
-    out["symbolic"] = {
-        "s3": str(s3), "s4": str(s4), "s5": str(s5),
-        "note": "b, r symbolic with c = r/(2*b), cb = r/2; phi is state index 2",
-        "paper_s3_agrees": bool(agree3), "paper_s4_agrees": bool(agree4),
-    }
+    out["symbolic"] = {"s3": str(s3), "s4": str(s4), "s5": str(s5)}
+    out["symbolic_note"] = "b, r kept symbolic with c = r/(2*b), cb = r/2; phi is state index 2"
+    out["paper_agrees"] = {"s3": bool(agree3), "s4": bool(agree4)}
     return out
 
 

@@ -207,6 +207,17 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
         v
     }
 
+    /// The jet with coefficients f(a_k), of any coefficient type, with the same degree —
+    /// e.g. a jet of duals from a jet of reals (`|a| Dual64::from_re(a)`).
+    #[inline]
+    pub fn map<U: DualNum<Primitive = f64> + Copy>(&self, f: impl Fn(T) -> U) -> Jet<U, N> {
+        let mut out = Jet::<U, N>::zeroed(self.deg);
+        for (o, &a) in out.coeffs.iter_mut().zip(self.coeffs()) {
+            *o = f(a);
+        }
+        out
+    }
+
     /// Applies `f` to each known coefficient.
     #[inline]
     fn map_coeffs(mut self, f: impl Fn(T) -> T) -> Self {

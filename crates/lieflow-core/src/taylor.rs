@@ -12,8 +12,10 @@
 //! ```
 //!
 //! The last identity holds with the bracket convention [f, g] = (∂g/∂x) f − (∂f/∂x) g:
-//! d/dt (φ_t)^* g = (φ_t)^* [f, g]. The Jacobian of the flow comes from the same Picard
-//! iteration run on dual numbers seeded with the unit vectors (the variational equation).
+//! d/dt (φ_t)^* g = (φ_t)^* [f, g]. The inverse Jacobian of the flow Z(t) = (∂φ_t/∂x₀)⁻¹
+//! solves the adjoint variational equation Ż = −Z · ∂f/∂x(x(t)), Z(0) = I, whose Taylor
+//! coefficients follow from those of ∂f/∂x along the flow (n dual evaluations of f on the
+//! flow's jets) without inverting a series, so no cancellation grows with the order.
 //!
 //! One jet operation at working degree d costs O(d²), and the k-th Picard pass works at
 //! degree k, so L_f^0..K h costs O(K³) elementary operations at most — against ~2ᴷ for the
@@ -136,39 +138,58 @@ pub fn ad_series<T: Scalar>(
         return Vec::new();
     }
     with_capacity!(order, N => {
-        // Columns of the flow's Jacobian Y(t) = ∂φ_t/∂x₀ (the variational equation).
-        let mut y_cols: Vec<Vec<Jet<Dual<T>, N>>> = Vec::with_capacity(n);
+        let x = flow_jets::<T, N>(f, x0, order);
+        // J(t) = ∂f/∂x (x(t)), column by column: f at the dual jets x(t) + ε e_l.
+        let mut jac_cols: Vec<Vec<Jet<Dual<T>, N>>> = Vec::with_capacity(n);
+        let mut fx = vec![Jet::<Dual<T>, N>::zero(); n];
         for l in 0..n {
-            let seeded: Vec<Dual<T>> = x0
+            let seeded: Vec<Jet<Dual<T>, N>> = x
                 .iter()
                 .enumerate()
-                .map(|(i, &v)| Dual::new(v, if i == l { T::one() } else { T::zero() }))
+                .map(|(i, xi)| {
+                    let lifted = xi.map(Dual::from_re);
+                    if i == l { lifted + Jet::constant(Dual::new(T::zero(), T::one())) } else { lifted }
+                })
                 .collect();
-            y_cols.push(flow_jets::<Dual<T>, N>(f, &seeded, order));
+            f.eval(&seeded, &mut fx);
+            jac_cols.push(fx.clone());
         }
-        let flow = flow_jets::<T, N>(f, x0, order);
-        let mut gt = vec![Jet::<T, N>::zero(); width];
-        g.eval(&flow, &mut gt);
-        // Solve Y(t) w(t) = g(φ_t) coefficient by coefficient: Y₀ = I, so
-        // w_k = g_k − Σ_{i=1..k} Y_i w_{k−i}.
-        let mut w = vec![T::zero(); (order + 1) * width];
-        for k in 0..=order {
-            for c in 0..width {
-                let (j, r) = (c / n, c % n);
-                let mut acc = gt[c].coeff(k);
-                for i in 1..=k {
-                    let prev = (k - i) * width + j * n;
-                    for (l, col) in y_cols.iter().enumerate() {
-                        acc -= col[r].coeff(i).eps * w[prev + l];
+        let jac = |k: usize, r: usize, l: usize| jac_cols[l][r].coeff(k).eps;
+        // Z(t) = (∂φ_t/∂x₀)⁻¹ solves Ż = −Z J(t), Z(0) = I:
+        // z_{k+1} = −(1/(k+1)) Σ_{i=0..k} z_i J_{k−i}   (n × n, row-major).
+        let mut z = vec![T::zero(); (order + 1) * n * n];
+        for r in 0..n {
+            z[r * n + r] = T::one();
+        }
+        for k in 0..order {
+            let scale = -1.0 / (k + 1) as f64;
+            for r in 0..n {
+                for c in 0..n {
+                    let mut acc = T::zero();
+                    for i in 0..=k {
+                        for l in 0..n {
+                            acc += z[i * n * n + r * n + l] * jac(k - i, l, c);
+                        }
                     }
+                    z[(k + 1) * n * n + r * n + c] = acc * scale;
                 }
-                w[k * width + c] = acc;
             }
         }
+        // w(t) = Z(t) g(x(t)); ad_f^k g = k! w_k.
+        let mut gt = vec![Jet::<T, N>::zero(); width];
+        g.eval(&x, &mut gt);
+        let mut w = vec![T::zero(); (order + 1) * width];
         for k in 0..=order {
             let kf = factorial(k);
-            for v in &mut w[k * width..(k + 1) * width] {
-                *v *= kf;
+            for c in 0..width {
+                let (j, r) = (c / n, c % n);
+                let mut acc = T::zero();
+                for i in 0..=k {
+                    for l in 0..n {
+                        acc += z[i * n * n + r * n + l] * gt[j * n + l].coeff(k - i);
+                    }
+                }
+                w[k * width + c] = acc * kf;
             }
         }
         w
@@ -249,7 +270,7 @@ pub(crate) fn ad_stacked(
 ) -> Result<Vec<DMatrix<f64>>> {
     let n = check_on(f, g, x)?;
     check_order(order)?;
-    if n == 0 || g.dim_out() % n != 0 {
+    if n == 0 || !g.dim_out().is_multiple_of(n) {
         return Err(LieError::DimensionMismatch {
             what: "stacked input fields",
             expected: n,

@@ -1,0 +1,266 @@
+//! Identities of the engine as property tests: automatic differentiation against central
+//! finite differences, the algebra of brackets, and agreement of the two engine paths.
+
+#![expect(clippy::expect_used, reason = "a test fails loudly on a broken fixture")]
+
+mod common;
+
+use common::{Stress, normwise_error};
+use lieflow::core::{
+    ControlAffine, Domain, Drift, InputField, LieBracket, LieDerivative, Output, Path, Result,
+    Scalar, Signature, SmoothMap, ad_sequence, eval_at, jacobian, lie_derivatives,
+    mixed_lie_derivatives, nested, taylor,
+};
+use nalgebra::{DMatrix, DVector};
+use proptest::prelude::*;
+
+fn point3() -> impl Strategy<Value = Vec<f64>> {
+    prop::collection::vec(-1.0..1.0f64, 3)
+}
+
+/// Central difference of `map` at x along v: (φ(x + δv) − φ(x − δv)) / 2δ.
+fn central_difference(map: &impl SmoothMap, x: &[f64], v: &[f64], delta: f64) -> Vec<f64> {
+    let shift = |s: f64| -> Vec<f64> { x.iter().zip(v).map(|(a, b)| a + s * delta * b).collect() };
+    let plus = eval_at(map, &shift(1.0)).expect("finite");
+    let minus = eval_at(map, &shift(-1.0)).expect("finite");
+    plus.iter()
+        .zip(&minus)
+        .map(|(p, m)| (p - m) / (2.0 * delta))
+        .collect()
+}
+
+/// A linear system ẋ = A x + B u, y = C x of dimension 4, from 4·4 + 4·2 + 2·4 numbers.
+struct Linear {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c: DMatrix<f64>,
+    signature: Signature,
+}
+
+impl Linear {
+    fn new(entries: &[f64]) -> Self {
+        let a = DMatrix::from_row_slice(4, 4, &entries[..16]);
+        let b = DMatrix::from_column_slice(4, 2, &entries[16..24]);
+        let c = DMatrix::from_row_slice(2, 4, &entries[24..32]);
+        let signature = Signature::new(
+            "linear",
+            &["x1", "x2", "x3", "x4"],
+            &["u1", "u2"],
+            &["y1", "y2"],
+            Domain::cube(4, 1.0).expect("box"),
+        )
+        .expect("signature");
+        Self { a, b, c, signature }
+    }
+}
+
+fn mat_vec<S: Scalar>(m: &DMatrix<f64>, x: &[S], out: &mut [S]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = (0..m.ncols()).fold(S::zero(), |acc, j| acc + x[j] * m[(i, j)]);
+    }
+}
+
+impl ControlAffine for Linear {
+    fn signature(&self) -> &Signature {
+        &self.signature
+    }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        mat_vec(&self.a, x, f);
+    }
+    fn input_fields<S: Scalar>(&self, _x: &[S], g: &mut [S]) {
+        for (o, v) in g.iter_mut().zip(self.b.iter()) {
+            *o = S::from(*v);
+        }
+    }
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        mat_vec(&self.c, x, y);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn lie_derivative_and_jacobian_agree_with_finite_differences(x in point3()) {
+        let stress = Stress::new().expect("system");
+        let (f, h) = (Drift(&stress), Output(&stress));
+        let fx = eval_at(&f, &x).expect("f");
+        let ad = eval_at(&LieDerivative::new(&f, &h).expect("L_f h"), &x).expect("value");
+        let fd = central_difference(&h, &x, &fx, 1e-5);
+        prop_assert!(normwise_error(&ad, &fd) < 1e-8, "L_f h {ad:?} vs {fd:?}");
+        let jac = jacobian(&h, &x).expect("Jacobian");
+        for l in 0..3 {
+            let e: Vec<f64> = (0..3).map(|i| if i == l { 1.0 } else { 0.0 }).collect();
+            let fd = central_difference(&h, &x, &e, 1e-5);
+            let col: Vec<f64> = jac.column(l).iter().copied().collect();
+            prop_assert!(normwise_error(&col, &fd) < 1e-8);
+        }
+    }
+
+    #[test]
+    fn bracket_agrees_with_finite_differences(x in point3()) {
+        let stress = Stress::new().expect("system");
+        let (f, g) = (Drift(&stress), InputField::new(&stress, 1).expect("g2"));
+        let bracket = eval_at(&LieBracket::new(&f, &g).expect("[f,g]"), &x).expect("value");
+        let fx = eval_at(&f, &x).expect("f");
+        let gx = eval_at(&g, &x).expect("g");
+        let dg_f = central_difference(&g, &x, &fx, 1e-5);
+        let df_g = central_difference(&f, &x, &gx, 1e-5);
+        let fd: Vec<f64> = dg_f.iter().zip(&df_g).map(|(a, b)| a - b).collect();
+        prop_assert!(normwise_error(&bracket, &fd) < 1e-8, "{bracket:?} vs {fd:?}");
+    }
+
+    #[test]
+    fn bracket_is_antisymmetric_and_satisfies_jacobi(x in point3()) {
+        let stress = Stress::new().expect("system");
+        let f = Drift(&stress);
+        let g1 = InputField::new(&stress, 0).expect("g1");
+        let g2 = InputField::new(&stress, 1).expect("g2");
+        let fg = eval_at(&LieBracket::new(&f, &g1).expect("b"), &x).expect("v");
+        let gf = eval_at(&LieBracket::new(&g1, &f).expect("b"), &x).expect("v");
+        for (a, b) in fg.iter().zip(&gf) {
+            prop_assert!((a + b).abs() <= 1e-14 * (1.0 + a.abs()));
+        }
+        let term = |a: &dyn Fn() -> Vec<f64>| a();
+        let t1 = term(&|| eval_at(&LieBracket::new(&f, LieBracket::new(&g1, &g2).expect("b")).expect("b"), &x).expect("v"));
+        let t2 = term(&|| eval_at(&LieBracket::new(&g1, LieBracket::new(&g2, &f).expect("b")).expect("b"), &x).expect("v"));
+        let t3 = term(&|| eval_at(&LieBracket::new(&g2, LieBracket::new(&f, &g1).expect("b")).expect("b"), &x).expect("v"));
+        let scale = t1.iter().chain(&t2).chain(&t3).fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..3 {
+            prop_assert!((t1[i] + t2[i] + t3[i]).abs() <= 1e-13 * scale, "Jacobi residual at {i}");
+        }
+    }
+
+    #[test]
+    fn derivative_along_a_bracket_is_the_commutator(x in point3()) {
+        // L_[f,g] h = L_f L_g h − L_g L_f h.
+        let stress = Stress::new().expect("system");
+        let (f, g, h) = (Drift(&stress), InputField::new(&stress, 0).expect("g1"), Output(&stress));
+        let lhs = eval_at(&LieDerivative::new(LieBracket::new(&f, &g).expect("b"), &h).expect("L"), &x).expect("v");
+        let fg = eval_at(&LieDerivative::new(&f, LieDerivative::new(&g, &h).expect("L")).expect("L"), &x).expect("v");
+        let gf = eval_at(&LieDerivative::new(&g, LieDerivative::new(&f, &h).expect("L")).expect("L"), &x).expect("v");
+        let rhs: Vec<f64> = fg.iter().zip(&gf).map(|(a, b)| a - b).collect();
+        let scale = fg.iter().chain(&gf).fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in lhs.iter().zip(&rhs) {
+            prop_assert!((a - b).abs() <= 1e-13 * scale);
+        }
+    }
+
+    #[test]
+    fn taylor_path_equals_nested_path(x in point3()) {
+        let stress = Stress::new().expect("system");
+        let taylor = lie_derivatives(&stress, &x, 7, Path::Taylor).expect("taylor");
+        let nested = lie_derivatives(&stress, &x, 7, Path::Nested).expect("nested");
+        for k in 0..=7 {
+            let a: Vec<f64> = taylor.row(k).iter().copied().collect();
+            let b: Vec<f64> = nested.row(k).iter().copied().collect();
+            prop_assert!(normwise_error(&a, &b) < 1e-12, "L_f^{k} h: {a:?} vs {b:?}");
+        }
+        let mt = mixed_lie_derivatives(&stress, &x, 5, Path::Taylor).expect("taylor");
+        let mn = mixed_lie_derivatives(&stress, &x, 5, Path::Nested).expect("nested");
+        for (a, b) in mt.iter().zip(&mn) {
+            prop_assert!(normwise_error(a.as_slice(), b.as_slice()) < 1e-12);
+        }
+        let at = ad_sequence(&stress, &x, 5, Path::Taylor).expect("taylor");
+        let an = ad_sequence(&stress, &x, 5, Path::Nested).expect("nested");
+        for (k, (a, b)) in at.iter().zip(&an).enumerate() {
+            for j in 0..2 {
+                let (ca, cb): (Vec<f64>, Vec<f64>) = (a.column(j).iter().copied().collect(), b.column(j).iter().copied().collect());
+                prop_assert!(normwise_error(&ca, &cb) < 1e-12, "ad_f^{k} g{j}: {ca:?} vs {cb:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn linear_systems_have_closed_form_derivatives(
+        entries in prop::collection::vec(-1.0..1.0f64, 32),
+        x in prop::collection::vec(-1.0..1.0f64, 4),
+    ) {
+        // L_f^k h = C A^k x, L_g L_f^k h = C A^k B, ad_f^k b = (−A)^k b.
+        let system = Linear::new(&entries);
+        let xv = DVector::from_column_slice(&x);
+        let lie = lie_derivatives(&system, &x, 12, Path::Taylor).expect("lie");
+        let mixed = mixed_lie_derivatives(&system, &x, 12, Path::Taylor).expect("mixed");
+        let ad = ad_sequence(&system, &x, 12, Path::Taylor).expect("ad");
+        let mut power = DMatrix::<f64>::identity(4, 4);
+        let mut neg_power = DMatrix::<f64>::identity(4, 4);
+        for k in 0..=12 {
+            let y = &system.c * &power * &xv;
+            let row: Vec<f64> = lie.row(k).iter().copied().collect();
+            prop_assert!(normwise_error(&row, y.as_slice()) < 1e-12, "L_f^{k} h");
+            let cab = &system.c * &power * &system.b;
+            prop_assert!(normwise_error(mixed[k].as_slice(), cab.as_slice()) < 1e-12, "L_g L_f^{k} h");
+            let adk = &neg_power * &system.b;
+            let e = normwise_error(ad[k].as_slice(), adk.as_slice()); prop_assert!(e < 1e-12, "ad_f^{k} g: {e:e}");
+            power = &system.a * power;
+            neg_power = -&system.a * neg_power;
+        }
+    }
+
+    #[test]
+    fn high_orders_stay_exact_on_the_taylor_path(x in point3()) {
+        // The Taylor path at order 24 against its own order-8 evaluation (coefficients of a
+        // lower order must not change when more are computed).
+        let stress = Stress::new().expect("system");
+        let (f, h) = (Drift(&stress), Output(&stress));
+        let low = taylor::lie_derivatives(&f, &h, &x, 8).expect("low");
+        let high = taylor::lie_derivatives(&f, &h, &x, 24).expect("high");
+        for k in 0..=8 {
+            for i in 0..2 {
+                prop_assert!((low[(k, i)] - high[(k, i)]).abs() <= 1e-13 * low.row(k).amax().max(1e-300));
+            }
+        }
+        let nested8 = nested::lie_derivatives_nested(&f, &h, &x, 8).expect("nested");
+        prop_assert!(normwise_error(low.row(8).transpose().as_slice(), nested8.row(8).transpose().as_slice()) < 1e-12);
+    }
+}
+
+#[test]
+fn errors_carry_the_numbers() -> Result<()> {
+    use lieflow::core::LieError;
+    let stress = Stress::new()?;
+    let too_short = [0.1, 0.2];
+    assert_eq!(
+        lie_derivatives(&stress, &too_short, 2, Path::Taylor),
+        Err(LieError::DimensionMismatch {
+            what: "point",
+            expected: 3,
+            found: 2
+        })
+    );
+    assert_eq!(
+        lie_derivatives(&stress, &[0.0; 3], 9, Path::Nested),
+        Err(LieError::OrderTooHigh {
+            order: 9,
+            max: 8,
+            path: "nested"
+        })
+    );
+    assert_eq!(
+        lie_derivatives(&stress, &[0.0; 3], 32, Path::Taylor),
+        Err(LieError::OrderTooHigh {
+            order: 32,
+            max: 31,
+            path: "taylor"
+        })
+    );
+    assert!(matches!(
+        lie_derivatives(&stress, &[f64::NAN, 0.0, 0.0], 2, Path::Taylor),
+        Err(LieError::NonFinitePoint { index: 0, .. })
+    ));
+    assert!(matches!(
+        InputField::new(&stress, 2),
+        Err(LieError::IndexOutOfRange {
+            index: 2,
+            count: 2,
+            ..
+        })
+    ));
+    // sqrt(1 + x3²) is fine, but ln(2 + cos x3) is not at x3 = NaN-producing points: use a
+    // model value that overflows instead — exp(0.3·x1) at x1 = 1e4.
+    assert!(matches!(
+        lie_derivatives(&stress, &[1e4, 0.0, 0.0], 2, Path::Taylor),
+        Err(LieError::NonFinite { .. })
+    ));
+    Ok(())
+}
