@@ -1,7 +1,10 @@
 //! Identities of the engine as property tests: automatic differentiation against central
 //! finite differences, the algebra of brackets, and agreement of the two engine paths.
 
-#![expect(clippy::expect_used, reason = "a test fails loudly on a broken fixture")]
+#![expect(
+    clippy::expect_used,
+    reason = "a test fails loudly on a broken fixture"
+)]
 
 mod common;
 

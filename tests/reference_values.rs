@@ -2,7 +2,10 @@
 //! them with SymPy (exact rationals, 40-digit evaluation) into `tests/reference/core.json`.
 //! Every quantity must agree to 1e-12 normwise relative error, on both engine paths.
 
-#![expect(clippy::expect_used, reason = "a test fails loudly on a broken fixture")]
+#![expect(
+    clippy::expect_used,
+    reason = "a test fails loudly on a broken fixture"
+)]
 
 mod common;
 
