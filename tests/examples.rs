@@ -1,7 +1,10 @@
 //! The examples' output, snapshot-tested so that the docs quoting them never drift from the
 //! code. `cargo test` builds the examples next to the test binaries; this test runs them.
 
-#![expect(clippy::expect_used, reason = "a test fails loudly when the example cannot run")]
+#![expect(
+    clippy::expect_used,
+    reason = "a test fails loudly when the example cannot run"
+)]
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -19,9 +22,16 @@ fn example_binary(name: &str) -> PathBuf {
 fn run_example(name: &str) -> String {
     let path = example_binary(name);
     let output = Command::new(&path).output().unwrap_or_else(|e| {
-        panic!("cannot run {} ({e}); `cargo test` builds the examples first", path.display())
+        panic!(
+            "cannot run {} ({e}); `cargo test` builds the examples first",
+            path.display()
+        )
     });
-    assert!(output.status.success(), "{name} failed: {}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{name} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     String::from_utf8(output.stdout).expect("UTF-8 output")
 }
 
