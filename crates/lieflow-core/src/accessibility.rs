@@ -6,7 +6,7 @@ use crate::{ControlAffine, FieldFamily, InputFields, LieWord, MAX_BRACKET_DEPTH,
 use crate::{Sampling, SystemFields};
 
 /// Which Lie algebra is tested.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Algebra {
     /// The accessibility algebra 𝒞 = Lie{f, g₁, …, g_m} (systems with drift; Sussmann &
     /// Jurdjevic 1972, Nijmeijer & van der Schaft Thm. 3.9).
@@ -20,7 +20,7 @@ pub enum Algebra {
 }
 
 /// The rank of a system's accessibility algebra at generic points.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AccessibilityReport {
     /// The algebra tested.
     pub algebra: Algebra,

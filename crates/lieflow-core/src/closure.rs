@@ -17,7 +17,7 @@ pub fn span_at<F: FieldFamily>(family: &F, words: &[LieWord], x: &[f64]) -> Resu
 }
 
 /// Whether Δ = span{words} is involutive at a point, and the evidence.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct InvolutivityReport {
     /// Δ is involutive at the point: rank [Δ | all [wₐ, w_b]] = rank Δ.
     pub involutive: bool,
@@ -62,7 +62,7 @@ pub fn involutivity_at<F: FieldFamily>(
 }
 
 /// The involutive closure Δ* of a distribution, decided over sample points.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ClosureReport {
     /// dim Δ* at generic points (the rank reached at most samples).
     pub dim: usize,
@@ -157,7 +157,7 @@ pub fn ideal_closure<F: FieldFamily>(
             ranks = raised;
         }
     }
-    let dim = generic_value(&ranks);
+    let dim = majority(&ranks);
     let singular_samples = ranks
         .iter()
         .enumerate()
@@ -188,8 +188,9 @@ fn with_column(m: &DMatrix<f64>, v: &[f64]) -> DMatrix<f64> {
     out
 }
 
-/// The value taken at most samples (ties go to the larger value).
-pub(crate) fn generic_value(values: &[usize]) -> usize {
+/// The generic value of a per-sample figure: the one taken at most samples (ties go to the
+/// larger value). This is the consensus rule of every generic decision.
+pub fn majority(values: &[usize]) -> usize {
     let max = values.iter().copied().max().unwrap_or(0);
     (0..=max)
         .rev()

@@ -20,7 +20,7 @@ use crate::{LieError, Result};
 /// The default `rtol = 1e-9` leaves seven orders of magnitude between the round-off of exact
 /// AD values (~1e-16) and the smallest singular value accepted as non-zero. The report gives
 /// the gap σ_r / σ_{r+1} so the margin of every decision is visible.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RankPolicy {
     rtol: f64,
 }
@@ -56,7 +56,7 @@ impl Default for RankPolicy {
 }
 
 /// The numerical rank of a set of vectors and the evidence behind it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RankReport {
     /// The numerical rank.
     pub rank: usize,

@@ -87,11 +87,20 @@ impl Domain {
     }
 }
 
-/// How many sample points a generic check draws, and from which seed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The sample points of a generic check: `count` points drawn from the box with a seed, then
+/// (unless turned off) the *probes* — the centre of the box, and the first
+/// [`Sampling::PROBED_SAMPLES`] random points with one coordinate at a time moved to the
+/// centre of its side.
+///
+/// Random points almost never hit a singular set, but singular sets very often lie on such
+/// hyperplanes (a velocity or a position equal to zero: x₁ x₄ = 0 for the ball and beam, zero
+/// wheel speed for the robot), so the probes let the reports show them. The generic answer is
+/// still decided by consensus, which the random points dominate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct Sampling {
     count: usize,
     seed: u64,
+    probes: bool,
 }
 
 impl Sampling {
@@ -99,19 +108,33 @@ impl Sampling {
     pub const DEFAULT_COUNT: usize = 64;
     /// The default seed.
     pub const DEFAULT_SEED: u64 = 20_240_601;
+    /// How many random points are probed coordinate by coordinate.
+    pub const PROBED_SAMPLES: usize = 4;
 
-    /// `count >= 1` points from `seed`.
+    /// `count >= 1` random points from `seed`, followed by the probes.
     pub fn new(count: usize, seed: u64) -> Result<Self> {
         if count == 0 {
             Err(LieError::EmptyCount {
                 what: "sample count",
             })
         } else {
-            Ok(Self { count, seed })
+            Ok(Self {
+                count,
+                seed,
+                probes: true,
+            })
         }
     }
 
-    /// Number of points.
+    /// The same sampling without the probes: random points only.
+    pub fn without_probes(self) -> Self {
+        Self {
+            probes: false,
+            ..self
+        }
+    }
+
+    /// Number of random points.
     pub fn count(&self) -> usize {
         self.count
     }
@@ -121,9 +144,32 @@ impl Sampling {
         self.seed
     }
 
-    /// The points drawn from `domain`.
+    /// Whether the probes are added.
+    pub fn probes(&self) -> bool {
+        self.probes
+    }
+
+    /// The points drawn from `domain`: the random ones, then the probes.
     pub fn points(&self, domain: &Domain) -> Result<Vec<Vec<f64>>> {
-        domain.sample(self.count, self.seed)
+        let mut points = domain.sample(self.count, self.seed)?;
+        if self.probes {
+            let centre: Vec<f64> = domain
+                .lo()
+                .iter()
+                .zip(domain.hi())
+                .map(|(l, h)| 0.5 * (l + h))
+                .collect();
+            let mut probes = vec![centre.clone()];
+            for x in points.iter().take(Self::PROBED_SAMPLES) {
+                for (i, &c) in centre.iter().enumerate() {
+                    let mut p = x.clone();
+                    p[i] = c;
+                    probes.push(p);
+                }
+            }
+            points.extend(probes);
+        }
+        Ok(points)
     }
 }
 
@@ -132,6 +178,7 @@ impl Default for Sampling {
         Self {
             count: Self::DEFAULT_COUNT,
             seed: Self::DEFAULT_SEED,
+            probes: true,
         }
     }
 }

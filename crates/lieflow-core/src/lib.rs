@@ -91,7 +91,8 @@ pub mod taylor;
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
 pub use bracket::LieBracket;
 pub use closure::{
-    ClosureReport, InvolutivityReport, involutive_closure, involutivity_at, span_at,
+    ClosureReport, InvolutivityReport, ideal_closure, involutive_closure, involutivity_at,
+    majority, span_at,
 };
 pub use derivatives::{Path, ad_sequence, lie_derivatives, mixed_lie_derivatives};
 pub use distribution::{RankPolicy, RankReport, numerical_rank};

@@ -13,7 +13,7 @@ pub const MAX_BRACKET_DEPTH: usize = 8;
 ///
 /// A word is a vector field; its value at a point is computed exactly with one dual level per
 /// bracket level (depth ≤ [`MAX_BRACKET_DEPTH`]).
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum LieWord {
     /// The family's field with this index.
     Generator(usize),

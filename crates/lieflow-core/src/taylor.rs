@@ -289,6 +289,45 @@ pub(crate) fn ad_stacked(
         .collect())
 }
 
+/// The map x ↦ (h(x), L_f h(x), …, L_f^K h(x)) ∈ ℝ^{(K+1)p}, stacked order by order
+/// (`[k][i]`), evaluated on the Taylor path: the observability map, and with K = r − 1 the
+/// linearizing coordinates of a normal form. A [`SmoothMap`], so its Jacobian is one
+/// [`crate::jacobian`] call.
+#[derive(Debug, Clone, Copy)]
+pub struct LieSeries<F, H> {
+    f: F,
+    h: H,
+    order: usize,
+}
+
+impl<F: SmoothMap, H: SmoothMap> LieSeries<F, H> {
+    /// (h, L_f h, …, L_f^order h); `order <= TAYLOR_MAX_ORDER`.
+    pub fn new(f: F, h: H, order: usize) -> Result<Self> {
+        let n = vector_field_dim(&f, "the drift")?;
+        if h.dim_in() != n {
+            return Err(LieError::DimensionMismatch {
+                what: "domain of the differentiated map",
+                expected: n,
+                found: h.dim_in(),
+            });
+        }
+        check_order(order)?;
+        Ok(Self { f, h, order })
+    }
+}
+
+impl<F: SmoothMap, H: SmoothMap> SmoothMap for LieSeries<F, H> {
+    fn dim_in(&self) -> usize {
+        self.h.dim_in()
+    }
+    fn dim_out(&self) -> usize {
+        (self.order + 1) * self.h.dim_out()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out.copy_from_slice(&lie_series(&self.f, &self.h, x, self.order));
+    }
+}
+
 /// L_f^k h as a map of runtime order k, evaluated on the Taylor path: a [`SmoothMap`] that can
 /// be differentiated further (e.g. L_g L_f^{r−1} h as
 /// `LieDerivative::new(&g, IteratedLieDerivative::new(&f, &h, r − 1)?)?`).

@@ -9,9 +9,10 @@ use lieflow_core::{ControlAffine, Domain, Result, Scalar, Signature};
 /// ```
 ///
 /// B = m / (J_b/R² + m). Known answers: not input-state linearizable (D₃ is not involutive);
-/// L_g L_f h = 0 and L_g L_f² h = 0, but L_g L_f³ h = −2 B x₁ x₄ vanishes on a set
-/// (x₁ x₄ = 0) without vanishing identically: the relative degree is 4 at generic points and
-/// not defined on that set.
+/// L_g h = L_g L_f h = 0 and L_g L_f² h = 2 B x₁ x₄, which vanishes on the set x₁ x₄ = 0
+/// (containing the origin) without vanishing identically: the relative degree is 3 at
+/// generic points and not defined on that set. (Hauser, Sastry & Kokotović drop this term to
+/// get an approximate model of relative degree 4.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct BallBeam {
     /// B = m / (J_b/R² + m).

@@ -1,0 +1,110 @@
+//! The settings every sampling-based analysis shares.
+
+use lieflow_core::{RankPolicy, Sampling};
+use serde::Serialize;
+
+use crate::{AnalysisError, Result};
+
+/// How generic answers are decided: the samples, the rank policy, the zero test.
+///
+/// **The zero test.** A quantity such as L_gⱼ L_f^k hᵢ(x) = Σₗ ∂ₗφ(x) gⱼₗ(x) (φ = L_f^k hᵢ) is
+/// taken to vanish at x when
+///
+/// ```text
+/// |Σₗ ∂ₗφ gⱼₗ|  ≤  zero_rtol · Σₗ |∂ₗφ| |gⱼₗ|,
+/// ```
+///
+/// i.e. relative to the size of the terms that cancel — which is invariant under changes of
+/// the units of states and of time. An exact zero (all terms zero) always vanishes. It is
+/// *identically* zero when it vanishes at every usable sample, and the samples where a
+/// generically non-zero quantity vanishes form the reported singular set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AnalysisConfig {
+    sampling: Sampling,
+    rank: RankPolicy,
+    zero_rtol: f64,
+}
+
+impl AnalysisConfig {
+    /// The default zero-test threshold: far above AD round-off (~1e-16), far below any
+    /// genuine value.
+    pub const DEFAULT_ZERO_RTOL: f64 = 1e-10;
+
+    /// At least this fraction of the samples must be usable (finite) for a verdict.
+    pub const MIN_GOOD_FRACTION: f64 = 0.5;
+
+    /// A validated configuration: `samples >= 1`, tolerances finite and in (0, 1).
+    pub fn new(samples: usize, seed: u64, rank_rtol: f64, zero_rtol: f64) -> Result<Self> {
+        if !(zero_rtol.is_finite() && zero_rtol > 0.0 && zero_rtol < 1.0) {
+            return Err(AnalysisError::InvalidTolerance {
+                what: "zero-test tolerance",
+                value: zero_rtol,
+            });
+        }
+        Ok(Self {
+            sampling: Sampling::new(samples, seed)?,
+            rank: RankPolicy::new(rank_rtol)?,
+            zero_rtol,
+        })
+    }
+
+    /// The same configuration with another number of samples.
+    pub fn with_samples(self, samples: usize) -> Result<Self> {
+        Ok(Self {
+            sampling: Sampling::new(samples, self.sampling.seed())?,
+            ..self
+        })
+    }
+
+    /// The same configuration with another seed.
+    pub fn with_seed(self, seed: u64) -> Result<Self> {
+        Ok(Self {
+            sampling: Sampling::new(self.sampling.count(), seed)?,
+            ..self
+        })
+    }
+
+    /// The sample points (count, seed).
+    pub fn sampling(&self) -> &Sampling {
+        &self.sampling
+    }
+
+    /// The rank policy.
+    pub fn rank_policy(&self) -> &RankPolicy {
+        &self.rank
+    }
+
+    /// The relative threshold of the zero test.
+    pub fn zero_rtol(&self) -> f64 {
+        self.zero_rtol
+    }
+
+    /// Whether `good` usable samples of `total` suffice for a verdict.
+    pub fn enough(&self, good: usize, total: usize) -> Result<()> {
+        let needed = ((total as f64 * Self::MIN_GOOD_FRACTION).ceil() as usize).max(1);
+        if good >= needed {
+            Ok(())
+        } else {
+            Err(AnalysisError::TooFewSamples {
+                good,
+                total,
+                needed,
+            })
+        }
+    }
+
+    /// Whether Σₗ aₗ bₗ = `value` vanishes relative to the terms Σₗ |aₗ| |bₗ| = `terms`.
+    pub fn vanishes(&self, value: f64, terms: f64) -> bool {
+        value.abs() <= self.zero_rtol * terms
+    }
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            sampling: Sampling::default(),
+            rank: RankPolicy::default(),
+            zero_rtol: Self::DEFAULT_ZERO_RTOL,
+        }
+    }
+}

@@ -1,0 +1,188 @@
+//! The decoupling matrix A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ(x)] and b(x) = [L_f^rᵢ hᵢ(x)], so that
+//! y⁽ʳ⁾ = b(x) + A(x) u, and its generic rank.
+
+use std::fmt;
+
+use lieflow_core::{ControlAffine, LieError, Path, lie_derivatives, majority, numerical_rank};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::relative_degree::{RelativeDegreeReport, input_reach, relative_degree};
+use crate::samples::{SingularSample, over_samples};
+use crate::{AnalysisConfig, AnalysisError, Result};
+
+/// The decoupling matrix at a point: y_i^(rᵢ) = bᵢ(x) + Σⱼ Aᵢⱼ(x) uⱼ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecouplingAt {
+    /// A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ(x)], p × m.
+    pub a: DMatrix<f64>,
+    /// b(x) = [L_f^rᵢ hᵢ(x)].
+    pub b: DVector<f64>,
+    /// The size Σₗ |∂ₗ(L_f^(rᵢ−1) hᵢ)| |gⱼₗ| of the terms behind each entry of A (zero test).
+    pub terms: DMatrix<f64>,
+}
+
+/// A(x) and b(x) at a point for the relative degrees `degrees` (each ≥ 1).
+pub fn decoupling_matrix<Sys: ControlAffine>(
+    system: &Sys,
+    degrees: &[usize],
+    x: &[f64],
+) -> std::result::Result<DecouplingAt, LieError> {
+    let signature = system.signature();
+    let (m, p) = (signature.m(), signature.p());
+    if degrees.len() != p {
+        return Err(LieError::DimensionMismatch {
+            what: "relative degrees",
+            expected: p,
+            found: degrees.len(),
+        });
+    }
+    let r_max = degrees.iter().copied().max().unwrap_or(0);
+    if let Some(&r) = degrees.iter().find(|&&r| r == 0) {
+        return Err(LieError::IndexOutOfRange {
+            what: "relative degree (must be >= 1)",
+            index: r,
+            count: signature.n(),
+        });
+    }
+    let reach = input_reach(system, x, r_max)?;
+    let lie = lie_derivatives(system, x, r_max, Path::Taylor)?;
+    let mut a = DMatrix::zeros(p, m);
+    let mut terms = DMatrix::zeros(p, m);
+    let mut b = DVector::zeros(p);
+    for (i, &r) in degrees.iter().enumerate() {
+        a.row_mut(i).copy_from(&reach.values[r - 1].row(i));
+        terms.row_mut(i).copy_from(&reach.terms[r - 1].row(i));
+        b[i] = lie[(r, i)];
+    }
+    Ok(DecouplingAt { a, b, terms })
+}
+
+/// The decoupling matrix over samples: its generic rank and where it drops.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DecouplingReport {
+    /// The relative degrees used (from [`relative_degree`]).
+    pub relative_degree: Vec<usize>,
+    /// p × m.
+    pub shape: (usize, usize),
+    /// The rank of A(x) at most samples.
+    pub generic_rank: usize,
+    /// A is square and generically nonsingular: static feedback u = A⁻¹(v − b) decouples
+    /// and linearizes the outputs (Isidori 1995, Prop. 5.3.1).
+    pub static_decouplable: bool,
+    /// Samples where the rank is below the generic rank (value: the rank there).
+    pub singular_samples: Vec<SingularSample>,
+    /// The smallest gap σ_r/σ_{r+1} at the generic samples.
+    pub min_gap: f64,
+    /// Samples drawn.
+    pub samples: usize,
+    /// Samples skipped (model not finite).
+    pub skipped: usize,
+}
+
+/// The rank of A(x) with unit-free scaling: entries that pass the zero test are set to zero,
+/// each row is divided by the largest size of its terms, each column normalised.
+fn decoupling_rank(
+    a: &DMatrix<f64>,
+    terms: &DMatrix<f64>,
+    config: &AnalysisConfig,
+) -> std::result::Result<lieflow_core::RankReport, LieError> {
+    let (p, m) = a.shape();
+    let cleaned = DMatrix::from_fn(p, m, |i, j| {
+        if config.vanishes(a[(i, j)], terms[(i, j)]) {
+            0.0
+        } else {
+            a[(i, j)]
+        }
+    });
+    let row_scales: Vec<f64> = (0..p)
+        .map(|i| {
+            let s = terms.row(i).amax();
+            if s > 0.0 { s } else { 1.0 }
+        })
+        .collect();
+    // numerical_rank takes the vectors as columns: the rows of A are the outputs' covectors,
+    // so scale them as "states" of the transposed matrix.
+    let transposed = cleaned.transpose();
+    let column_form = DMatrix::from_fn(m, p, |j, i| transposed[(j, i)] / row_scales[i]);
+    numerical_rank(&column_form, &vec![1.0; m], config.rank_policy())
+}
+
+/// The decoupling matrix of `system` over its samples, using its relative degrees.
+pub fn decoupling<Sys: ControlAffine>(
+    system: &Sys,
+    config: &AnalysisConfig,
+) -> Result<(RelativeDegreeReport, DecouplingReport)> {
+    let degrees_report = relative_degree(system, config)?;
+    let degrees = match &degrees_report.vector {
+        Some(v) => v.clone(),
+        None => {
+            let output = degrees_report
+                .outputs
+                .iter()
+                .position(|o| o.relative_degree.is_none())
+                .unwrap_or(0);
+            return Err(AnalysisError::NoRelativeDegree {
+                output,
+                name: system.signature().outputs()[output].clone(),
+            });
+        }
+    };
+    let evaluated = over_samples(system, config, |x| {
+        let at = decoupling_matrix(system, &degrees, x)?;
+        decoupling_rank(&at.a, &at.terms, config)
+    })?;
+    let ranks: Vec<usize> = evaluated.values.iter().map(|(_, _, r)| r.rank).collect();
+    let generic_rank = majority(&ranks);
+    let mut singular_samples = Vec::new();
+    let mut min_gap = f64::INFINITY;
+    for (index, x, report) in &evaluated.values {
+        if report.rank < generic_rank {
+            singular_samples.push(SingularSample {
+                index: *index,
+                point: x.clone(),
+                value: report.rank as f64,
+            });
+        } else {
+            min_gap = min_gap.min(report.gap);
+        }
+    }
+    let (p, m) = (system.signature().p(), system.signature().m());
+    let report = DecouplingReport {
+        relative_degree: degrees,
+        shape: (p, m),
+        generic_rank,
+        static_decouplable: p == m && generic_rank == m,
+        singular_samples,
+        min_gap,
+        samples: evaluated.total,
+        skipped: evaluated.skipped,
+    };
+    Ok((degrees_report, report))
+}
+
+impl fmt::Display for DecouplingReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "decoupling matrix ({}x{}, relative degrees {:?}): generic rank {}, {}",
+            self.shape.0,
+            self.shape.1,
+            self.relative_degree,
+            self.generic_rank,
+            if self.static_decouplable {
+                "nonsingular: static feedback decouples the outputs"
+            } else {
+                "singular: no static decoupling"
+            }
+        )?;
+        writeln!(
+            f,
+            "  rank drops at {} of {} samples ({} skipped); smallest gap {:.2e}",
+            self.singular_samples.len(),
+            self.samples,
+            self.skipped,
+            self.min_gap
+        )
+    }
+}

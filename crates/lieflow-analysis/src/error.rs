@@ -1,0 +1,76 @@
+//! The analysis crate's error type.
+
+use lieflow_core::LieError;
+
+/// What can go wrong in an analysis, with the numbers that explain it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// An error of the engine (dimensions, orders, non-finite model values, …).
+    #[error(transparent)]
+    Engine(#[from] LieError),
+    /// A tolerance outside (0, 1).
+    #[error("invalid {what} {value}: must be finite and in (0, 1)")]
+    InvalidTolerance {
+        /// Which tolerance.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Too many samples had to be skipped (the model was not finite there) for a verdict.
+    #[error(
+        "only {good} of {total} samples are usable (at least {needed} needed): the model is not finite on most of its domain"
+    )]
+    TooFewSamples {
+        /// Samples where every quantity was finite.
+        good: usize,
+        /// Samples drawn.
+        total: usize,
+        /// The minimum for a verdict.
+        needed: usize,
+    },
+    /// An analysis that needs as many outputs as inputs was given a non-square system.
+    #[error("the system is not square: {outputs} outputs, {inputs} inputs")]
+    NotSquare {
+        /// p.
+        outputs: usize,
+        /// m.
+        inputs: usize,
+    },
+    /// An output that no input reaches: it has no relative degree.
+    #[error("output {output} ({name}) has no relative degree: no input reaches it")]
+    NoRelativeDegree {
+        /// Its index.
+        output: usize,
+        /// Its name.
+        name: String,
+    },
+    /// The decoupling matrix is singular at generic points: no static decoupling.
+    #[error(
+        "the decoupling matrix has generic rank {rank} < {size}: no static decoupling feedback"
+    )]
+    SingularDecoupling {
+        /// Its generic rank.
+        rank: usize,
+        /// Its size (m = p).
+        size: usize,
+    },
+    /// Complementary coordinates of a normal form with the wrong count or out of range.
+    #[error("the normal form needs {expected} complementary coordinates, {found} given")]
+    ComplementCount {
+        /// n − Σ rᵢ.
+        expected: usize,
+        /// Given.
+        found: usize,
+    },
+    /// The normal-form map is not a local diffeomorphism at generic points.
+    #[error("the normal-form coordinates have Jacobian rank {rank} < {n} at generic points")]
+    NotADiffeomorphism {
+        /// Generic rank of ∂T/∂x.
+        rank: usize,
+        /// n.
+        n: usize,
+    },
+}
+
+/// Shorthand for results of the analyses.
+pub type Result<T> = std::result::Result<T, AnalysisError>;

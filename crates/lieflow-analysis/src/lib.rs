@@ -1,0 +1,24 @@
+//! # lieflow-analysis: how can this system be feedback linearized?
+//!
+//! The analyses of geometric nonlinear control, generic for any
+//! [`ControlAffine`](lieflow_core::ControlAffine) system, each returning a report with the
+//! verdict and the evidence — ranks, margins, and the samples where a property fails (the
+//! singular set) — decided over seeded samples of the system's domain with the policy of
+//! [`AnalysisConfig`].
+//!
+//! - [`relative_degree`]: rᵢ = first k with L_g L_f^(k−1) hᵢ ≢ 0, and where it is not defined.
+//! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
+
+mod config;
+mod decoupling;
+mod error;
+mod relative_degree;
+mod samples;
+
+pub use config::AnalysisConfig;
+pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
+pub use error::{AnalysisError, Result};
+pub use relative_degree::{
+    InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
+};
+pub use samples::SingularSample;

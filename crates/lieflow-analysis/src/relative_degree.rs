@@ -1,0 +1,193 @@
+//! Relative degrees: the first order k at which an input reaches an output,
+//! L_g L_f^(k−1) hᵢ ≢ 0.
+
+use std::fmt;
+
+use lieflow_core::taylor::LieSeries;
+use lieflow_core::{ControlAffine, Drift, LieError, Output, jacobian};
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use crate::samples::{SingularSample, over_samples};
+use crate::{AnalysisConfig, Result};
+
+/// L_gⱼ L_f^k hᵢ(x) for k < K at one point, with the size of the terms behind each entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputReach {
+    /// `values[k]` is the p × m matrix [L_gⱼ L_f^k hᵢ(x)].
+    pub values: Vec<DMatrix<f64>>,
+    /// `terms[k][(i, j)]` = Σₗ |∂ₗ(L_f^k hᵢ)| |gⱼₗ|: the scale of the zero test.
+    pub terms: Vec<DMatrix<f64>>,
+}
+
+impl InputReach {
+    /// The zero-test ratio of entry (i, j) at order k: |L_gⱼ L_f^k hᵢ| / Σₗ |∂ₗ(L_f^k hᵢ)| |gⱼₗ|
+    /// (0 for an exact zero). It does not depend on the units of states, inputs or time.
+    pub fn entry_ratio(&self, k: usize, i: usize, j: usize) -> f64 {
+        let terms = self.terms[k][(i, j)];
+        if terms > 0.0 {
+            self.values[k][(i, j)].abs() / terms
+        } else {
+            0.0
+        }
+    }
+
+    /// The zero-test ratio of row i at order k: the largest over the inputs.
+    pub fn ratio(&self, k: usize, i: usize) -> f64 {
+        (0..self.values[k].ncols())
+            .map(|j| self.entry_ratio(k, i, j))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// L_gⱼ L_f^k hᵢ(x) for k = 0..orders−1 as ∇(L_f^k hᵢ) · gⱼ, with the term sizes.
+pub fn input_reach<Sys: ControlAffine>(
+    system: &Sys,
+    x: &[f64],
+    orders: usize,
+) -> std::result::Result<InputReach, LieError> {
+    let signature = system.signature();
+    let (n, m, p) = (signature.n(), signature.m(), signature.p());
+    if orders == 0 {
+        return Ok(InputReach {
+            values: Vec::new(),
+            terms: Vec::new(),
+        });
+    }
+    let series = LieSeries::new(Drift(system), Output(system), orders - 1)?;
+    let grad = jacobian(&series, x)?;
+    let mut g = vec![0.0; n * m];
+    system.input_fields(x, &mut g);
+    if g.iter().any(|v| !v.is_finite()) {
+        return Err(LieError::NonFinite {
+            quantity: "input fields",
+            point: x.to_vec(),
+        });
+    }
+    let g = DMatrix::from_column_slice(n, m, &g);
+    let mut values = Vec::with_capacity(orders);
+    let mut terms = Vec::with_capacity(orders);
+    for k in 0..orders {
+        let rows = grad.rows(k * p, p);
+        values.push(rows * &g);
+        terms.push(rows.abs() * g.abs());
+    }
+    Ok(InputReach { values, terms })
+}
+
+/// The relative degree of one output and the evidence.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OutputDegree {
+    /// The output's name.
+    pub output: String,
+    /// The generic relative degree rᵢ (L_g L_f^(r−1) hᵢ ≢ 0, L_g L_f^k hᵢ ≡ 0 for k < r − 1),
+    /// or `None` when no input reaches the output (all orders below n vanish identically).
+    pub relative_degree: Option<usize>,
+    /// The samples where L_g L_f^(r−1) hᵢ vanishes although not identically: the relative
+    /// degree is not defined there (e.g. x₁ x₄ = 0 for the ball and beam).
+    pub not_well_defined: Vec<SingularSample>,
+    /// The smallest zero-test ratio of L_g L_f^(r−1) hᵢ over the other samples: how far the
+    /// decision "not zero" is from the threshold.
+    pub margin: f64,
+}
+
+/// Relative degrees of all outputs, decided over samples.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RelativeDegreeReport {
+    /// The system's name.
+    pub system: String,
+    /// One entry per output.
+    pub outputs: Vec<OutputDegree>,
+    /// The vector relative degree (r₁, …, r_p) when every output has one.
+    pub vector: Option<Vec<usize>>,
+    /// Samples drawn.
+    pub samples: usize,
+    /// Samples skipped (model not finite there).
+    pub skipped: usize,
+    /// The settings.
+    pub config: AnalysisConfig,
+}
+
+/// The relative degree of every output of `system` (Isidori 1995, §1.2 and §5.1): rᵢ is the
+/// first k ≥ 1 with L_g L_f^(k−1) hᵢ not identically zero, decided with the zero test of
+/// [`AnalysisConfig`] at every sample; orders up to n are examined.
+pub fn relative_degree<Sys: ControlAffine>(
+    system: &Sys,
+    config: &AnalysisConfig,
+) -> Result<RelativeDegreeReport> {
+    let signature = system.signature();
+    let (n, p) = (signature.n(), signature.p());
+    let evaluated = over_samples(system, config, |x| input_reach(system, x, n))?;
+    let mut outputs = Vec::with_capacity(p);
+    for i in 0..p {
+        let degree = (0..n).find(|&k| {
+            evaluated
+                .values
+                .iter()
+                .any(|(_, _, reach)| !config.vanishes(reach.ratio(k, i), 1.0))
+        });
+        let mut not_well_defined = Vec::new();
+        let mut margin = f64::INFINITY;
+        if let Some(k) = degree {
+            for (index, x, reach) in &evaluated.values {
+                let ratio = reach.ratio(k, i);
+                if config.vanishes(ratio, 1.0) {
+                    not_well_defined.push(SingularSample {
+                        index: *index,
+                        point: x.clone(),
+                        value: ratio,
+                    });
+                } else {
+                    margin = margin.min(ratio);
+                }
+            }
+        }
+        outputs.push(OutputDegree {
+            output: signature.outputs()[i].clone(),
+            relative_degree: degree.map(|k| k + 1),
+            not_well_defined,
+            margin,
+        });
+    }
+    let vector = outputs.iter().map(|o| o.relative_degree).collect();
+    Ok(RelativeDegreeReport {
+        system: signature.name().to_string(),
+        outputs,
+        vector,
+        samples: evaluated.total,
+        skipped: evaluated.skipped,
+        config: *config,
+    })
+}
+
+impl fmt::Display for RelativeDegreeReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "relative degrees of {} ({} samples, {} skipped, zero test {:.0e}):",
+            self.system,
+            self.samples,
+            self.skipped,
+            self.config.zero_rtol()
+        )?;
+        for o in &self.outputs {
+            match o.relative_degree {
+                Some(r) => write!(f, "  {}: r = {r} (margin {:.2e})", o.output, o.margin)?,
+                None => write!(f, "  {}: no input reaches it", o.output)?,
+            }
+            if o.not_well_defined.is_empty() {
+                writeln!(f)?;
+            } else {
+                writeln!(f, ", not defined at {} samples", o.not_well_defined.len())?;
+            }
+        }
+        match &self.vector {
+            Some(v) => writeln!(
+                f,
+                "  vector relative degree {v:?}, sum {}",
+                v.iter().sum::<usize>()
+            ),
+            None => writeln!(f, "  no vector relative degree"),
+        }
+    }
+}
