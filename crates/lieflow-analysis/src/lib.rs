@@ -8,12 +8,14 @@
 //!
 //! - [`relative_degree`]: rᵢ = first k with L_g L_f^(k−1) hᵢ ≢ 0, and where it is not defined.
 //! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
+//! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
 
 mod config;
 mod decoupling;
 mod error;
 mod relative_degree;
 mod samples;
+mod static_feedback;
 
 pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
@@ -22,3 +24,4 @@ pub use relative_degree::{
     InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
 };
 pub use samples::SingularSample;
+pub use static_feedback::StaticDecoupling;
