@@ -32,6 +32,36 @@ fn central_difference(map: &impl SmoothMap, x: &[f64], v: &[f64], delta: f64) ->
         .collect()
 }
 
+/// ẋ = x² on ℝ.
+struct Square;
+
+impl SmoothMap for Square {
+    fn dim_in(&self) -> usize {
+        1
+    }
+    fn dim_out(&self) -> usize {
+        1
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0] * x[0];
+    }
+}
+
+/// h(x) = x on ℝ.
+struct Identity;
+
+impl SmoothMap for Identity {
+    fn dim_in(&self) -> usize {
+        1
+    }
+    fn dim_out(&self) -> usize {
+        1
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0];
+    }
+}
+
 /// A linear system ẋ = A x + B u, y = C x of dimension 4, from 4·4 + 4·2 + 2·4 numbers.
 struct Linear {
     a: DMatrix<f64>,
@@ -124,10 +154,9 @@ proptest! {
         for (a, b) in fg.iter().zip(&gf) {
             prop_assert!((a + b).abs() <= 1e-14 * (1.0 + a.abs()));
         }
-        let term = |a: &dyn Fn() -> Vec<f64>| a();
-        let t1 = term(&|| eval_at(&LieBracket::new(&f, LieBracket::new(&g1, &g2).expect("b")).expect("b"), &x).expect("v"));
-        let t2 = term(&|| eval_at(&LieBracket::new(&g1, LieBracket::new(&g2, &f).expect("b")).expect("b"), &x).expect("v"));
-        let t3 = term(&|| eval_at(&LieBracket::new(&g2, LieBracket::new(&f, &g1).expect("b")).expect("b"), &x).expect("v"));
+        let t1 = eval_at(&LieBracket::new(&f, LieBracket::new(&g1, &g2).expect("b")).expect("b"), &x).expect("v");
+        let t2 = eval_at(&LieBracket::new(&g1, LieBracket::new(&g2, &f).expect("b")).expect("b"), &x).expect("v");
+        let t3 = eval_at(&LieBracket::new(&g2, LieBracket::new(&f, &g1).expect("b")).expect("b"), &x).expect("v");
         let scale = t1.iter().chain(&t2).chain(&t3).fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..3 {
             prop_assert!((t1[i] + t2[i] + t3[i]).abs() <= 1e-13 * scale, "Jacobi residual at {i}");
@@ -179,15 +208,16 @@ proptest! {
         entries in prop::collection::vec(-1.0..1.0f64, 32),
         x in prop::collection::vec(-1.0..1.0f64, 4),
     ) {
-        // L_f^k h = C A^k x, L_g L_f^k h = C A^k B, ad_f^k b = (−A)^k b.
+        // L_f^k h = C A^k x, L_g L_f^k h = C A^k B, ad_f^k b = (−A)^k b, up to the largest
+        // order of the Taylor path (all four jet capacities).
         let system = Linear::new(&entries);
         let xv = DVector::from_column_slice(&x);
-        let lie = lie_derivatives(&system, &x, 12, Path::Taylor).expect("lie");
-        let mixed = mixed_lie_derivatives(&system, &x, 12, Path::Taylor).expect("mixed");
-        let ad = ad_sequence(&system, &x, 12, Path::Taylor).expect("ad");
+        let lie = lie_derivatives(&system, &x, 31, Path::Taylor).expect("lie");
+        let mixed = mixed_lie_derivatives(&system, &x, 31, Path::Taylor).expect("mixed");
+        let ad = ad_sequence(&system, &x, 31, Path::Taylor).expect("ad");
         let mut power = DMatrix::<f64>::identity(4, 4);
         let mut neg_power = DMatrix::<f64>::identity(4, 4);
-        for k in 0..=12 {
+        for k in 0..=31 {
             let y = &system.c * &power * &xv;
             let row: Vec<f64> = lie.row(k).iter().copied().collect();
             prop_assert!(normwise_error(&row, y.as_slice()) < 1e-12, "L_f^{k} h");
@@ -197,6 +227,25 @@ proptest! {
             let e = normwise_error(ad[k].as_slice(), adk.as_slice()); prop_assert!(e < 1e-12, "ad_f^{k} g: {e:e}");
             power = &system.a * power;
             neg_power = -&system.a * neg_power;
+        }
+    }
+
+    #[test]
+    fn quadratic_flow_has_closed_form_lie_derivatives(x0 in -0.9..0.9f64) {
+        // ẋ = x², h = x: L_f^k h = k! x^(k+1), every order of both paths.
+        let f = Square;
+        let taylor = taylor::lie_derivatives(&f, &Identity, &[x0], 31).expect("taylor");
+        let nested = nested::lie_derivatives_nested(&f, &Identity, &[x0], 8).expect("nested");
+        let mut factorial = 1.0;
+        for k in 0..=31 {
+            if k > 0 {
+                factorial *= k as f64;
+            }
+            let want = factorial * x0.powi(k as i32 + 1);
+            prop_assert!((taylor[(k, 0)] - want).abs() <= 1e-13 * want.abs(), "k = {k}");
+            if k <= 8 {
+                prop_assert!((nested[(k, 0)] - want).abs() <= 1e-13 * want.abs(), "nested k = {k}");
+            }
         }
     }
 
@@ -259,8 +308,7 @@ fn errors_carry_the_numbers() -> Result<()> {
             ..
         })
     ));
-    // sqrt(1 + x3²) is fine, but ln(2 + cos x3) is not at x3 = NaN-producing points: use a
-    // model value that overflows instead — exp(0.3·x1) at x1 = 1e4.
+    // A model value that overflows, exp(0.3·x1) at x1 = 1e4, is reported, not returned.
     assert!(matches!(
         lie_derivatives(&stress, &[1e4, 0.0, 0.0], 2, Path::Taylor),
         Err(LieError::NonFinite { .. })

@@ -18,33 +18,21 @@ use crate::{AnalysisError, Result};
 /// the units of states and of time. An exact zero (all terms zero) always vanishes. It is
 /// *identically* zero when it vanishes at every usable sample, and the samples where a
 /// generically non-zero quantity vanishes form the reported singular set.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct AnalysisConfig {
     sampling: Sampling,
     rank: RankPolicy,
-    zero_rtol: f64,
 }
 
 impl AnalysisConfig {
-    /// The default zero-test threshold: far above AD round-off (~1e-16), far below any
-    /// genuine value.
-    pub const DEFAULT_ZERO_RTOL: f64 = 1e-10;
-
     /// At least this fraction of the samples must be usable (finite) for a verdict.
     pub const MIN_GOOD_FRACTION: f64 = 0.5;
 
     /// A validated configuration: `samples >= 1`, tolerances finite and in (0, 1).
     pub fn new(samples: usize, seed: u64, rank_rtol: f64, zero_rtol: f64) -> Result<Self> {
-        if !(zero_rtol.is_finite() && zero_rtol > 0.0 && zero_rtol < 1.0) {
-            return Err(AnalysisError::InvalidTolerance {
-                what: "zero-test tolerance",
-                value: zero_rtol,
-            });
-        }
         Ok(Self {
             sampling: Sampling::new(samples, seed)?,
-            rank: RankPolicy::new(rank_rtol)?,
-            zero_rtol,
+            rank: RankPolicy::new(rank_rtol)?.with_zero_rtol(zero_rtol)?,
         })
     }
 
@@ -74,9 +62,10 @@ impl AnalysisConfig {
         &self.rank
     }
 
-    /// The relative threshold of the zero test.
+    /// The relative threshold of the zero test (default
+    /// [`RankPolicy::DEFAULT_ZERO_RTOL`]: far above AD round-off, far below genuine values).
     pub fn zero_rtol(&self) -> f64 {
-        self.zero_rtol
+        self.rank.zero_rtol()
     }
 
     /// Whether `good` usable samples of `total` suffice for a verdict.
@@ -95,16 +84,6 @@ impl AnalysisConfig {
 
     /// Whether Σₗ aₗ bₗ = `value` vanishes relative to the terms Σₗ |aₗ| |bₗ| = `terms`.
     pub fn vanishes(&self, value: f64, terms: f64) -> bool {
-        value.abs() <= self.zero_rtol * terms
-    }
-}
-
-impl Default for AnalysisConfig {
-    fn default() -> Self {
-        Self {
-            sampling: Sampling::default(),
-            rank: RankPolicy::default(),
-            zero_rtol: Self::DEFAULT_ZERO_RTOL,
-        }
+        self.rank.vanishes(value, terms)
     }
 }

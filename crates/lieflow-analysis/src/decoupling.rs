@@ -3,7 +3,9 @@
 
 use std::fmt;
 
-use lieflow_core::{ControlAffine, LieError, Path, lie_derivatives, majority, numerical_rank};
+use lieflow_core::{
+    ControlAffine, LieError, Path, lie_derivatives, majority, numerical_rank_with_terms,
+};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -80,32 +82,24 @@ pub struct DecouplingReport {
     pub skipped: usize,
 }
 
-/// The rank of A(x) with unit-free scaling: entries that pass the zero test are set to zero,
-/// each row is divided by the largest size of its terms, each column normalised.
+/// The rank of A(x) with unit-free scaling: each row is divided by the largest size of its
+/// terms, entries that pass the zero test count as zero, each row is then normalised.
 fn decoupling_rank(
     a: &DMatrix<f64>,
     terms: &DMatrix<f64>,
     config: &AnalysisConfig,
 ) -> std::result::Result<lieflow_core::RankReport, LieError> {
     let (p, m) = a.shape();
-    let cleaned = DMatrix::from_fn(p, m, |i, j| {
-        if config.vanishes(a[(i, j)], terms[(i, j)]) {
-            0.0
-        } else {
-            a[(i, j)]
-        }
-    });
     let row_scales: Vec<f64> = (0..p)
         .map(|i| {
             let s = terms.row(i).amax();
             if s > 0.0 { s } else { 1.0 }
         })
         .collect();
-    // numerical_rank takes the vectors as columns: the rows of A are the outputs' covectors,
-    // so scale them as "states" of the transposed matrix.
-    let transposed = cleaned.transpose();
-    let column_form = DMatrix::from_fn(m, p, |j, i| transposed[(j, i)] / row_scales[i]);
-    numerical_rank(&column_form, &vec![1.0; m], config.rank_policy())
+    // The rows of A (the outputs' covectors) become the columns of the vectors ranked.
+    let covectors = DMatrix::from_fn(m, p, |j, i| a[(i, j)] / row_scales[i]);
+    let sizes = DMatrix::from_fn(m, p, |j, i| terms[(i, j)] / row_scales[i]);
+    numerical_rank_with_terms(&covectors, &sizes, &vec![1.0; m], config.rank_policy())
 }
 
 /// The decoupling matrix of `system` over its samples, using its relative degrees.

@@ -8,14 +8,6 @@ pub enum AnalysisError {
     /// An error of the engine (dimensions, orders, non-finite model values, …).
     #[error(transparent)]
     Engine(#[from] LieError),
-    /// A tolerance outside (0, 1).
-    #[error("invalid {what} {value}: must be finite and in (0, 1)")]
-    InvalidTolerance {
-        /// Which tolerance.
-        what: &'static str,
-        /// Its value.
-        value: f64,
-    },
     /// Too many samples had to be skipped (the model was not finite there) for a verdict.
     #[error(
         "only {good} of {total} samples are usable (at least {needed} needed): the model is not finite on most of its domain"

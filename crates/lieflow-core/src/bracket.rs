@@ -3,7 +3,7 @@
 use num_dual::Dual;
 use num_traits::Zero;
 
-use crate::map::vector_field_dim;
+use crate::map::{check_finite, check_point, vector_field_dim};
 use crate::{LieError, Result, Scalar, SmoothMap};
 
 /// The Lie bracket of two vector fields on ℝⁿ,
@@ -75,6 +75,34 @@ pub(crate) fn bracket_at<S: Scalar>(
     for ((o, a), b) in out.iter_mut().zip(&dy_x).zip(&dx_y) {
         *o = a.eps - b.eps;
     }
+}
+
+/// [X, Y](x) and the size of the terms behind each component, |DY·X|ᵢ + |DX·Y|ᵢ: a bracket
+/// that vanishes identically comes out as round-off of that size.
+pub fn bracket_with_terms(
+    x_field: &impl SmoothMap,
+    y_field: &impl SmoothMap,
+    x: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    LieBracket::new(x_field, y_field)?;
+    check_point(x, x_field.dim_in())?;
+    let n = x.len();
+    let mut xv = vec![0.0; n];
+    let mut yv = vec![0.0; n];
+    x_field.eval(x, &mut xv);
+    y_field.eval(x, &mut yv);
+    let mut dy_x = vec![Dual::<f64>::zero(); n];
+    let mut dx_y = vec![Dual::<f64>::zero(); n];
+    y_field.eval(&seed(x, &xv), &mut dy_x);
+    x_field.eval(&seed(x, &yv), &mut dx_y);
+    let value: Vec<f64> = dy_x.iter().zip(&dx_y).map(|(a, b)| a.eps - b.eps).collect();
+    let terms: Vec<f64> = dy_x
+        .iter()
+        .zip(&dx_y)
+        .map(|(a, b)| a.eps.abs() + b.eps.abs())
+        .collect();
+    check_finite(&value, "Lie bracket", x)?;
+    Ok((value, terms))
 }
 
 /// The dual point x + ε v.

@@ -2,18 +2,29 @@
 
 use nalgebra::DMatrix;
 
-use crate::distribution::{RankPolicy, RankReport, numerical_rank};
+use crate::distribution::{RankPolicy, RankReport, numerical_rank_with_terms};
 use crate::{FieldFamily, LieError, LieWord, MAX_BRACKET_DEPTH, Result};
 
 /// The values of `words` at `x`, one column per word (n × k).
 pub fn span_at<F: FieldFamily>(family: &F, words: &[LieWord], x: &[f64]) -> Result<DMatrix<f64>> {
+    Ok(span_with_terms_at(family, words, x)?.0)
+}
+
+/// The values of `words` at `x` and the sizes of their terms (see
+/// [`LieWord::eval_with_terms`]), one column per word.
+pub fn span_with_terms_at<F: FieldFamily>(
+    family: &F,
+    words: &[LieWord],
+    x: &[f64],
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let mut columns = DMatrix::zeros(family.dim(), words.len());
+    let mut terms = DMatrix::zeros(family.dim(), words.len());
     for (j, w) in words.iter().enumerate() {
-        columns
-            .column_mut(j)
-            .copy_from_slice(&w.eval_at(family, x)?);
+        let (v, t) = w.eval_with_terms(family, x)?;
+        columns.column_mut(j).copy_from_slice(&v);
+        terms.column_mut(j).copy_from_slice(&t);
     }
-    Ok(columns)
+    Ok((columns, terms))
 }
 
 /// Whether Δ = span{words} is involutive at a point, and the evidence.
@@ -38,21 +49,22 @@ pub fn involutivity_at<F: FieldFamily>(
     scales: &[f64],
     policy: &RankPolicy,
 ) -> Result<InvolutivityReport> {
-    let base = span_at(family, words, x)?;
-    let span = numerical_rank(&base, scales, policy)?;
+    let base = span_with_terms_at(family, words, x)?;
+    let span = numerical_rank_with_terms(&base.0, &base.1, scales, policy)?;
     let mut all = base.clone();
     let mut escaping_pairs = Vec::new();
     for a in 0..words.len() {
         for b in a + 1..words.len() {
             let w = LieWord::bracket(words[a].clone(), words[b].clone());
-            let v = w.eval_at(family, x)?;
-            if numerical_rank(&with_column(&base, &v), scales, policy)?.rank > span.rank {
+            let (v, t) = w.eval_with_terms(family, x)?;
+            let one = (with_column(&base.0, &v), with_column(&base.1, &t));
+            if numerical_rank_with_terms(&one.0, &one.1, scales, policy)?.rank > span.rank {
                 escaping_pairs.push((a, b));
             }
-            all = with_column(&all, &v);
+            all = (with_column(&all.0, &v), with_column(&all.1, &t));
         }
     }
-    let augmented = numerical_rank(&all, scales, policy)?;
+    let augmented = numerical_rank_with_terms(&all.0, &all.1, scales, policy)?;
     Ok(InvolutivityReport {
         involutive: augmented.rank == span.rank,
         span,
@@ -81,11 +93,12 @@ pub struct ClosureReport {
 
 /// The smallest involutive distribution Δ* containing span{generators}, decided at `points`.
 ///
-/// Brackets of pairs of basis words are examined breadth first (shallow words first); a
-/// bracket joins the basis when it raises the rank at a strict majority of the points. The
+/// Brackets of pairs of basis words are examined shallowest first; a bracket joins the basis
+/// when it raises the rank at a strict majority of the points (ranks decided with
+/// [`numerical_rank_with_terms`], so brackets that vanish identically do not count). The
 /// search ends when every bracket of basis words lies in the span (Δ* found: the span is
-/// involutive), when the rank reaches n, or when words would exceed `max_depth`
-/// (`complete = false`). For a regular distribution span{all iterated brackets} is Δ*, and
+/// involutive), when the rank is n at enough points that no word can raise it further, or
+/// when words would exceed `max_depth` (`complete = false`). For a regular distribution span{all iterated brackets} is Δ*, and
 /// brackets of the basis words suffice by bilinearity and the Jacobi identity.
 pub fn involutive_closure<F: FieldFamily>(
     family: &F,
@@ -124,17 +137,19 @@ pub fn ideal_closure<F: FieldFamily>(
     }
     let n = family.dim();
     let mut basis: Vec<LieWord> = Vec::new();
-    let mut spans: Vec<DMatrix<f64>> = vec![DMatrix::zeros(n, 0); points.len()];
+    let empty = (DMatrix::zeros(n, 0), DMatrix::zeros(n, 0));
+    let mut spans: Vec<(DMatrix<f64>, DMatrix<f64>)> = vec![empty; points.len()];
     let mut ranks = vec![0usize; points.len()];
     let mut queue: Vec<LieWord> = generators.to_vec();
     let mut complete = true;
-    let mut next = 0;
-    while next < queue.len() {
-        let candidate = queue[next].clone();
-        next += 1;
-        if ranks.iter().all(|&r| r == n) {
+    // Examine the shallowest waiting word first (ties in the order found).
+    while let Some(next) = (0..queue.len()).min_by_key(|&i| queue[i].depth()) {
+        // A word can only raise the rank where it is below n: once those points are no
+        // majority, no word can win the vote.
+        if 2 * ranks.iter().filter(|&&r| r < n).count() <= points.len() {
             break;
         }
+        let candidate = queue.remove(next);
         if candidate.depth() > max_depth {
             complete = false;
             continue;
@@ -142,10 +157,10 @@ pub fn ideal_closure<F: FieldFamily>(
         let mut raised = Vec::with_capacity(points.len());
         let mut grown = Vec::with_capacity(points.len());
         for (x, span) in points.iter().zip(&spans) {
-            let s = with_column(span, &candidate.eval_at(family, x)?);
-            let r = numerical_rank(&s, scales, policy)?.rank;
+            let (v, t) = candidate.eval_with_terms(family, x)?;
+            let s = (with_column(&span.0, &v), with_column(&span.1, &t));
+            raised.push(numerical_rank_with_terms(&s.0, &s.1, scales, policy)?.rank);
             grown.push(s);
-            raised.push(r);
         }
         let votes = raised.iter().zip(&ranks).filter(|(r, old)| r > old).count();
         if 2 * votes > points.len() {
@@ -167,7 +182,7 @@ pub fn ideal_closure<F: FieldFamily>(
     let mut min_gap = f64::INFINITY;
     for (span, &r) in spans.iter().zip(&ranks) {
         if r == dim {
-            min_gap = min_gap.min(numerical_rank(span, scales, policy)?.gap);
+            min_gap = min_gap.min(numerical_rank_with_terms(&span.0, &span.1, scales, policy)?.gap);
         }
     }
     Ok(ClosureReport {

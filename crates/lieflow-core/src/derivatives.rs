@@ -42,6 +42,7 @@ pub fn mixed_lie_derivatives<Sys: ControlAffine>(
     let signature = system.signature();
     let (p, m) = (signature.p(), signature.m());
     check_point(x, signature.n())?;
+    path.check_order(order)?;
     let (f, h) = (Drift(system), Output(system));
     let mut tables = vec![DMatrix::zeros(p, m); order + 1];
     for j in 0..m {
@@ -68,22 +69,43 @@ pub fn ad_sequence<Sys: ControlAffine>(
 ) -> Result<Vec<DMatrix<f64>>> {
     let signature = system.signature();
     let (n, m) = (signature.n(), signature.m());
+    check_point(x, n)?;
+    path.check_order(order)?;
+    if n == 0 {
+        return Ok(vec![DMatrix::zeros(0, m); order + 1]);
+    }
     let f = Drift(system);
-    let mut tables = vec![DMatrix::zeros(n, m); order + 1];
     match path {
-        Path::Taylor => {
-            tables = taylor::ad_stacked(&f, &StackedInputFields(system), x, order)?;
-        }
+        Path::Taylor => taylor::ad_stacked(&f, &StackedInputFields(system), x, order),
         Path::Nested => {
+            let mut tables = vec![DMatrix::zeros(n, m); order + 1];
             for j in 0..m {
                 let column = nested::ad_nested(&f, &InputField::new(system, j)?, x, order)?;
                 for (k, table) in tables.iter_mut().enumerate() {
                     table.column_mut(j).copy_from(&column.column(k));
                 }
             }
+            Ok(tables)
         }
     }
-    Ok(tables)
+}
+
+impl Path {
+    /// The largest order this path computes.
+    pub fn max_order(self) -> usize {
+        match self {
+            Path::Taylor => taylor::TAYLOR_MAX_ORDER,
+            Path::Nested => nested::NESTED_MAX_ORDER,
+        }
+    }
+
+    fn check_order(self, order: usize) -> Result<()> {
+        let path = match self {
+            Path::Taylor => "taylor",
+            Path::Nested => "nested",
+        };
+        crate::map::check_order(order, self.max_order(), path)
+    }
 }
 
 /// All input fields of a system stacked into one map ℝⁿ → ℝⁿᵐ (column-major), so the Taylor

@@ -18,32 +18,61 @@ use crate::{LieError, Result};
 /// ```
 ///
 /// The default `rtol = 1e-9` leaves seven orders of magnitude between the round-off of exact
-/// AD values (~1e-16) and the smallest singular value accepted as non-zero. The report gives
-/// the gap σ_r / σ_{r+1} so the margin of every decision is visible.
+/// AD values (~1e-16) and the smallest singular value accepted as non-zero. Normalising a
+/// column of pure round-off would make it count; vectors that are sums of cancelling terms
+/// (brackets) therefore go through [`numerical_rank_with_terms`], which zeroes such entries
+/// first. The report gives the gap σ_r / σ_{r+1} so the margin of every decision is visible.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RankPolicy {
     rtol: f64,
+    zero_rtol: f64,
 }
 
 impl RankPolicy {
-    /// The default relative threshold.
+    /// The default relative threshold of singular values.
     pub const DEFAULT_RTOL: f64 = 1e-9;
+    /// The default threshold of the zero test of entries (see [`numerical_rank_with_terms`]).
+    pub const DEFAULT_ZERO_RTOL: f64 = 1e-10;
 
-    /// A policy with relative threshold `rtol`, finite and in (0, 1).
+    /// A policy with relative threshold `rtol`, finite and in (0, 1), and the default zero
+    /// test.
     pub fn new(rtol: f64) -> Result<Self> {
-        if rtol.is_finite() && rtol > 0.0 && rtol < 1.0 {
-            Ok(Self { rtol })
-        } else {
-            Err(LieError::InvalidTolerance {
-                what: "rank tolerance",
-                value: rtol,
-            })
-        }
+        Ok(Self {
+            rtol: check_tolerance("rank tolerance", rtol)?,
+            zero_rtol: Self::DEFAULT_ZERO_RTOL,
+        })
     }
 
-    /// The relative threshold.
+    /// The same policy with the zero-test threshold `zero_rtol`, finite and in (0, 1).
+    pub fn with_zero_rtol(self, zero_rtol: f64) -> Result<Self> {
+        Ok(Self {
+            zero_rtol: check_tolerance("zero-test tolerance", zero_rtol)?,
+            ..self
+        })
+    }
+
+    /// The relative threshold of singular values.
     pub fn rtol(&self) -> f64 {
         self.rtol
+    }
+
+    /// The threshold of the zero test: an entry v computed as a sum of terms of total size t
+    /// is taken as zero when |v| ≤ zero_rtol · t.
+    pub fn zero_rtol(&self) -> f64 {
+        self.zero_rtol
+    }
+
+    /// Whether a value whose terms have total size `terms` vanishes.
+    pub fn vanishes(&self, value: f64, terms: f64) -> bool {
+        value.abs() <= self.zero_rtol * terms
+    }
+}
+
+fn check_tolerance(what: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 && value < 1.0 {
+        Ok(value)
+    } else {
+        Err(LieError::InvalidTolerance { what, value })
     }
 }
 
@@ -51,6 +80,7 @@ impl Default for RankPolicy {
     fn default() -> Self {
         Self {
             rtol: Self::DEFAULT_RTOL,
+            zero_rtol: Self::DEFAULT_ZERO_RTOL,
         }
     }
 }
@@ -66,6 +96,28 @@ pub struct RankReport {
     pub threshold: f64,
     /// σ_r / σ_{r+1}: how clearly the rank is separated (∞ when σ_{r+1} = 0 or r is full).
     pub gap: f64,
+}
+
+/// The numerical rank of vectors computed as sums of terms (Lie brackets, for which
+/// [`crate::LieWord::eval_with_terms`] gives the sizes): entry (i, j) is first set to zero
+/// when |vᵢⱼ| ≤ zero_rtol · termsᵢⱼ — a bracket that vanishes identically comes out of
+/// floating point as round-off of the size of its cancelling terms, and must not count as a
+/// direction after the columns are normalised. Then as [`numerical_rank`].
+pub fn numerical_rank_with_terms(
+    vectors: &DMatrix<f64>,
+    terms: &DMatrix<f64>,
+    scales: &[f64],
+    policy: &RankPolicy,
+) -> Result<RankReport> {
+    if terms.shape() != vectors.shape() {
+        return Err(LieError::DimensionMismatch {
+            what: "term sizes of a span",
+            expected: vectors.len(),
+            found: terms.len(),
+        });
+    }
+    let cleaned = vectors.zip_map(terms, |v, t| if policy.vanishes(v, t) { 0.0 } else { v });
+    numerical_rank(&cleaned, scales, policy)
 }
 
 /// The numerical rank of the columns of `vectors` (n × k) under `policy`, with state scales

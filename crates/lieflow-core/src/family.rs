@@ -37,7 +37,7 @@ impl<Sys: ControlAffine> FieldFamily for SystemFields<'_, Sys> {
     fn name(&self, i: usize) -> String {
         match i {
             0 => "f".to_string(),
-            j => format!("g_{}", self.0.signature().inputs()[j - 1]),
+            j => input_name(self.0, j - 1),
         }
     }
     fn eval<S: Scalar>(&self, i: usize, x: &[S], out: &mut [S]) {
@@ -61,9 +61,17 @@ impl<Sys: ControlAffine> FieldFamily for InputFields<'_, Sys> {
         self.0.signature().m()
     }
     fn name(&self, i: usize) -> String {
-        format!("g_{}", self.0.signature().inputs()[i])
+        input_name(self.0, i)
     }
     fn eval<S: Scalar>(&self, i: usize, x: &[S], out: &mut [S]) {
         self.0.input_field(i, x, out);
+    }
+}
+
+/// `g_<input name>`, or `X<j>` for an index that is not an input.
+fn input_name(system: &impl ControlAffine, j: usize) -> String {
+    match system.signature().inputs().get(j) {
+        Some(name) => format!("g_{name}"),
+        None => format!("X{j}"),
     }
 }

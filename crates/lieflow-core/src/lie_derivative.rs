@@ -4,8 +4,8 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::vector_field_dim;
-use crate::{LieError, Result, Scalar, SmoothMap};
+use crate::map::check_field_and_map;
+use crate::{Result, Scalar, SmoothMap};
 
 /// The Lie derivative of `function` (h: ℝⁿ → ℝᵖ) along `field` (X: ℝⁿ → ℝⁿ):
 ///
@@ -27,14 +27,7 @@ pub struct LieDerivative<X, H> {
 impl<X: SmoothMap, H: SmoothMap> LieDerivative<X, H> {
     /// L_X h; `field` must be a vector field on the domain of `function`.
     pub fn new(field: X, function: H) -> Result<Self> {
-        let n = vector_field_dim(&field, "the field of a Lie derivative")?;
-        if function.dim_in() != n {
-            return Err(LieError::DimensionMismatch {
-                what: "domain of the differentiated function",
-                expected: n,
-                found: function.dim_in(),
-            });
-        }
+        check_field_and_map(&field, &function, "the field of a Lie derivative")?;
         Ok(Self { field, function })
     }
 }

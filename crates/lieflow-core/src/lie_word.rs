@@ -2,9 +2,10 @@
 
 use std::fmt;
 
+use crate::bracket::bracket_with_terms;
 use crate::map::{check_finite, check_point};
 use crate::nested::{MaxNesting, Nesting};
-use crate::{FieldFamily, LieError, Result};
+use crate::{FieldFamily, LieError, Result, Scalar, SmoothMap};
 
 /// The deepest bracket the engine evaluates: a word of depth d nests d dual levels.
 pub const MAX_BRACKET_DEPTH: usize = 8;
@@ -65,6 +66,28 @@ impl LieWord {
         Ok(out)
     }
 
+    /// The value of the word at `x` and the size of the terms behind each component: for a
+    /// bracket [a, b], |Db·a|ᵢ + |Da·b|ᵢ (see [`crate::bracket_with_terms`]); for a
+    /// generator, |Xᵢ(x)|. Feed both to [`crate::numerical_rank_with_terms`].
+    pub fn eval_with_terms<F: FieldFamily>(
+        &self,
+        family: &F,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.check(family)?;
+        match self {
+            Self::Generator(_) => {
+                let v = self.eval_at(family, x)?;
+                let terms = v.iter().map(|c| c.abs()).collect();
+                Ok((v, terms))
+            }
+            Self::Bracket(a, b) => {
+                let (a, b) = (WordField { family, word: a }, WordField { family, word: b });
+                bracket_with_terms(&a, &b, x)
+            }
+        }
+    }
+
     /// Checks that every generator exists in `family` and the depth is supported.
     pub fn check<F: FieldFamily>(&self, family: &F) -> Result<()> {
         let depth = self.depth();
@@ -83,6 +106,24 @@ impl LieWord {
             });
         }
         Ok(())
+    }
+}
+
+/// A word of a family as a vector field (its depth checked by the caller).
+struct WordField<'a, F> {
+    family: &'a F,
+    word: &'a LieWord,
+}
+
+impl<F: FieldFamily> SmoothMap for WordField<'_, F> {
+    fn dim_in(&self) -> usize {
+        self.family.dim()
+    }
+    fn dim_out(&self) -> usize {
+        self.family.dim()
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        MaxNesting::word(self.family, self.word, x, out);
     }
 }
 

@@ -45,6 +45,33 @@ pub fn vector_field_dim(map: &impl SmoothMap, what: &'static str) -> Result<usiz
     }
 }
 
+/// Checks that `field` is a vector field on ℝⁿ and that `map` is defined on the same ℝⁿ;
+/// returns n. `what` names the field in the error.
+pub fn check_field_and_map(
+    field: &impl SmoothMap,
+    map: &impl SmoothMap,
+    what: &'static str,
+) -> Result<usize> {
+    let n = vector_field_dim(field, what)?;
+    if map.dim_in() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "domain of the differentiated map",
+            expected: n,
+            found: map.dim_in(),
+        });
+    }
+    Ok(n)
+}
+
+/// Checks `order <= max` for the engine path `path`.
+pub(crate) fn check_order(order: usize, max: usize, path: &'static str) -> Result<()> {
+    if order > max {
+        Err(LieError::OrderTooHigh { order, max, path })
+    } else {
+        Ok(())
+    }
+}
+
 /// Checks that a point has `n` components, all finite.
 pub fn check_point(x: &[f64], n: usize) -> Result<()> {
     if x.len() != n {

@@ -4,8 +4,8 @@
 //! Closures cannot be generic and a runtime order cannot choose a type, so the levels are a
 //! type-level counter: `Up<L>` handles order k by one dual level on top of `L`, which handles
 //! k − 1, down to `Base`. [`MaxNesting`] has [`NESTED_MAX_ORDER`] levels. Every order is exact;
-//! the cost of order k grows like 2ᵏ–3ᵏ, which is what the Taylor path ([`crate::taylor`])
-//! avoids.
+//! a scalar at level k has 2ᵏ parts, so the cost of order k grows exponentially, which is
+//! what the Taylor path ([`crate::taylor`]) avoids.
 
 use std::marker::PhantomData;
 
@@ -14,8 +14,8 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::{check_finite, check_point, vector_field_dim};
-use crate::{FieldFamily, LieError, LieWord, Result, Scalar, SmoothMap};
+use crate::map::{self, check_field_and_map, check_finite, check_point, vector_field_dim};
+use crate::{FieldFamily, LieWord, Result, Scalar, SmoothMap};
 
 /// The largest order of the nested-dual path (k levels for L_f^k h and ad_f^k g).
 pub const NESTED_MAX_ORDER: usize = 8;
@@ -75,14 +75,14 @@ impl<L: Nesting> Nesting for Up<L> {
             return g.eval(x, out);
         }
         // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g.
+        // Y(x) is the real part of Y(x + ε f(x)): one recursive call per level, not two.
         let n = x.len();
         let mut fx = vec![S::zero(); n];
-        let mut yx = vec![S::zero(); n];
         f.eval(x, &mut fx);
-        L::ad(f, g, k - 1, x, &mut yx);
         let mut dy_f = vec![Dual::<S>::zero(); n];
-        let mut df_y = vec![Dual::<S>::zero(); n];
         L::ad(f, g, k - 1, &seed(x, &fx), &mut dy_f);
+        let yx: Vec<S> = dy_f.iter().map(|v| v.re).collect();
+        let mut df_y = vec![Dual::<S>::zero(); n];
         f.eval(&seed(x, &yx), &mut df_y);
         for ((o, a), b) in out.iter_mut().zip(&dy_f).zip(&df_y) {
             *o = a.eps - b.eps;
@@ -94,15 +94,14 @@ impl<L: Nesting> Nesting for Up<L> {
             LieWord::Generator(i) => return family.eval(*i, x, out),
             LieWord::Bracket(a, b) => (a, b),
         };
-        // [A, B] = DB·A − DA·B.
+        // [A, B] = DB·A − DA·B; B(x) is the real part of B(x + ε A(x)).
         let n = x.len();
         let mut av = vec![S::zero(); n];
-        let mut bv = vec![S::zero(); n];
         L::word(family, a, x, &mut av);
-        L::word(family, b, x, &mut bv);
         let mut db_a = vec![Dual::<S>::zero(); n];
-        let mut da_b = vec![Dual::<S>::zero(); n];
         L::word(family, b, &seed(x, &av), &mut db_a);
+        let bv: Vec<S> = db_a.iter().map(|v| v.re).collect();
+        let mut da_b = vec![Dual::<S>::zero(); n];
         L::word(family, a, &seed(x, &bv), &mut da_b);
         for ((o, p), q) in out.iter_mut().zip(&db_a).zip(&da_b) {
             *o = p.eps - q.eps;
@@ -111,27 +110,12 @@ impl<L: Nesting> Nesting for Up<L> {
 }
 
 fn check_order(order: usize) -> Result<()> {
-    if order > NESTED_MAX_ORDER {
-        Err(LieError::OrderTooHigh {
-            order,
-            max: NESTED_MAX_ORDER,
-            path: "nested",
-        })
-    } else {
-        Ok(())
-    }
+    map::check_order(order, NESTED_MAX_ORDER, "nested")
 }
 
-/// Checks f: ℝⁿ → ℝⁿ, a map on ℝⁿ, and the point; returns n.
+/// Checks the drift, the map it acts on and the point; returns n.
 fn check_args(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
-    let n = vector_field_dim(f, "the drift")?;
-    if on.dim_in() != n {
-        return Err(LieError::DimensionMismatch {
-            what: "domain of the differentiated map",
-            expected: n,
-            found: on.dim_in(),
-        });
-    }
+    let n = check_field_and_map(f, on, "the drift")?;
     check_point(x, n)?;
     Ok(n)
 }
@@ -165,7 +149,7 @@ pub fn mixed_lie_derivatives_nested(
     order: usize,
 ) -> Result<DMatrix<f64>> {
     let n = check_args(f, h, x)?;
-    check_args(g, h, x)?;
+    check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
     let p = h.dim_out();
     let mut gx = vec![0.0; n];

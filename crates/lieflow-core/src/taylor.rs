@@ -27,7 +27,7 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::{check_finite, check_point, vector_field_dim};
+use crate::map::{self, check_field_and_map, check_finite, check_point, vector_field_dim};
 use crate::{Jet, LieError, Result, Scalar, SmoothMap};
 
 /// The largest order of the Taylor path (jets hold up to 32 coefficients).
@@ -84,7 +84,11 @@ fn factorial(k: usize) -> f64 {
 }
 
 /// L_f^k h(x₀) for k = 0..=order, row-major `[k][i]` (length (order+1)·p), generic over `T`.
-/// `order <= TAYLOR_MAX_ORDER` is the caller's duty (larger orders are clamped).
+///
+/// **Unchecked**: this is the kernel that runs inside differentiated code (a model's generic
+/// `eval`), where no error can be returned. The caller guarantees `f: ℝⁿ → ℝⁿ`,
+/// `h: ℝⁿ → ℝᵖ` and `x0.len() == n`; orders above [`TAYLOR_MAX_ORDER`] are clamped. The
+/// checked entry points are [`lie_derivatives`] and [`LieSeries`].
 pub fn lie_series<T: Scalar>(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
@@ -106,7 +110,8 @@ pub fn lie_series<T: Scalar>(
 }
 
 /// L_g L_f^k h(x₀) for k = 0..=order, row-major `[k][i]`, generic over `T`: the Taylor path
-/// run on dual numbers seeded with g(x₀).
+/// run on dual numbers seeded with g(x₀). **Unchecked** like [`lie_series`]; the checked entry
+/// point is [`mixed_lie_derivatives`].
 pub fn mixed_series<T: Scalar>(
     f: &impl SmoothMap,
     g: &impl SmoothMap,
@@ -124,7 +129,8 @@ pub fn mixed_series<T: Scalar>(
 
 /// ad_f^k g(x₀) for k = 0..=order, generic over `T`. `g` may hold several fields stacked
 /// column by column (dim_out = n·m); the result is `[k][j][component]`, length
-/// (order+1)·n·m.
+/// (order+1)·n·m. **Unchecked** like [`lie_series`] (a `dim_out` that is not a multiple of n
+/// is truncated to whole fields); the checked entry point is [`ad`].
 pub fn ad_series<T: Scalar>(
     f: &impl SmoothMap,
     g: &impl SmoothMap,
@@ -133,10 +139,10 @@ pub fn ad_series<T: Scalar>(
 ) -> Vec<T> {
     let order = order.min(TAYLOR_MAX_ORDER);
     let n = x0.len();
-    let width = g.dim_out();
     if n == 0 {
         return Vec::new();
     }
+    let width = g.dim_out() / n * n;
     with_capacity!(order, N => {
         let x = flow_jets::<T, N>(f, x0, order);
         // J(t) = ∂f/∂x (x(t)), column by column: f at the dual jets x(t) + ε e_l.
@@ -176,7 +182,7 @@ pub fn ad_series<T: Scalar>(
             }
         }
         // w(t) = Z(t) g(x(t)); ad_f^k g = k! w_k.
-        let mut gt = vec![Jet::<T, N>::zero(); width];
+        let mut gt = vec![Jet::<T, N>::zero(); g.dim_out()];
         g.eval(&x, &mut gt);
         let mut w = vec![T::zero(); (order + 1) * width];
         for k in 0..=order {
@@ -197,26 +203,12 @@ pub fn ad_series<T: Scalar>(
 }
 
 fn check_order(order: usize) -> Result<()> {
-    if order > TAYLOR_MAX_ORDER {
-        Err(LieError::OrderTooHigh {
-            order,
-            max: TAYLOR_MAX_ORDER,
-            path: "taylor",
-        })
-    } else {
-        Ok(())
-    }
+    map::check_order(order, TAYLOR_MAX_ORDER, "taylor")
 }
 
+/// Checks the drift, the map it acts on and the point; returns n.
 fn check_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
-    let n = vector_field_dim(f, "the drift")?;
-    if on.dim_in() != n {
-        return Err(LieError::DimensionMismatch {
-            what: "domain of the differentiated map",
-            expected: n,
-            found: on.dim_in(),
-        });
-    }
+    let n = check_field_and_map(f, on, "the drift")?;
     check_point(x, n)?;
     Ok(n)
 }
@@ -243,9 +235,12 @@ pub fn mixed_lie_derivatives(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    check_on(f, h, x)?;
-    check_on(g, h, x)?;
+    let n = check_on(f, h, x)?;
+    check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
+    let mut gx = vec![0.0; n];
+    g.eval(x, &mut gx);
+    check_finite(&gx, "input field", x)?;
     let values = mixed_series(f, g, h, x, order);
     check_finite(&values, "mixed Lie derivative (Taylor path)", x)?;
     Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
@@ -256,6 +251,9 @@ pub fn ad(f: &impl SmoothMap, g: &impl SmoothMap, x: &[f64], order: usize) -> Re
     let n = check_on(f, g, x)?;
     vector_field_dim(g, "the bracketed field")?;
     let all = ad_stacked(f, g, x, order)?;
+    if n == 0 {
+        return Ok(DMatrix::zeros(0, order + 1));
+    }
     Ok(DMatrix::from_fn(n, order + 1, |i, k| all[k][(i, 0)]))
 }
 
@@ -270,7 +268,10 @@ pub(crate) fn ad_stacked(
 ) -> Result<Vec<DMatrix<f64>>> {
     let n = check_on(f, g, x)?;
     check_order(order)?;
-    if n == 0 || !g.dim_out().is_multiple_of(n) {
+    if n == 0 {
+        return Ok(vec![DMatrix::zeros(0, 0); order + 1]);
+    }
+    if !g.dim_out().is_multiple_of(n) {
         return Err(LieError::DimensionMismatch {
             what: "stacked input fields",
             expected: n,
@@ -303,14 +304,7 @@ pub struct LieSeries<F, H> {
 impl<F: SmoothMap, H: SmoothMap> LieSeries<F, H> {
     /// (h, L_f h, …, L_f^order h); `order <= TAYLOR_MAX_ORDER`.
     pub fn new(f: F, h: H, order: usize) -> Result<Self> {
-        let n = vector_field_dim(&f, "the drift")?;
-        if h.dim_in() != n {
-            return Err(LieError::DimensionMismatch {
-                what: "domain of the differentiated map",
-                expected: n,
-                found: h.dim_in(),
-            });
-        }
+        check_field_and_map(&f, &h, "the drift")?;
         check_order(order)?;
         Ok(Self { f, h, order })
     }
@@ -341,14 +335,7 @@ pub struct IteratedLieDerivative<F, H> {
 impl<F: SmoothMap, H: SmoothMap> IteratedLieDerivative<F, H> {
     /// L_f^order h; `order <= TAYLOR_MAX_ORDER`.
     pub fn new(f: F, h: H, order: usize) -> Result<Self> {
-        let n = vector_field_dim(&f, "the drift")?;
-        if h.dim_in() != n {
-            return Err(LieError::DimensionMismatch {
-                what: "domain of the differentiated map",
-                expected: n,
-                found: h.dim_in(),
-            });
-        }
+        check_field_and_map(&f, &h, "the drift")?;
         check_order(order)?;
         Ok(Self { f, h, order })
     }
