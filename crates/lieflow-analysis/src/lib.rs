@@ -8,11 +8,14 @@
 //!
 //! - [`relative_degree`]: rᵢ = first k with L_g L_f^(k−1) hᵢ ≢ 0, and where it is not defined.
 //! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
+//! - [`input_state_linearizability`]: Dⱼ = span{ad_f^k g : k < j}, involutivity, the verdict
+//!   and the controllability indices.
 //! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
 
 mod config;
 mod decoupling;
 mod error;
+mod input_state;
 mod relative_degree;
 mod samples;
 mod static_feedback;
@@ -20,6 +23,7 @@ mod static_feedback;
 pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
 pub use error::{AnalysisError, Result};
+pub use input_state::{DistributionStep, InputStateReport, input_state_linearizability};
 pub use relative_degree::{
     InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
 };
