@@ -54,6 +54,16 @@ pub enum AnalysisError {
         /// Given.
         found: usize,
     },
+    /// Newton's method did not converge.
+    #[error(
+        "Newton's method did not converge in {iterations} iterations (residual {residual:.3e})"
+    )]
+    NoConvergence {
+        /// Iterations made.
+        iterations: usize,
+        /// The remaining residual.
+        residual: f64,
+    },
     /// The normal-form map is not a local diffeomorphism at generic points.
     #[error("the normal-form coordinates have Jacobian rank {rank} < {n} at generic points")]
     NotADiffeomorphism {

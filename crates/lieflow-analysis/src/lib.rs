@@ -10,12 +10,15 @@
 //! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
 //! - [`input_state_linearizability`]: Dⱼ = span{ad_f^k g : k < j}, involutivity, the verdict
 //!   and the controllability indices.
+//! - [`NormalCoordinates`], [`normal_form_report`], [`automatic_normal_coordinates`] and
+//!   [`InternalDynamics`]: the normal form, its internal and zero dynamics.
 //! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
 
 mod config;
 mod decoupling;
 mod error;
 mod input_state;
+mod normal_form;
 mod relative_degree;
 mod samples;
 mod static_feedback;
@@ -24,6 +27,10 @@ pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
 pub use error::{AnalysisError, Result};
 pub use input_state::{DistributionStep, InputStateReport, input_state_linearizability};
+pub use normal_form::{
+    InternalDynamics, NormalCoordinates, NormalFormReport, automatic_normal_coordinates,
+    normal_form_report,
+};
 pub use relative_degree::{
     InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
 };
