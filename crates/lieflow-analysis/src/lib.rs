@@ -12,8 +12,11 @@
 //!   and the controllability indices.
 //! - [`NormalCoordinates`], [`normal_form_report`], [`automatic_normal_coordinates`] and
 //!   [`InternalDynamics`]: the normal form, its internal and zero dynamics.
+//! - [`ComputedTorque`]: the preliminary feedback that makes chosen states integrators, as
+//!   (29) turns the robot's dynamics (28) into (30).
 //! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
 
+mod computed_torque;
 mod config;
 mod decoupling;
 mod error;
@@ -23,6 +26,7 @@ mod relative_degree;
 mod samples;
 mod static_feedback;
 
+pub use computed_torque::ComputedTorque;
 pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
 pub use error::{AnalysisError, Result};

@@ -50,17 +50,9 @@ impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
                 name: s.outputs()[i].clone(),
             });
         }
-        let states: Vec<&str> = s.states().iter().map(String::as_str).collect();
-        let outputs: Vec<&str> = s.outputs().iter().map(String::as_str).collect();
         let inputs: Vec<String> = (1..=s.m()).map(|j| format!("v{j}")).collect();
         let inputs: Vec<&str> = inputs.iter().map(String::as_str).collect();
-        let signature = Signature::new(
-            format!("{}_decoupled", s.name()),
-            &states,
-            &inputs,
-            &outputs,
-            s.domain().clone(),
-        )?;
+        let signature = s.with_inputs(format!("{}_decoupled", s.name()), &inputs)?;
         Ok(Self {
             system,
             degrees: degrees.to_vec(),

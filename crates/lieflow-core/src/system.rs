@@ -48,6 +48,14 @@ impl Signature {
         })
     }
 
+    /// The signature of a system derived from this one by a feedback: the same states,
+    /// outputs and domain, a new name and new inputs (e.g. `v1`, `v2`).
+    pub fn with_inputs(&self, name: impl Into<String>, inputs: &[&str]) -> Result<Self> {
+        let states: Vec<&str> = self.states.iter().map(String::as_str).collect();
+        let outputs: Vec<&str> = self.outputs.iter().map(String::as_str).collect();
+        Self::new(name, &states, inputs, &outputs, self.domain.clone())
+    }
+
     /// The system's name.
     pub fn name(&self) -> &str {
         &self.name
