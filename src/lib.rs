@@ -4,7 +4,10 @@
 //!
 //! - [`core`] (`lieflow-core`): scalars, jets, maps and systems; Lie derivatives, brackets and
 //!   distributions.
+//! - [`analysis`] (`lieflow-analysis`): relative degrees, decoupling, input-state
+//!   linearizability, normal form and zero dynamics.
 //! - [`models`] (`lieflow-models`): the Yun–Yamamoto mobile robot and textbook systems.
 
+pub use lieflow_analysis as analysis;
 pub use lieflow_core as core;
 pub use lieflow_models as models;

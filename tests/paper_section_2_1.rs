@@ -85,9 +85,9 @@ fn delta_star_has_dimension_four_one_constraint_is_holonomic() -> Result<()> {
         assert!(star.involutive, "span{{s1..s4}} not involutive at {q:?}");
         assert_eq!(star.span.rank, 4);
         assert!(
-            star.span.gap > 1e6,
+            star.span.margin > 1e6,
             "rank-4 decision margin {} at {q:?}",
-            star.span.gap
+            star.span.margin
         );
     }
     let closure = involutive_closure(&family, &w[..2], &points, &scales, &policy, 6)?;

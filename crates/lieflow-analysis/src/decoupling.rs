@@ -74,8 +74,9 @@ pub struct DecouplingReport {
     pub static_decouplable: bool,
     /// Samples where the rank is below the generic rank (value: the rank there).
     pub singular_samples: Vec<SingularSample>,
-    /// The smallest gap σ_r/σ_{r+1} at the generic samples.
-    pub min_gap: f64,
+    /// The smallest rank-decision margin (see [`lieflow_core::RankReport::margin`]) at the
+    /// generic samples.
+    pub min_margin: f64,
     /// Samples drawn.
     pub samples: usize,
     /// Samples skipped (model not finite).
@@ -129,7 +130,7 @@ pub fn decoupling<Sys: ControlAffine>(
     let ranks: Vec<usize> = evaluated.values.iter().map(|(_, _, r)| r.rank).collect();
     let generic_rank = majority(&ranks);
     let mut singular_samples = Vec::new();
-    let mut min_gap = f64::INFINITY;
+    let mut min_margin = f64::INFINITY;
     for (index, x, report) in &evaluated.values {
         if report.rank < generic_rank {
             singular_samples.push(SingularSample {
@@ -138,7 +139,7 @@ pub fn decoupling<Sys: ControlAffine>(
                 value: report.rank as f64,
             });
         } else {
-            min_gap = min_gap.min(report.gap);
+            min_margin = min_margin.min(report.margin);
         }
     }
     let (p, m) = (system.signature().p(), system.signature().m());
@@ -148,7 +149,7 @@ pub fn decoupling<Sys: ControlAffine>(
         generic_rank,
         static_decouplable: p == m && generic_rank == m,
         singular_samples,
-        min_gap,
+        min_margin,
         samples: evaluated.total,
         skipped: evaluated.skipped,
     };
@@ -172,11 +173,11 @@ impl fmt::Display for DecouplingReport {
         )?;
         writeln!(
             f,
-            "  rank drops at {} of {} samples ({} skipped); smallest gap {:.2e}",
+            "  rank drops at {} of {} samples ({} skipped); smallest margin {:.2e}",
             self.singular_samples.len(),
             self.samples,
             self.skipped,
-            self.min_gap
+            self.min_margin
         )
     }
 }

@@ -28,8 +28,8 @@ pub struct DistributionStep {
     pub rank_drops: Vec<SingularSample>,
     /// How many samples found Dⱼ not involutive.
     pub non_involutive_samples: usize,
-    /// The smallest gap σ_r/σ_{r+1} of the rank decisions at the generic samples.
-    pub min_gap: f64,
+    /// The smallest rank-decision margin at the generic samples.
+    pub min_margin: f64,
 }
 
 /// The input-state linearizability test and its evidence.
@@ -63,7 +63,7 @@ pub struct InputStateReport {
 /// Ranks and involutivity of D₁..Dₙ at one point.
 struct StepsAt {
     ranks: Vec<usize>,
-    gaps: Vec<f64>,
+    margins: Vec<f64>,
     involutive: Vec<bool>,
 }
 
@@ -100,7 +100,7 @@ fn steps_at<Sys: ControlAffine>(
         }
     }
     let mut ranks = Vec::with_capacity(n);
-    let mut gaps = Vec::with_capacity(n);
+    let mut margins = Vec::with_capacity(n);
     let mut involutive = Vec::with_capacity(n);
     // Brackets of pairs of fields, computed once for the largest Dⱼ that needs them.
     let mut pair_values: Vec<(usize, usize, Vec<f64>, Vec<f64>)> = Vec::new();
@@ -113,7 +113,7 @@ fn steps_at<Sys: ControlAffine>(
             policy,
         )?;
         ranks.push(span.rank);
-        gaps.push(span.gap);
+        margins.push(span.margin);
         if span.rank == n || j == n {
             involutive.push(true);
             continue;
@@ -144,7 +144,7 @@ fn steps_at<Sys: ControlAffine>(
     }
     Ok(StepsAt {
         ranks,
-        gaps,
+        margins,
         involutive,
     })
 }
@@ -171,7 +171,7 @@ pub fn input_state_linearizability<Sys: ControlAffine>(
             .filter(|(_, _, st)| !st.involutive[j])
             .count();
         let mut rank_drops = Vec::new();
-        let mut min_gap = f64::INFINITY;
+        let mut min_margin = f64::INFINITY;
         for (index, x, st) in &evaluated.values {
             if st.ranks[j] < dim {
                 rank_drops.push(SingularSample {
@@ -180,7 +180,7 @@ pub fn input_state_linearizability<Sys: ControlAffine>(
                     value: st.ranks[j] as f64,
                 });
             } else {
-                min_gap = min_gap.min(st.gaps[j]);
+                min_margin = min_margin.min(st.margins[j]);
             }
         }
         distributions.push(DistributionStep {
@@ -189,7 +189,7 @@ pub fn input_state_linearizability<Sys: ControlAffine>(
             involutive: 2 * non_involutive_samples < evaluated.values.len(),
             rank_drops,
             non_involutive_samples,
-            min_gap,
+            min_margin,
         });
     }
     let dims: Vec<usize> = distributions.iter().map(|d| d.dim).collect();

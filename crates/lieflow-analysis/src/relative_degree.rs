@@ -86,8 +86,9 @@ pub struct OutputDegree {
     /// The samples where L_g L_f^(r−1) hᵢ vanishes although not identically: the relative
     /// degree is not defined there (e.g. x₁ x₄ = 0 for the ball and beam).
     pub not_well_defined: Vec<SingularSample>,
-    /// The smallest zero-test ratio of L_g L_f^(r−1) hᵢ over the other samples: how far the
-    /// decision "not zero" is from the threshold.
+    /// How far the decision "L_g L_f^(r−1) hᵢ is not zero" clears the zero test at the other
+    /// samples: the smallest zero-test ratio divided by the threshold (10⁶: six orders of
+    /// magnitude to spare).
     pub margin: f64,
 }
 
@@ -138,7 +139,7 @@ pub fn relative_degree<Sys: ControlAffine>(
                         value: ratio,
                     });
                 } else {
-                    margin = margin.min(ratio);
+                    margin = margin.min(ratio / config.zero_rtol());
                 }
             }
         }

@@ -85,8 +85,8 @@ pub struct ClosureReport {
     pub ranks: Vec<usize>,
     /// The samples where the rank is below `dim` (the singular set found).
     pub singular_samples: Vec<usize>,
-    /// The smallest gap σ_r/σ_{r+1} over the generic samples: the margin of the decision.
-    pub min_gap: f64,
+    /// The smallest rank-decision margin ([`RankReport::margin`]) over the generic samples.
+    pub min_margin: f64,
     /// False if the search stopped at the depth limit with brackets still unexamined.
     pub complete: bool,
 }
@@ -179,10 +179,11 @@ pub fn ideal_closure<F: FieldFamily>(
         .filter(|(_, r)| **r < dim)
         .map(|(i, _)| i)
         .collect();
-    let mut min_gap = f64::INFINITY;
+    let mut min_margin = f64::INFINITY;
     for (span, &r) in spans.iter().zip(&ranks) {
         if r == dim {
-            min_gap = min_gap.min(numerical_rank_with_terms(&span.0, &span.1, scales, policy)?.gap);
+            min_margin =
+                min_margin.min(numerical_rank_with_terms(&span.0, &span.1, scales, policy)?.margin);
         }
     }
     Ok(ClosureReport {
@@ -190,7 +191,7 @@ pub fn ideal_closure<F: FieldFamily>(
         basis,
         ranks,
         singular_samples,
-        min_gap,
+        min_margin,
         complete,
     })
 }

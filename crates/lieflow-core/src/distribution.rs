@@ -21,7 +21,8 @@ use crate::{LieError, Result};
 /// AD values (~1e-16) and the smallest singular value accepted as non-zero. Normalising a
 /// column of pure round-off would make it count; vectors that are sums of cancelling terms
 /// (brackets) therefore go through [`numerical_rank_with_terms`], which zeroes such entries
-/// first. The report gives the gap σ_r / σ_{r+1} so the margin of every decision is visible.
+/// first. The report gives the margin of every decision (how far the singular values are from the
+/// threshold on either side).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RankPolicy {
     rtol: f64,
@@ -94,8 +95,10 @@ pub struct RankReport {
     pub singular_values: Vec<f64>,
     /// The absolute threshold rtol · σ₁ the singular values were compared with.
     pub threshold: f64,
-    /// σ_r / σ_{r+1}: how clearly the rank is separated (∞ when σ_{r+1} = 0 or r is full).
-    pub gap: f64,
+    /// How clearly the decision clears the threshold t on its closer side:
+    /// min(σ_r / t, t / σ_{r+1}) (a missing side counts as ∞). A margin of 10⁶ means a
+    /// singular value would have to move by six orders of magnitude to change the rank.
+    pub margin: f64,
 }
 
 /// The numerical rank of vectors computed as sums of terms (Lie brackets, for which
@@ -153,7 +156,7 @@ pub fn numerical_rank(
             rank: 0,
             singular_values: Vec::new(),
             threshold: 0.0,
-            gap: f64::INFINITY,
+            margin: f64::INFINITY,
         });
     }
     let mut scaled = Mat::<f64>::from_fn(n, k, |i, j| vectors[(i, j)] / scales[i]);
@@ -171,15 +174,20 @@ pub fn numerical_rank(
     let sigma_max = singular_values.first().copied().unwrap_or(0.0);
     let threshold = policy.rtol * sigma_max;
     let rank = singular_values.iter().filter(|&&s| s > threshold).count();
-    let gap = match (rank.checked_sub(1), singular_values.get(rank)) {
-        (Some(last), Some(&next)) if next > 0.0 => singular_values[last] / next,
+    let above = match rank.checked_sub(1) {
+        Some(last) => singular_values[last] / threshold,
+        None => f64::INFINITY,
+    };
+    let below = match singular_values.get(rank) {
+        Some(&next) if next > 0.0 => threshold / next,
         _ => f64::INFINITY,
     };
+    let margin = above.min(below);
     Ok(RankReport {
         rank,
         singular_values,
         threshold,
-        gap,
+        margin,
     })
 }
 
@@ -193,7 +201,7 @@ mod tests {
         let m = DMatrix::from_column_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]);
         let r = numerical_rank(&m, &[1.0; 3], &policy)?;
         assert_eq!(r.rank, 2);
-        assert!(r.gap > 1e12);
+        assert!(r.margin > 1e8);
         let zero = DMatrix::zeros(3, 2);
         assert_eq!(numerical_rank(&zero, &[1.0; 3], &policy)?.rank, 0);
         Ok(())

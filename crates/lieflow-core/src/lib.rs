@@ -63,7 +63,7 @@
 //!   exact; they agree to round-off. [`lie_derivatives`], [`mixed_lie_derivatives`] and
 //!   [`ad_sequence`] give a system's tables on either [`Path`].
 //! - [`FieldFamily`] and [`LieWord`]: iterated brackets of runtime shape, for distributions.
-//! - [`numerical_rank`] with a [`RankPolicy`] (faer SVD, unit-free scaling, the gap reported),
+//! - [`numerical_rank`] with a [`RankPolicy`] (faer SVD, unit-free scaling, the margin reported),
 //!   [`involutivity_at`], [`involutive_closure`] and [`accessibility`] (the Lie algebra rank
 //!   condition), decided over seeded [`Sampling`] points of the system's [`Domain`].
 //!

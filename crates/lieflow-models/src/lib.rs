@@ -6,8 +6,22 @@
 //! [`constraint_matrix`]) and the reduced system (30) ([`ReducedRobot`]) with either output
 //! of section 4 ([`RobotOutput`]).
 //!
+//! The full dynamics (28) of the same robot, driven by its wheel torques, is
+//! [`RobotDynamics`] (with the paper's erratum in M corrected).
+//!
 //! The catalogue holds systems with answers known from their sources, shared by tests,
-//! examples and benchmarks: [`FlexibleJoint`] and [`BallBeam`].
+//! examples and benchmarks; each type's documentation states its equations, its source and
+//! its known answers:
+//!
+//! | system | n, m, p | what it exhibits |
+//! |---|---|---|
+//! | [`FlexibleJoint`] | 4, 1, 1 | input-state linearizable, relative degree 4 = n |
+//! | [`BallBeam`] | 4, 1, 1 | not input-state linearizable; ill-defined relative degree |
+//! | [`Unicycle`] | 3, 2, 2 | drift-free, accessible, singular decoupling; one integrator fixes it |
+//! | [`BrockettIntegrator`] | 3, 2, 2 | drift-free, accessible, not involutive |
+//! | [`Pvtol`] | 6, 2, 2 | ε = 0: needs two integrators; ε ≠ 0: non-minimum phase |
+//! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics ẋ₁ = x₁ |
+//! | [`LinearSystem`] | n, m, p | ẋ = Ax + Bu, y = Cx; [`LinearSystem::controllable_chain`], [`LinearSystem::uncontrollable`] |
 //!
 //! ```
 //! use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
@@ -24,11 +38,23 @@
 //! ```
 
 mod ball_beam;
+mod brockett;
 mod constraints;
 mod flexible_joint;
+mod linear;
+mod non_minimum_phase;
+mod pvtol;
 mod robot;
+mod robot_dynamics;
+mod unicycle;
 
 pub use ball_beam::BallBeam;
+pub use brockett::BrockettIntegrator;
 pub use constraints::{ConstraintFields, constraint_matrix};
 pub use flexible_joint::FlexibleJoint;
+pub use linear::LinearSystem;
+pub use non_minimum_phase::NonMinimumPhase;
+pub use pvtol::Pvtol;
 pub use robot::{ReducedRobot, RobotOutput, RobotParams};
+pub use robot_dynamics::RobotDynamics;
+pub use unicycle::Unicycle;

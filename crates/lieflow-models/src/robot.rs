@@ -64,6 +64,29 @@ pub enum RobotOutput {
     LookAhead,
 }
 
+impl RobotOutput {
+    /// The output names: `(x1, x2)` or `(xr1, xr2)`.
+    pub(crate) fn names(self) -> &'static [&'static str] {
+        match self {
+            RobotOutput::Center => &["x1", "x2"],
+            RobotOutput::LookAhead => &["xr1", "xr2"],
+        }
+    }
+
+    /// y = h(x) on the state (x₁, x₂, θ₁, θ₂, η₁, η₂), with φ = c (θ₁ − θ₂).
+    pub(crate) fn eval<S: Scalar>(self, params: &RobotParams, x: &[S], y: &mut [S]) {
+        match self {
+            RobotOutput::Center => y.copy_from_slice(&x[..2]),
+            RobotOutput::LookAhead => {
+                let (s, c) = ((x[2] - x[3]) * params.c()).sin_cos();
+                let l = params.look_ahead;
+                y[0] = x[0] + c * l;
+                y[1] = x[1] + s * l;
+            }
+        }
+    }
+}
+
 /// The robot after the computed-torque feedback (29): system (30) of the paper,
 ///
 /// ```text
@@ -86,15 +109,11 @@ impl ReducedRobot {
             vec![-1.0, -1.0, -10.0, -10.0, -2.0, -2.0],
             vec![1.0, 1.0, 10.0, 10.0, 2.0, 2.0],
         )?;
-        let outputs: &[&str] = match output {
-            RobotOutput::Center => &["x1", "x2"],
-            RobotOutput::LookAhead => &["xr1", "xr2"],
-        };
         let signature = Signature::new(
             "robot_reduced",
             &["x1", "x2", "theta1", "theta2", "eta1", "eta2"],
             &["mu1", "mu2"],
-            outputs,
+            output.names(),
             domain,
         )?;
         Ok(Self {
@@ -142,14 +161,6 @@ impl ControlAffine for ReducedRobot {
     }
 
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        match self.output {
-            RobotOutput::Center => y.copy_from_slice(&x[..2]),
-            RobotOutput::LookAhead => {
-                let (s, c) = self.heading(x).sin_cos();
-                let l = self.params.look_ahead;
-                y[0] = x[0] + c * l;
-                y[1] = x[1] + s * l;
-            }
-        }
+        self.output.eval(&self.params, x, y);
     }
 }
