@@ -12,7 +12,7 @@ use crate::{LieError, Result, Scalar, SmoothMap};
 /// [X, Y](x) = ∂Y/∂x (x) · X(x) − ∂X/∂x (x) · Y(x),
 /// ```
 ///
-/// so that L_[X,Y] h = L_X L_Y h − L_Y L_X h and ad_f g = [f, g].
+/// so that L\_{\[X,Y\]} h = L_X L_Y h − L_Y L_X h and ad_f g = \[f, g\].
 ///
 /// **Sign convention.** This is the convention of Isidori (*Nonlinear Control Systems*, 1995,
 /// §1.2), Nijmeijer & van der Schaft (1990) and of Yun & Yamamoto (1992, §2.1); differential
@@ -77,7 +77,7 @@ pub(crate) fn bracket_at<S: Scalar>(
     }
 }
 
-/// [X, Y](x) and the size of the terms behind each component, |DY·X|ᵢ + |DX·Y|ᵢ: a bracket
+/// \[X, Y\](x) and the size of the terms behind each component, |DY·X|ᵢ + |DX·Y|ᵢ: a bracket
 /// that vanishes identically comes out as round-off of that size.
 pub fn bracket_with_terms(
     x_field: &impl SmoothMap,

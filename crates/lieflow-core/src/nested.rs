@@ -3,7 +3,7 @@
 //!
 //! Closures cannot be generic and a runtime order cannot choose a type, so the levels are a
 //! type-level counter: `Up<L>` handles order k by one dual level on top of `L`, which handles
-//! k − 1, down to `Base`. [`MaxNesting`] has [`NESTED_MAX_ORDER`] levels. Every order is exact;
+//! k − 1, down to `Base`. `MaxNesting` has [`NESTED_MAX_ORDER`] levels. Every order is exact;
 //! a scalar at level k has 2ᵏ parts, so the cost of order k grows exponentially, which is
 //! what the Taylor path ([`crate::taylor`]) avoids.
 

@@ -7,23 +7,23 @@ use lieflow_core::{ControlAffine, Domain, Result, Scalar, Signature};
 /// The defaults are those of the lieflow benchmark workloads (`shared/bench/WORKLOADS.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotParams {
-    /// Distance from each driving wheel to the axis of symmetry [m].
+    /// Distance from each driving wheel to the axis of symmetry (m).
     pub b: f64,
-    /// Distance from P₀ (the wheel-axis centre) to the mass centre [m].
+    /// Distance from P₀ (the wheel-axis centre) to the mass centre (m).
     pub d: f64,
-    /// Radius of the driving wheels [m].
+    /// Radius of the driving wheels (m).
     pub r: f64,
-    /// Mass of the platform without wheels and rotors [kg].
+    /// Mass of the platform without wheels and rotors (kg).
     pub m_c: f64,
-    /// Mass of each driving wheel with its rotor [kg].
+    /// Mass of each driving wheel with its rotor (kg).
     pub m_w: f64,
-    /// Inertia of the platform about the vertical axis through P₀ [kg m²].
+    /// Inertia of the platform about the vertical axis through P₀ (kg m²).
     pub i_c: f64,
-    /// Inertia of each wheel with rotor about the wheel axis [kg m²].
+    /// Inertia of each wheel with rotor about the wheel axis (kg m²).
     pub i_w: f64,
-    /// Inertia of each wheel with rotor about a wheel diameter [kg m²].
+    /// Inertia of each wheel with rotor about a wheel diameter (kg m²).
     pub i_m: f64,
-    /// Look-ahead distance of the reference point P_r [m].
+    /// Look-ahead distance of the reference point P_r (m).
     pub look_ahead: f64,
 }
 
