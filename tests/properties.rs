@@ -21,15 +21,29 @@ fn point3() -> impl Strategy<Value = Vec<f64>> {
     prop::collection::vec(-1.0..1.0f64, 3)
 }
 
-/// Central difference of `map` at x along v: (φ(x + δv) − φ(x − δv)) / 2δ.
+/// The fourth-order central difference of `map` at x along v,
+/// (−φ(x + 2δv) + 8φ(x + δv) − 8φ(x − δv) + φ(x − 2δv)) / 12δ, truncation error O(δ⁴).
 fn central_difference(map: &impl SmoothMap, x: &[f64], v: &[f64], delta: f64) -> Vec<f64> {
-    let shift = |s: f64| -> Vec<f64> { x.iter().zip(v).map(|(a, b)| a + s * delta * b).collect() };
-    let plus = eval_at(map, &shift(1.0)).expect("finite");
-    let minus = eval_at(map, &shift(-1.0)).expect("finite");
-    plus.iter()
-        .zip(&minus)
-        .map(|(p, m)| (p - m) / (2.0 * delta))
+    let at = |s: f64| -> Vec<f64> {
+        let shifted: Vec<f64> = x.iter().zip(v).map(|(a, b)| a + s * delta * b).collect();
+        eval_at(map, &shifted).expect("finite")
+    };
+    let (p2, p1, m1, m2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));
+    (0..p1.len())
+        .map(|i| (-p2[i] + 8.0 * p1[i] - 8.0 * m1[i] + m2[i]) / (12.0 * delta))
         .collect()
+}
+
+/// max |a − b| over the components, relative to the size of the terms of the directional
+/// derivative ∂φ·v (Σₗ |∂ₗφᵢ| |vₗ|): a derivative that nearly cancels is judged against the
+/// terms that cancel, not against its own small value.
+fn error_against_terms(a: &[f64], b: &[f64], jac: &DMatrix<f64>, v: &[f64]) -> f64 {
+    (0..a.len())
+        .map(|i| {
+            let terms: f64 = (0..v.len()).map(|l| jac[(i, l)].abs() * v[l].abs()).sum();
+            (a[i] - b[i]).abs() / terms.max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// ẋ = x² on ℝ.
@@ -118,15 +132,16 @@ proptest! {
         let stress = Stress::new().expect("system");
         let (f, h) = (Drift(&stress), Output(&stress));
         let fx = eval_at(&f, &x).expect("f");
-        let ad = eval_at(&LieDerivative::new(&f, &h).expect("L_f h"), &x).expect("value");
-        let fd = central_difference(&h, &x, &fx, 1e-5);
-        prop_assert!(normwise_error(&ad, &fd) < 1e-8, "L_f h {ad:?} vs {fd:?}");
         let jac = jacobian(&h, &x).expect("Jacobian");
+        let ad = eval_at(&LieDerivative::new(&f, &h).expect("L_f h"), &x).expect("value");
+        let fd = central_difference(&h, &x, &fx, 1e-3);
+        let err = error_against_terms(&ad, &fd, &jac, &fx);
+        prop_assert!(err < 1e-9, "L_f h {ad:?} vs {fd:?}: {err:e}");
         for l in 0..3 {
             let e: Vec<f64> = (0..3).map(|i| if i == l { 1.0 } else { 0.0 }).collect();
-            let fd = central_difference(&h, &x, &e, 1e-5);
+            let fd = central_difference(&h, &x, &e, 1e-3);
             let col: Vec<f64> = jac.column(l).iter().copied().collect();
-            prop_assert!(normwise_error(&col, &fd) < 1e-8);
+            prop_assert!(normwise_error(&col, &fd) < 1e-9, "column {l}: {col:?} vs {fd:?}");
         }
     }
 
@@ -134,13 +149,18 @@ proptest! {
     fn bracket_agrees_with_finite_differences(x in point3()) {
         let stress = Stress::new().expect("system");
         let (f, g) = (Drift(&stress), InputField::new(&stress, 1).expect("g2"));
-        let bracket = eval_at(&LieBracket::new(&f, &g).expect("[f,g]"), &x).expect("value");
+        let (bracket, terms) = lieflow::core::bracket_with_terms(&f, &g, &x).expect("[f,g]");
         let fx = eval_at(&f, &x).expect("f");
         let gx = eval_at(&g, &x).expect("g");
-        let dg_f = central_difference(&g, &x, &fx, 1e-5);
-        let df_g = central_difference(&f, &x, &gx, 1e-5);
-        let fd: Vec<f64> = dg_f.iter().zip(&df_g).map(|(a, b)| a - b).collect();
-        prop_assert!(normwise_error(&bracket, &fd) < 1e-8, "{bracket:?} vs {fd:?}");
+        let dg_f = central_difference(&g, &x, &fx, 1e-3);
+        let df_g = central_difference(&f, &x, &gx, 1e-3);
+        for i in 0..3 {
+            let fd = dg_f[i] - df_g[i];
+            prop_assert!(
+                (bracket[i] - fd).abs() <= 1e-9 * terms[i].max(1e-300),
+                "[f,g]_{i} = {} vs {fd}", bracket[i]
+            );
+        }
     }
 
     #[test]
@@ -215,18 +235,31 @@ proptest! {
         let lie = lie_derivatives(&system, &x, 31, Path::Taylor).expect("lie");
         let mixed = mixed_lie_derivatives(&system, &x, 31, Path::Taylor).expect("mixed");
         let ad = ad_sequence(&system, &x, 31, Path::Taylor).expect("ad");
+        // Errors are judged against the products of absolute values |C| |A|^k |x| etc. — the
+        // size of the terms of each entry — so that entries that nearly cancel do not fail.
+        let abs = |m: &DMatrix<f64>| m.map(f64::abs);
+        let (a_abs, b_abs, c_abs) = (abs(&system.a), abs(&system.b), abs(&system.c));
+        let x_abs = xv.map(f64::abs);
         let mut power = DMatrix::<f64>::identity(4, 4);
         let mut neg_power = DMatrix::<f64>::identity(4, 4);
+        let mut abs_power = DMatrix::<f64>::identity(4, 4);
         for k in 0..=31 {
+            let within = |got: &[f64], want: &[f64], terms: &[f64]| {
+                got.iter().zip(want).zip(terms).all(|((g, w), t)| (g - w).abs() <= 1e-12 * t.max(1e-300))
+            };
             let y = &system.c * &power * &xv;
             let row: Vec<f64> = lie.row(k).iter().copied().collect();
-            prop_assert!(normwise_error(&row, y.as_slice()) < 1e-12, "L_f^{k} h");
+            let terms = &c_abs * &abs_power * &x_abs;
+            prop_assert!(within(&row, y.as_slice(), terms.as_slice()), "L_f^{k} h: {row:?} vs {y}");
             let cab = &system.c * &power * &system.b;
-            prop_assert!(normwise_error(mixed[k].as_slice(), cab.as_slice()) < 1e-12, "L_g L_f^{k} h");
+            let terms = &c_abs * &abs_power * &b_abs;
+            prop_assert!(within(mixed[k].as_slice(), cab.as_slice(), terms.as_slice()), "L_g L_f^{k} h");
             let adk = &neg_power * &system.b;
-            let e = normwise_error(ad[k].as_slice(), adk.as_slice()); prop_assert!(e < 1e-12, "ad_f^{k} g: {e:e}");
+            let terms = &abs_power * &b_abs;
+            prop_assert!(within(ad[k].as_slice(), adk.as_slice(), terms.as_slice()), "ad_f^{k} g");
             power = &system.a * power;
             neg_power = -&system.a * neg_power;
+            abs_power = &a_abs * abs_power;
         }
     }
 

@@ -81,6 +81,8 @@ pub struct DecouplingReport {
     pub samples: usize,
     /// Samples skipped (model not finite).
     pub skipped: usize,
+    /// The settings the verdict was decided with (samples, seed, tolerances).
+    pub config: AnalysisConfig,
 }
 
 /// The rank of A(x) with unit-free scaling: each row is divided by the largest size of its
@@ -152,6 +154,7 @@ pub fn decoupling<Sys: ControlAffine>(
         min_margin,
         samples: evaluated.total,
         skipped: evaluated.skipped,
+        config: *config,
     };
     Ok((degrees_report, report))
 }

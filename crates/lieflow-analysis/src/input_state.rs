@@ -58,6 +58,8 @@ pub struct InputStateReport {
     pub samples: usize,
     /// Samples skipped (model not finite).
     pub skipped: usize,
+    /// The settings the verdict was decided with (samples, seed, tolerances).
+    pub config: AnalysisConfig,
 }
 
 /// Ranks and involutivity of D₁..Dₙ at one point.
@@ -210,6 +212,7 @@ pub fn input_state_linearizability<Sys: ControlAffine>(
         distributions,
         samples: evaluated.total,
         skipped: evaluated.skipped,
+        config: *config,
     })
 }
 

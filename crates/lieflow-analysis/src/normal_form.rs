@@ -133,6 +133,8 @@ pub struct NormalFormReport {
     pub samples: usize,
     /// Samples skipped.
     pub skipped: usize,
+    /// The settings the verdict was decided with (samples, seed, tolerances).
+    pub config: AnalysisConfig,
 }
 
 /// The rank of ∂T/∂x over the samples.
@@ -175,6 +177,7 @@ pub fn normal_form_report<Sys: ControlAffine>(
         zero_dynamics_dim: n - coordinates.linear_dim(),
         samples: evaluated.total,
         skipped: evaluated.skipped,
+        config: *config,
     })
 }
 

@@ -1,5 +1,7 @@
 //! The Lie algebra rank condition: accessibility of control systems with and without drift.
 
+use std::fmt;
+
 use crate::closure::{ClosureReport, ideal_closure};
 use crate::distribution::RankPolicy;
 use crate::{ControlAffine, FieldFamily, InputFields, LieWord, MAX_BRACKET_DEPTH, Result};
@@ -97,4 +99,34 @@ fn closed<F: FieldFamily>(
         .map(|w| w.display(family).to_string())
         .collect();
     Ok((closure, names))
+}
+
+impl fmt::Display for AccessibilityReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let algebra = match self.algebra {
+            Algebra::WithDrift => "accessibility algebra Lie{f, g}",
+            Algebra::Strong => "strong accessibility algebra (ideal of g in Lie{f, g})",
+            Algebra::InputsOnly => "Lie algebra of the input fields",
+        };
+        writeln!(
+            f,
+            "{algebra}: rank {} of n = {} ({}), basis {}",
+            self.rank,
+            self.n,
+            if self.accessible {
+                "full: accessible"
+            } else {
+                "not full"
+            },
+            self.basis.join(", ")
+        )?;
+        writeln!(
+            f,
+            "  rank below {} at {} of {} samples; smallest margin {:.2e}",
+            self.rank,
+            self.closure.singular_samples.len(),
+            self.closure.ranks.len(),
+            self.closure.min_margin
+        )
+    }
 }

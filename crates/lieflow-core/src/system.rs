@@ -56,6 +56,22 @@ impl Signature {
         Self::new(name, &states, inputs, &outputs, self.domain.clone())
     }
 
+    /// The same signature with another sampling box (one side per state).
+    pub fn with_domain(self, name: impl Into<String>, domain: Domain) -> Result<Self> {
+        if domain.dim() != self.n() {
+            return Err(LieError::DimensionMismatch {
+                what: "domain",
+                expected: self.n(),
+                found: domain.dim(),
+            });
+        }
+        Ok(Self {
+            name: name.into(),
+            domain,
+            ..self
+        })
+    }
+
     /// The system's name.
     pub fn name(&self) -> &str {
         &self.name
