@@ -49,8 +49,7 @@ impl<'a, Sys: ControlAffine> ComputedTorque<'a, Sys> {
             }
         }
         let inputs: Vec<String> = (1..=s.m()).map(|j| format!("mu{j}")).collect();
-        let inputs: Vec<&str> = inputs.iter().map(String::as_str).collect();
-        let signature = s.with_inputs(format!("{}_computed_torque", s.name()), &inputs)?;
+        let signature = s.with_inputs(format!("{}_computed_torque", s.name()), inputs)?;
         Ok(Self {
             system,
             states: states.to_vec(),

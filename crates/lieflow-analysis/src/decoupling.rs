@@ -3,8 +3,10 @@
 
 use std::fmt;
 
+use lieflow_core::taylor::{lie_series, lie_series_in, mixed_series, mixed_series_in};
 use lieflow_core::{
-    ControlAffine, LieError, Path, lie_derivatives, majority, numerical_rank_with_terms,
+    ControlAffine, Drift, InputField, LieError, Output, Path, Scalar, SmoothMap, lie_derivatives,
+    majority, numerical_rank_with_terms,
 };
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -60,6 +62,106 @@ pub fn decoupling_matrix<Sys: ControlAffine>(
     Ok(DecouplingAt { a, b, terms })
 }
 
+/// A(x) and b(x) at a point of any scalar type, from the Taylor path: the form used inside
+/// the generic evaluation of feedback laws. **Unchecked**: `degrees` has p entries, each in
+/// 1..=n, and x has n components (the callers validate them when they are built).
+pub fn decoupling_generic<Sys: ControlAffine, S: Scalar>(
+    system: &Sys,
+    degrees: &[usize],
+    x: &[S],
+) -> (DMatrix<S>, DVector<S>) {
+    decoupling_with::<AnyOrder, Sys, S>(system, degrees, x)
+}
+
+/// [`decoupling_generic`] in jets of capacity [`NESTED_FEEDBACK_CAPACITY`], for feedback laws
+/// that are themselves nested in differentiated code (the steps of the dynamic extension):
+/// relative degrees up to `NESTED_FEEDBACK_CAPACITY − 1`. One capacity per nesting level keeps
+/// the number of compiled instances of a model small.
+pub(crate) fn decoupling_nested<Sys: ControlAffine, S: Scalar>(
+    system: &Sys,
+    degrees: &[usize],
+    x: &[S],
+) -> (DMatrix<S>, DVector<S>) {
+    decoupling_with::<SmallCapacity, Sys, S>(system, degrees, x)
+}
+
+/// The jet capacity of feedback laws nested in differentiated code.
+pub const NESTED_FEEDBACK_CAPACITY: usize = 4;
+
+/// Which Taylor kernel computes L_f^k h and L_g L_f^k h.
+trait Kernel {
+    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S>;
+    fn mixed<S: Scalar>(
+        f: &impl SmoothMap,
+        g: &impl SmoothMap,
+        h: &impl SmoothMap,
+        x: &[S],
+        order: usize,
+    ) -> Vec<S>;
+}
+
+/// Any order: the capacity is chosen from the order.
+struct AnyOrder;
+
+impl Kernel for AnyOrder {
+    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S> {
+        lie_series(f, h, x, order)
+    }
+    fn mixed<S: Scalar>(
+        f: &impl SmoothMap,
+        g: &impl SmoothMap,
+        h: &impl SmoothMap,
+        x: &[S],
+        order: usize,
+    ) -> Vec<S> {
+        mixed_series(f, g, h, x, order)
+    }
+}
+
+/// One small capacity, [`NESTED_FEEDBACK_CAPACITY`].
+struct SmallCapacity;
+
+impl Kernel for SmallCapacity {
+    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S> {
+        lie_series_in::<S, NESTED_FEEDBACK_CAPACITY>(f, h, x, order)
+    }
+    fn mixed<S: Scalar>(
+        f: &impl SmoothMap,
+        g: &impl SmoothMap,
+        h: &impl SmoothMap,
+        x: &[S],
+        order: usize,
+    ) -> Vec<S> {
+        mixed_series_in::<S, NESTED_FEEDBACK_CAPACITY>(f, g, h, x, order)
+    }
+}
+
+fn decoupling_with<K: Kernel, Sys: ControlAffine, S: Scalar>(
+    system: &Sys,
+    degrees: &[usize],
+    x: &[S],
+) -> (DMatrix<S>, DVector<S>) {
+    let (m, p) = (system.signature().m(), system.signature().p());
+    let r_max = degrees.iter().copied().max().unwrap_or(1);
+    let (f, h) = (Drift(system), Output(system));
+    let series = K::lie(&f, &h, x, r_max);
+    let mut a = DMatrix::<S>::zeros(p, m);
+    for j in 0..m {
+        let Ok(g) = InputField::new(system, j) else {
+            continue;
+        };
+        let reach = K::mixed(&f, &g, &h, x, r_max - 1);
+        for (i, &r) in degrees.iter().enumerate() {
+            a[(i, j)] = reach[(r - 1) * p + i];
+        }
+    }
+    let b = DVector::from_iterator(
+        p,
+        degrees.iter().enumerate().map(|(i, &r)| series[r * p + i]),
+    );
+    (a, b)
+}
+
 /// The decoupling matrix over samples: its generic rank and where it drops.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DecouplingReport {
@@ -87,7 +189,7 @@ pub struct DecouplingReport {
 
 /// The rank of A(x) with unit-free scaling: each row is divided by the largest size of its
 /// terms, entries that pass the zero test count as zero, each row is then normalised.
-fn decoupling_rank(
+pub(crate) fn decoupling_rank(
     a: &DMatrix<f64>,
     terms: &DMatrix<f64>,
     config: &AnalysisConfig,

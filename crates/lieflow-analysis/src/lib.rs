@@ -14,11 +14,14 @@
 //!   [`InternalDynamics`]: the normal form, its internal and zero dynamics.
 //! - [`ComputedTorque`]: the preliminary feedback that makes chosen states integrators, as
 //!   (29) turns the robot's dynamics (28) into (30).
+//! - [`dynamic_extension`]: integrators and static feedback until the decoupling matrix is
+//!   nonsingular, generically (the paper's section 4.2).
 //! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
 
 mod computed_torque;
 mod config;
 mod decoupling;
+mod dynamic_extension;
 mod error;
 mod input_state;
 mod normal_form;
@@ -29,6 +32,10 @@ mod static_feedback;
 pub use computed_torque::ComputedTorque;
 pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
+pub use dynamic_extension::{
+    DynamicExtension, DynamicExtensionReport, Extended, ExtensionOutcome, ExtensionStep,
+    MAX_EXTENSION_STEPS, StepReport, dynamic_extension,
+};
 pub use error::{AnalysisError, Result};
 pub use input_state::{DistributionStep, InputStateReport, input_state_linearizability};
 pub use normal_form::{

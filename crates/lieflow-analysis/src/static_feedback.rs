@@ -1,11 +1,10 @@
 //! Static input-output linearization and decoupling: the closed loop under
 //! u = A(x)⁻¹ (v − b(x)), which is again a control-affine system.
 
-use lieflow_core::taylor::{lie_series, mixed_series};
-use lieflow_core::{ControlAffine, Drift, InputField, LieError, Output, Scalar, Signature};
-use nalgebra::{DMatrix, DVector};
+use lieflow_core::{ControlAffine, LieError, Scalar, Signature};
 use num_dual::linalg::LU;
 
+use crate::decoupling::decoupling_generic;
 use crate::{AnalysisError, Result};
 
 /// The system under the decoupling feedback u = α(x) + β(x) v with
@@ -51,8 +50,7 @@ impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
             });
         }
         let inputs: Vec<String> = (1..=s.m()).map(|j| format!("v{j}")).collect();
-        let inputs: Vec<&str> = inputs.iter().map(String::as_str).collect();
-        let signature = s.with_inputs(format!("{}_decoupled", s.name()), &inputs)?;
+        let signature = s.with_inputs(format!("{}_decoupled", s.name()), inputs)?;
         Ok(Self {
             system,
             degrees: degrees.to_vec(),
@@ -67,27 +65,9 @@ impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
 
     /// α(x) (m) and β(x) (m × m, column-major), or `None` where A(x) is singular.
     pub fn feedback<S: Scalar>(&self, x: &[S]) -> Option<(Vec<S>, Vec<S>)> {
-        let m = self.signature.m();
-        let r_max = self.degrees.iter().copied().max().unwrap_or(1);
-        let (f, h) = (Drift(self.system), Output(self.system));
-        let lie = lie_series(&f, &h, x, r_max);
-        let mut a = DMatrix::<S>::zeros(m, m);
-        for j in 0..m {
-            let g = InputField::new(self.system, j).ok()?;
-            let mixed = mixed_series(&f, &g, &h, x, r_max - 1);
-            for (i, &r) in self.degrees.iter().enumerate() {
-                a[(i, j)] = mixed[(r - 1) * m + i];
-            }
-        }
-        let minus_b = DVector::from_iterator(
-            m,
-            self.degrees
-                .iter()
-                .enumerate()
-                .map(|(i, &r)| -lie[r * m + i]),
-        );
+        let (a, b) = decoupling_generic(self.system, &self.degrees, x);
         let lu = LU::new(a).ok()?;
-        let alpha = lu.solve(&minus_b);
+        let alpha = lu.solve(&-b);
         let beta = lu.inverse();
         Some((
             alpha.iter().copied().collect(),

@@ -21,12 +21,24 @@ impl Signature {
         outputs: &[&str],
         domain: Domain,
     ) -> Result<Self> {
-        for (what, names) in [("state", states), ("input", inputs), ("output", outputs)] {
+        let owned = |v: &[&str]| v.iter().map(|s| (*s).to_string()).collect();
+        Self::from_names(name, owned(states), owned(inputs), owned(outputs), domain)
+    }
+
+    /// As [`Signature::new`], from owned names (for signatures built by code).
+    pub fn from_names(
+        name: impl Into<String>,
+        states: Vec<String>,
+        inputs: Vec<String>,
+        outputs: Vec<String>,
+        domain: Domain,
+    ) -> Result<Self> {
+        for (what, names) in [("state", &states), ("input", &inputs), ("output", &outputs)] {
             for (i, a) in names.iter().enumerate() {
                 if names[..i].contains(a) {
                     return Err(LieError::DuplicateName {
                         what,
-                        name: (*a).to_string(),
+                        name: a.clone(),
                     });
                 }
             }
@@ -38,22 +50,25 @@ impl Signature {
                 found: domain.dim(),
             });
         }
-        let owned = |v: &[&str]| v.iter().map(|s| (*s).to_string()).collect();
         Ok(Self {
             name: name.into(),
-            states: owned(states),
-            inputs: owned(inputs),
-            outputs: owned(outputs),
+            states,
+            inputs,
+            outputs,
             domain,
         })
     }
 
     /// The signature of a system derived from this one by a feedback: the same states,
     /// outputs and domain, a new name and new inputs (e.g. `v1`, `v2`).
-    pub fn with_inputs(&self, name: impl Into<String>, inputs: &[&str]) -> Result<Self> {
-        let states: Vec<&str> = self.states.iter().map(String::as_str).collect();
-        let outputs: Vec<&str> = self.outputs.iter().map(String::as_str).collect();
-        Self::new(name, &states, inputs, &outputs, self.domain.clone())
+    pub fn with_inputs(&self, name: impl Into<String>, inputs: Vec<String>) -> Result<Self> {
+        Self::from_names(
+            name,
+            self.states.clone(),
+            inputs,
+            self.outputs.clone(),
+            self.domain.clone(),
+        )
     }
 
     /// The same signature with another sampling box (one side per state).
@@ -135,6 +150,24 @@ pub trait ControlAffine {
         let mut g = vec![S::zero(); n * self.signature().m()];
         self.input_fields(x, &mut g);
         gj.copy_from_slice(&g[j * n..(j + 1) * n]);
+    }
+}
+
+impl<T: ControlAffine + ?Sized> ControlAffine for &T {
+    fn signature(&self) -> &Signature {
+        (**self).signature()
+    }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        (**self).drift(x, f);
+    }
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        (**self).input_fields(x, g);
+    }
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        (**self).output(x, y);
+    }
+    fn input_field<S: Scalar>(&self, j: usize, x: &[S], gj: &mut [S]) {
+        (**self).input_field(j, x, gj);
     }
 }
 

@@ -96,17 +96,28 @@ pub fn lie_series<T: Scalar>(
     order: usize,
 ) -> Vec<T> {
     let order = order.min(TAYLOR_MAX_ORDER);
-    with_capacity!(order, N => {
-        let x = flow_jets::<T, N>(f, x0, order);
-        let mut y = vec![Jet::<T, N>::zero(); h.dim_out()];
-        h.eval(&x, &mut y);
-        let mut out = Vec::with_capacity((order + 1) * y.len());
-        for k in 0..=order {
-            let kf = factorial(k);
-            out.extend(y.iter().map(|yi| yi.coeff(k) * kf));
-        }
-        out
-    })
+    with_capacity!(order, N => lie_series_in::<T, N>(f, h, x0, order))
+}
+
+/// [`lie_series`] in jets of one fixed capacity N (orders up to N − 1; larger orders are
+/// clamped). Feedback laws nested inside other differentiated code use one small capacity,
+/// so that each nesting level compiles once instead of once per capacity.
+pub fn lie_series_in<T: Scalar, const N: usize>(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<T> {
+    let order = order.min(N - 1);
+    let x = flow_jets::<T, N>(f, x0, order);
+    let mut y = vec![Jet::<T, N>::zero(); h.dim_out()];
+    h.eval(&x, &mut y);
+    let mut out = Vec::with_capacity((order + 1) * y.len());
+    for k in 0..=order {
+        let kf = factorial(k);
+        out.extend(y.iter().map(|yi| yi.coeff(k) * kf));
+    }
+    out
 }
 
 /// L_g L_f^k h(x₀) for k = 0..=order, row-major `[k][i]`, generic over `T`: the Taylor path
@@ -122,6 +133,22 @@ pub fn mixed_series<T: Scalar>(
     let mut gx = vec![T::zero(); x0.len()];
     g.eval(x0, &mut gx);
     lie_series::<Dual<T>>(f, h, &seed(x0, &gx), order)
+        .into_iter()
+        .map(|v| v.eps)
+        .collect()
+}
+
+/// [`mixed_series`] in jets of one fixed capacity N (see [`lie_series_in`]).
+pub fn mixed_series_in<T: Scalar, const N: usize>(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x0: &[T],
+    order: usize,
+) -> Vec<T> {
+    let mut gx = vec![T::zero(); x0.len()];
+    g.eval(x0, &mut gx);
+    lie_series_in::<Dual<T>, N>(f, h, &seed(x0, &gx), order)
         .into_iter()
         .map(|v| v.eps)
         .collect()
