@@ -13,7 +13,8 @@ use serde::Serialize;
 use crate::decoupling::{NESTED_FEEDBACK_CAPACITY, decoupling_nested};
 use crate::samples::{SingularSample, over_samples};
 use crate::{
-    AnalysisConfig, AnalysisError, DecouplingReport, Result, decoupling, decoupling_matrix,
+    AnalysisConfig, AnalysisError, DecouplingReport, Result, StaticDecoupling, decoupling,
+    decoupling_matrix,
 };
 
 /// One step of the algorithm applied to a base system with relative degrees r and a decoupling
@@ -471,6 +472,56 @@ pub struct DynamicExtension<'a, Sys> {
     /// decoupling matrix is generically nonsingular and [`crate::StaticDecoupling`] of it gives
     /// yᵢ^(rᵢ) = vᵢ.
     pub extended: Extended<'a, Sys>,
+}
+
+impl<'a, Sys: ControlAffine> DynamicExtension<'a, Sys> {
+    /// The closed loop of the compensator: the extended system under its decoupling feedback,
+    /// on the state (x, ξ) with inputs v, so that yᵢ^(rᵢ) = vᵢ. An error when the algorithm
+    /// did not decouple the system.
+    pub fn closed_loop(&self) -> Result<StaticDecoupling<'_, Extended<'a, Sys>>> {
+        if self.report.outcome != ExtensionOutcome::Decoupled {
+            return Err(AnalysisError::SingularDecoupling {
+                rank: self.report.differential_output_rank,
+                size: self.extended.signature().m(),
+            });
+        }
+        StaticDecoupling::new(&self.extended, &self.report.relative_degree)
+    }
+
+    /// The compensator at the extended state z = (x, ξ) and the new inputs v:
+    /// (ξ̇, u) with ξ̇ = a(x, ξ) + b(x, ξ) v and u = c(x, ξ) + d(x, ξ) v, the input of the
+    /// original system. `None` where the compensator is singular.
+    pub fn compensator(&self, z: &[f64], v: &[f64]) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
+        let closed = self.closed_loop()?;
+        let n0 = self.extended.signature().n() - self.report.integrators;
+        let Some((alpha, beta)) = closed.feedback(z) else {
+            return Ok(None);
+        };
+        let m = v.len();
+        if m != self.extended.signature().m() || z.len() != self.extended.signature().n() {
+            return Err(LieError::DimensionMismatch {
+                what: "extended state and inputs",
+                expected: self.extended.signature().n(),
+                found: z.len(),
+            }
+            .into());
+        }
+        // The inputs of the extended system, then the original input and ξ̇.
+        let w: Vec<f64> = (0..m)
+            .map(|i| alpha[i] + (0..m).map(|k| beta[k * m + i] * v[k]).sum::<f64>())
+            .collect();
+        let Some(u) = self.extended.original_input(z, &w) else {
+            return Ok(None);
+        };
+        let mut rate = vec![0.0; z.len()];
+        self.extended.drift(z, &mut rate);
+        let mut g = vec![0.0; z.len() * m];
+        self.extended.input_fields(z, &mut g);
+        let xi_rate = (n0..z.len())
+            .map(|i| rate[i] + (0..m).map(|j| g[j * z.len() + i] * w[j]).sum::<f64>())
+            .collect();
+        Ok(Some((xi_rate, u)))
+    }
 }
 
 /// Builds the next step on `base` and reports it.

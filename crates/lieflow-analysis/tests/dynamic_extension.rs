@@ -207,3 +207,96 @@ fn robot_compensator_singular_set_is_reported() -> Result<()> {
     );
     Ok(())
 }
+
+#[test]
+fn compensator_drives_the_original_system_like_the_closed_loop() -> Result<()> {
+    // (ξ̇, u) from the compensator: (f(x) + g(x) u, ξ̇) must be the closed loop's velocity.
+    use lieflow_core::{Drift, eval_at};
+    let robot = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
+    let result = dynamic_extension(&robot, &AnalysisConfig::default().with_samples(16)?)?;
+    let closed = result.closed_loop()?;
+    let v = [0.4, -0.9];
+    for z in AnalysisConfig::default()
+        .with_samples(16)?
+        .sampling()
+        .points(closed.signature().domain())?
+    {
+        let Some((xi_rate, u)) = result.compensator(&z, &v)? else {
+            continue;
+        };
+        let mut velocity = eval_at(&Drift(&closed), &z)?;
+        let mut g = vec![0.0; 7 * 2];
+        closed.input_fields(&z, &mut g);
+        for (i, vel) in velocity.iter_mut().enumerate() {
+            *vel += g[i] * v[0] + g[7 + i] * v[1];
+        }
+        let mut original = eval_at(&Drift(&robot), &z[..6])?;
+        let mut g0 = vec![0.0; 6 * 2];
+        robot.input_fields(&z[..6], &mut g0);
+        for (i, o) in original.iter_mut().enumerate() {
+            *o += g0[i] * u[0] + g0[6 + i] * u[1];
+        }
+        original.extend(xi_rate);
+        let scale = velocity.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        for (a, b) in velocity.iter().zip(&original) {
+            assert!(
+                (a - b).abs() < 1e-12 * scale,
+                "{velocity:?} vs {original:?}"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// ẋ₁ = u₁, ẋ₂ = u₂ with the output y = (x₁, x₁): not right-invertible (ρ* = 1).
+struct Duplicated(lieflow_core::Signature);
+
+impl ControlAffine for Duplicated {
+    fn signature(&self) -> &lieflow_core::Signature {
+        &self.0
+    }
+    fn drift<S: lieflow_core::Scalar>(&self, _x: &[S], f: &mut [S]) {
+        f.fill(S::zero());
+    }
+    fn input_fields<S: lieflow_core::Scalar>(&self, _x: &[S], g: &mut [S]) {
+        g.copy_from_slice(&[S::one(), S::zero(), S::zero(), S::one()]);
+    }
+    fn output<S: lieflow_core::Scalar>(&self, x: &[S], y: &mut [S]) {
+        y[0] = x[0];
+        y[1] = x[0];
+    }
+}
+
+#[test]
+fn a_system_that_is_not_right_invertible_gets_a_report_not_a_loop() -> Result<()> {
+    let system = Duplicated(lieflow_core::Signature::new(
+        "duplicated",
+        &["x1", "x2"],
+        &["u1", "u2"],
+        &["y1", "y2"],
+        lieflow_core::Domain::cube(2, 1.0)?,
+    )?);
+    let result = dynamic_extension(&system, &AnalysisConfig::default().with_samples(8)?)?;
+    println!("{}", result.report);
+    assert_eq!(result.report.outcome, ExtensionOutcome::StepLimit);
+    assert_eq!(result.report.differential_output_rank, 1);
+    assert_eq!(
+        result.report.steps.len(),
+        lieflow_analysis::MAX_EXTENSION_STEPS
+    );
+    assert!(result.closed_loop().is_err());
+    Ok(())
+}
+
+#[test]
+#[ignore = "two nested extension steps take minutes unoptimized; .ci/run runs it in release"]
+fn kinematic_car_needs_two_integrators_on_the_speed() -> Result<()> {
+    let car = lieflow_models::KinematicCar::new(0.5)?;
+    let result = dynamic_extension(&car, &AnalysisConfig::default().with_samples(16)?)?;
+    println!("{}", result.report);
+    assert_eq!(result.report.outcome, ExtensionOutcome::Decoupled);
+    assert_eq!(result.report.integrators, 2);
+    assert_eq!(result.report.relative_degree, [3, 3]);
+    assert!(result.report.fully_linearizable, "3 + 3 = 4 + 2");
+    check_y_r_equals_v(&result.closed_loop()?, &result.report.relative_degree)
+}

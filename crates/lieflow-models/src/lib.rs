@@ -18,6 +18,7 @@
 //! | [`FlexibleJoint`] | 4, 1, 1 | input-state linearizable, relative degree 4 = n |
 //! | [`BallBeam`] | 4, 1, 1 | not input-state linearizable; ill-defined relative degree |
 //! | [`Unicycle`] | 3, 2, 2 | drift-free, accessible, singular decoupling; one integrator fixes it |
+//! | [`KinematicCar`] | 4, 2, 2 | drift-free, singular decoupling; two integrators on v fix it |
 //! | [`BrockettIntegrator`] | 3, 2, 2 | drift-free, accessible, not involutive |
 //! | [`Pvtol`] | 6, 2, 2 | ε = 0: needs two integrators; ε ≠ 0: non-minimum phase |
 //! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics ẋ₁ = x₁ |
@@ -41,6 +42,7 @@ mod ball_beam;
 mod brockett;
 mod constraints;
 mod flexible_joint;
+mod kinematic_car;
 mod linear;
 mod non_minimum_phase;
 mod pvtol;
@@ -52,6 +54,7 @@ pub use ball_beam::BallBeam;
 pub use brockett::BrockettIntegrator;
 pub use constraints::{ConstraintFields, constraint_matrix};
 pub use flexible_joint::FlexibleJoint;
+pub use kinematic_car::KinematicCar;
 pub use linear::LinearSystem;
 pub use non_minimum_phase::NonMinimumPhase;
 pub use pvtol::Pvtol;
