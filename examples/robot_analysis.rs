@@ -1,13 +1,14 @@
 //! The structural analysis of the Yun–Yamamoto robot, section 3 and 4 of the paper.
 //!
 //! Run with `cargo run --release --example robot_analysis`. Prints the reports behind
-//! Theorem 1 (not input-state linearizable), the centre point's singular decoupling matrix,
+//! Theorem 1 (not input-state linearizable), the centre point's singular decoupling matrix
+//! and its dynamic extension (one integrator, y''' = v),
 //! the look-ahead point's static decoupling (det Φ = −2c²bL), the normal form (50) and the
 //! zero dynamics (54).
 
 use lieflow::analysis::{
-    AnalysisConfig, InternalDynamics, NormalCoordinates, decoupling, input_state_linearizability,
-    normal_form_report,
+    AnalysisConfig, InternalDynamics, NormalCoordinates, decoupling, dynamic_extension,
+    input_state_linearizability, normal_form_report,
 };
 use lieflow::core::{Algebra, accessibility};
 use lieflow::models::{ReducedRobot, RobotOutput, RobotParams};
@@ -34,6 +35,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("\n== Section 4.1: the centre point P0 as output (31)");
     let (degrees, report) = decoupling(&center, &config)?;
     print!("{degrees}{report}");
+
+    println!("\n== Section 4.2: dynamic feedback for the centre point");
+    let extension = dynamic_extension(&center, &config)?;
+    print!("{}", extension.report);
+    println!(
+        "  singular set of the compensator: rank drops at {} samples (η1 + η2 = 0 there)",
+        extension.report.final_decoupling.singular_samples.len()
+    );
 
     println!("\n== Section 4.3: the look-ahead point Pr as output (46)");
     let (degrees, report) = decoupling(&look, &config)?;

@@ -39,3 +39,8 @@ fn run_example(name: &str) -> String {
 fn robot_lie_output() {
     insta::assert_snapshot!(run_example("robot_lie"));
 }
+
+#[test]
+fn robot_analysis_output() {
+    insta::assert_snapshot!(run_example("robot_analysis"));
+}

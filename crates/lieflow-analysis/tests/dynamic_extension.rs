@@ -6,35 +6,40 @@ use lieflow_analysis::{
 use lieflow_core::{ControlAffine, Path, lie_derivatives, mixed_lie_derivatives};
 use lieflow_models::{Pvtol, ReducedRobot, RobotOutput, RobotParams, Unicycle};
 
-/// For the decoupled extended closed loop: L^r h = 0 and [L_g L^(r−1) h] = I at the samples,
-/// i.e. yᵢ^(rᵢ) = vᵢ.
-fn check_y_r_equals_v<Sys: ControlAffine>(closed: &Sys, degrees: &[usize]) -> Result<()> {
+/// For the decoupled closed loop of `open`: L^r h = 0 and [L_g L^(r−1) h] = I at the samples,
+/// i.e. yᵢ^(rᵢ) = vᵢ. Each is judged against the size of the terms an r-th derivative along the
+/// closed loop is made of, (1 + |f̃| + |g̃|)^r, which grows near the singular set of the
+/// compensator (e.g. 1/cos θ for the car near θ = π/2).
+fn check_y_r_equals_v<Sys: ControlAffine>(open: &Sys, degrees: &[usize]) -> Result<()> {
+    use lieflow_core::{Drift, eval_at};
+    let closed = StaticDecoupling::new(open, degrees)?;
     let r = degrees[0];
     assert!(
         degrees.iter().all(|&d| d == r),
         "equal degrees in these tests"
     );
+    let (n, m) = (closed.signature().n(), degrees.len());
     let config = AnalysisConfig::default().with_samples(16)?;
     for x in config.sampling().points(closed.signature().domain())? {
-        let lie = match lie_derivatives(closed, &x, r, Path::Taylor) {
-            Ok(l) => l,
-            Err(lieflow_core::LieError::NonFinite { .. }) => continue, // a singular sample
-            Err(e) => return Err(e.into()),
+        let Ok(f) = eval_at(&Drift(&closed), &x) else {
+            continue; // a sample on the singular set
         };
-        let mixed = mixed_lie_derivatives(closed, &x, r - 1, Path::Taylor)?;
-        for i in 0..degrees.len() {
+        let mut g = vec![0.0; n * m];
+        closed.input_fields(&x, &mut g);
+        let size = f.iter().chain(&g).fold(0.0f64, |s, v| s.max(v.abs()));
+        let tol = 1e-12 * (1.0 + size).powi(r as i32);
+        let lie = lie_derivatives(&closed, &x, r, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&closed, &x, r - 1, Path::Taylor)?;
+        for i in 0..m {
             assert!(
-                lie[(r, i)].abs() < 1e-9,
+                lie[(r, i)].abs() <= tol,
                 "L^{r} h{i} = {} at {x:?}",
                 lie[(r, i)]
             );
-            for j in 0..degrees.len() {
+            for j in 0..m {
                 let want = if i == j { 1.0 } else { 0.0 };
-                assert!(
-                    (mixed[r - 1][(i, j)] - want).abs() < 1e-9,
-                    "A = {}",
-                    mixed[r - 1]
-                );
+                let err = (mixed[r - 1][(i, j)] - want).abs();
+                assert!(err <= tol, "A = {} at {x:?}", mixed[r - 1]);
             }
         }
     }
@@ -58,8 +63,7 @@ fn robot_centre_point_needs_one_integrator_and_gets_y_triple_dot_equals_v() -> R
     );
     assert_eq!(report.steps[0].pivot_outputs, ["x1"]);
     assert_eq!(report.steps[0].pivot_inputs, ["mu1"]);
-    let closed = StaticDecoupling::new(&result.extended, &report.relative_degree)?;
-    check_y_r_equals_v(&closed, &report.relative_degree)
+    check_y_r_equals_v(&result.extended, &report.relative_degree)
 }
 
 #[test]
@@ -71,12 +75,11 @@ fn unicycle_needs_one_integrator_and_is_fully_linearized() -> Result<()> {
     assert_eq!(result.report.integrators, 1);
     assert_eq!(result.report.relative_degree, [2, 2]);
     assert!(result.report.fully_linearizable, "2 + 2 = 3 + 1");
-    let closed = StaticDecoupling::new(&result.extended, &result.report.relative_degree)?;
-    check_y_r_equals_v(&closed, &result.report.relative_degree)
+    check_y_r_equals_v(&result.extended, &result.report.relative_degree)
 }
 
 #[test]
-#[ignore = "two nested extension steps take minutes unoptimized; .ci/run runs it in release"]
+#[ignore = "two nested extension steps take minutes; .ci/run runs the ignored tests"]
 fn pvtol_without_coupling_needs_two_integrators() -> Result<()> {
     let pvtol = Pvtol::new(0.0)?;
     let result = dynamic_extension(&pvtol, &AnalysisConfig::default())?;
@@ -85,8 +88,7 @@ fn pvtol_without_coupling_needs_two_integrators() -> Result<()> {
     assert_eq!(result.report.integrators, 2);
     assert_eq!(result.report.relative_degree, [4, 4]);
     assert!(result.report.fully_linearizable, "4 + 4 = 6 + 2");
-    let closed = StaticDecoupling::new(&result.extended, &result.report.relative_degree)?;
-    check_y_r_equals_v(&closed, &result.report.relative_degree)
+    check_y_r_equals_v(&result.extended, &result.report.relative_degree)
 }
 
 #[test]
@@ -289,7 +291,7 @@ fn a_system_that_is_not_right_invertible_gets_a_report_not_a_loop() -> Result<()
 }
 
 #[test]
-#[ignore = "two nested extension steps take minutes unoptimized; .ci/run runs it in release"]
+#[ignore = "two nested extension steps take minutes; .ci/run runs the ignored tests"]
 fn kinematic_car_needs_two_integrators_on_the_speed() -> Result<()> {
     let car = lieflow_models::KinematicCar::new(0.5)?;
     let result = dynamic_extension(&car, &AnalysisConfig::default().with_samples(16)?)?;
@@ -298,5 +300,6 @@ fn kinematic_car_needs_two_integrators_on_the_speed() -> Result<()> {
     assert_eq!(result.report.integrators, 2);
     assert_eq!(result.report.relative_degree, [3, 3]);
     assert!(result.report.fully_linearizable, "3 + 3 = 4 + 2");
-    check_y_r_equals_v(&result.closed_loop()?, &result.report.relative_degree)
+    assert!(result.closed_loop().is_ok());
+    check_y_r_equals_v(&result.extended, &result.report.relative_degree)
 }

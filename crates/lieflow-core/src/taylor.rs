@@ -353,31 +353,25 @@ impl<F: SmoothMap, H: SmoothMap> SmoothMap for LieSeries<F, H> {
 /// be differentiated further (e.g. L_g L_f^{r−1} h as
 /// `LieDerivative::new(&g, IteratedLieDerivative::new(&f, &h, r − 1)?)?`).
 #[derive(Debug, Clone, Copy)]
-pub struct IteratedLieDerivative<F, H> {
-    f: F,
-    h: H,
-    order: usize,
-}
+pub struct IteratedLieDerivative<F, H>(LieSeries<F, H>);
 
 impl<F: SmoothMap, H: SmoothMap> IteratedLieDerivative<F, H> {
     /// L_f^order h; `order <= TAYLOR_MAX_ORDER`.
     pub fn new(f: F, h: H, order: usize) -> Result<Self> {
-        check_field_and_map(&f, &h, "the drift")?;
-        check_order(order)?;
-        Ok(Self { f, h, order })
+        Ok(Self(LieSeries::new(f, h, order)?))
     }
 }
 
 impl<F: SmoothMap, H: SmoothMap> SmoothMap for IteratedLieDerivative<F, H> {
     fn dim_in(&self) -> usize {
-        self.h.dim_in()
+        self.0.h.dim_in()
     }
     fn dim_out(&self) -> usize {
-        self.h.dim_out()
+        self.0.h.dim_out()
     }
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let values = lie_series(&self.f, &self.h, x, self.order);
-        out.copy_from_slice(&values[self.order * out.len()..]);
+        let values = lie_series(&self.0.f, &self.0.h, x, self.0.order);
+        out.copy_from_slice(&values[self.0.order * out.len()..]);
     }
 }
 

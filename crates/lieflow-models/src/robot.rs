@@ -102,20 +102,31 @@ pub struct ReducedRobot {
     signature: Signature,
 }
 
+/// The signature shared by the robot's models: the state (x₁, x₂, θ₁, θ₂, η₁, η₂), the
+/// output's names, and the sampling box of `shared/bench/WORKLOADS.md` §7 (positions in
+/// [−1, 1] m, wheel angles in [−10, 10] rad, wheel speeds in [−2, 2] rad/s).
+pub(crate) fn robot_signature(
+    name: &str,
+    inputs: &[&str],
+    output: RobotOutput,
+) -> Result<Signature> {
+    let domain = Domain::new(
+        vec![-1.0, -1.0, -10.0, -10.0, -2.0, -2.0],
+        vec![1.0, 1.0, 10.0, 10.0, 2.0, 2.0],
+    )?;
+    Signature::new(
+        name,
+        &["x1", "x2", "theta1", "theta2", "eta1", "eta2"],
+        inputs,
+        output.names(),
+        domain,
+    )
+}
+
 impl ReducedRobot {
     /// The reduced robot with the given parameters and output.
     pub fn new(params: RobotParams, output: RobotOutput) -> Result<Self> {
-        let domain = Domain::new(
-            vec![-1.0, -1.0, -10.0, -10.0, -2.0, -2.0],
-            vec![1.0, 1.0, 10.0, 10.0, 2.0, 2.0],
-        )?;
-        let signature = Signature::new(
-            "robot_reduced",
-            &["x1", "x2", "theta1", "theta2", "eta1", "eta2"],
-            &["mu1", "mu2"],
-            output.names(),
-            domain,
-        )?;
+        let signature = robot_signature("robot_reduced", &["mu1", "mu2"], output)?;
         Ok(Self {
             params,
             output,

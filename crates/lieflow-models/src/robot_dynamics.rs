@@ -1,8 +1,9 @@
 //! The full dynamics (28) of the Yun & Yamamoto (1992) mobile robot, before the
 //! computed-torque feedback (29).
 
-use lieflow_core::{ControlAffine, Domain, Result, Scalar, Signature};
+use lieflow_core::{ControlAffine, Result, Scalar, Signature};
 
+use crate::robot::robot_signature;
 use crate::{RobotOutput, RobotParams};
 
 /// The robot driven by its wheel torques τ: system (28) of the paper, built literally from
@@ -80,18 +81,7 @@ fn transpose_times<S: Scalar>(s: &[[S; 2]; 4], v: &[S; 4]) -> [S; 2] {
 impl RobotDynamics {
     /// The robot with the given parameters and output.
     pub fn new(params: RobotParams, output: RobotOutput) -> Result<Self> {
-        // The sampling box of `ReducedRobot` (shared/bench/WORKLOADS.md §7).
-        let domain = Domain::new(
-            vec![-1.0, -1.0, -10.0, -10.0, -2.0, -2.0],
-            vec![1.0, 1.0, 10.0, 10.0, 2.0, 2.0],
-        )?;
-        let signature = Signature::new(
-            "robot_dynamics",
-            &["x1", "x2", "theta1", "theta2", "eta1", "eta2"],
-            &["tau1", "tau2"],
-            output.names(),
-            domain,
-        )?;
+        let signature = robot_signature("robot_dynamics", &["tau1", "tau2"], output)?;
         Ok(Self {
             params,
             output,
