@@ -139,7 +139,7 @@ pub fn numerical_rank(
         });
     }
     if let Some(index) = scales.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(LieError::InvalidTolerance {
+        return Err(LieError::InvalidScale {
             what: "state scale",
             value: scales[index],
         });

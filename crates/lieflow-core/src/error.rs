@@ -88,6 +88,14 @@ pub enum LieError {
         /// Its value.
         value: f64,
     },
+    /// A scale (a unit, the width of a state) that is not a finite positive number.
+    #[error("invalid {what} {value}: must be finite and positive")]
+    InvalidScale {
+        /// Which scale.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A sampling box that is empty, inverted or not finite.
     #[error("invalid domain for state {state}: [{lo}, {hi}]")]
     InvalidDomain {

@@ -34,8 +34,8 @@ impl<'a, Sys: ControlAffine> Rescaled<'a, Sys> {
         }
         for &v in state_scales.iter().chain([&time_unit]) {
             if !(v.is_finite() && v > 0.0) {
-                return Err(LieError::InvalidTolerance {
-                    what: "unit scale (must be finite and positive)",
+                return Err(LieError::InvalidScale {
+                    what: "unit scale",
                     value: v,
                 });
             }
