@@ -63,6 +63,13 @@ pub fn check_field_and_map(
     Ok(n)
 }
 
+/// Checks the drift f (a vector field), a map defined on its ℝⁿ and the point; returns n.
+pub(crate) fn check_drift_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
+    let n = check_field_and_map(f, on, "the drift")?;
+    check_point(x, n)?;
+    Ok(n)
+}
+
 /// Checks `order <= max` for the engine path `path`.
 pub(crate) fn check_order(order: usize, max: usize, path: &'static str) -> Result<()> {
     if order > max {

@@ -14,7 +14,7 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::{self, check_field_and_map, check_finite, check_point, vector_field_dim};
+use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
 use crate::{FieldFamily, LieWord, Result, Scalar, SmoothMap};
 
 /// The largest order of the nested-dual path (k levels for L_f^k h and ad_f^k g).
@@ -113,13 +113,6 @@ fn check_order(order: usize) -> Result<()> {
     map::check_order(order, NESTED_MAX_ORDER, "nested")
 }
 
-/// Checks the drift, the map it acts on and the point; returns n.
-fn check_args(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
-    let n = check_field_and_map(f, on, "the drift")?;
-    check_point(x, n)?;
-    Ok(n)
-}
-
 /// L_f^k h(x) for k = 0..=order by nested duals; row k, column i is L_f^k hᵢ(x).
 pub fn lie_derivatives_nested(
     f: &impl SmoothMap,
@@ -127,7 +120,7 @@ pub fn lie_derivatives_nested(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    check_args(f, h, x)?;
+    check_drift_on(f, h, x)?;
     check_order(order)?;
     let p = h.dim_out();
     let mut table = DMatrix::zeros(order + 1, p);
@@ -148,7 +141,7 @@ pub fn mixed_lie_derivatives_nested(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    let n = check_args(f, h, x)?;
+    let n = check_drift_on(f, h, x)?;
     check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
     let p = h.dim_out();
@@ -174,7 +167,7 @@ pub fn ad_nested(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    let n = check_args(f, g, x)?;
+    let n = check_drift_on(f, g, x)?;
     vector_field_dim(g, "the bracketed field")?;
     check_order(order)?;
     let mut table = DMatrix::zeros(n, order + 1);

@@ -27,7 +27,7 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::{self, check_field_and_map, check_finite, check_point, vector_field_dim};
+use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
 use crate::{Jet, LieError, Result, Scalar, SmoothMap};
 
 /// The largest order of the Taylor path (jets hold up to 32 coefficients).
@@ -233,13 +233,6 @@ fn check_order(order: usize) -> Result<()> {
     map::check_order(order, TAYLOR_MAX_ORDER, "taylor")
 }
 
-/// Checks the drift, the map it acts on and the point; returns n.
-fn check_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
-    let n = check_field_and_map(f, on, "the drift")?;
-    check_point(x, n)?;
-    Ok(n)
-}
-
 /// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x).
 pub fn lie_derivatives(
     f: &impl SmoothMap,
@@ -247,7 +240,7 @@ pub fn lie_derivatives(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    check_on(f, h, x)?;
+    check_drift_on(f, h, x)?;
     check_order(order)?;
     let values = lie_series(f, h, x, order);
     check_finite(&values, "Lie derivative (Taylor path)", x)?;
@@ -262,7 +255,7 @@ pub fn mixed_lie_derivatives(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    let n = check_on(f, h, x)?;
+    let n = check_drift_on(f, h, x)?;
     check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
     let mut gx = vec![0.0; n];
@@ -275,7 +268,7 @@ pub fn mixed_lie_derivatives(
 
 /// ad_f^k g(x) for k = 0..=order on the Taylor path; column k is ad_f^k g(x).
 pub fn ad(f: &impl SmoothMap, g: &impl SmoothMap, x: &[f64], order: usize) -> Result<DMatrix<f64>> {
-    let n = check_on(f, g, x)?;
+    let n = check_drift_on(f, g, x)?;
     vector_field_dim(g, "the bracketed field")?;
     let all = ad_stacked(f, g, x, order)?;
     if n == 0 {
@@ -293,7 +286,7 @@ pub(crate) fn ad_stacked(
     x: &[f64],
     order: usize,
 ) -> Result<Vec<DMatrix<f64>>> {
-    let n = check_on(f, g, x)?;
+    let n = check_drift_on(f, g, x)?;
     check_order(order)?;
     if n == 0 {
         return Ok(vec![DMatrix::zeros(0, 0); order + 1]);
