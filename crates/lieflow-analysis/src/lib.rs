@@ -6,6 +6,27 @@
 //! singular set) — decided over seeded samples of the system's domain with the policy of
 //! [`AnalysisConfig`].
 //!
+//! ```
+//! use lieflow_analysis::{AnalysisConfig, decoupling, input_state_linearizability};
+//! use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
+//!
+//! # fn main() -> lieflow_analysis::Result<()> {
+//! let config = AnalysisConfig::default(); // 64 seeded samples and the probes
+//! let center = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
+//!
+//! // Theorem 1 of Yun & Yamamoto: D₂ = span{g, ad_f g} is not involutive.
+//! let theorem_1 = input_state_linearizability(&center, &config)?;
+//! assert!(!theorem_1.linearizable);
+//! assert_eq!(theorem_1.first_non_involutive, Some(2));
+//!
+//! // The centre point: relative degrees (2, 2), a decoupling matrix of rank 1.
+//! let (degrees, report) = decoupling(&center, &config)?;
+//! assert_eq!(degrees.vector, Some(vec![2, 2]));
+//! assert_eq!(report.generic_rank, 1);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! - [`relative_degree`]: rᵢ = first k with L_g L_f^(k−1) hᵢ ≢ 0, and where it is not defined.
 //! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
 //! - [`input_state_linearizability`]: Dⱼ = span{ad_f^k g : k < j}, involutivity, the verdict
