@@ -130,12 +130,8 @@ pub fn mixed_series<T: Scalar>(
     x0: &[T],
     order: usize,
 ) -> Vec<T> {
-    let mut gx = vec![T::zero(); x0.len()];
-    g.eval(x0, &mut gx);
-    lie_series::<Dual<T>>(f, h, &seed(x0, &gx), order)
-        .into_iter()
-        .map(|v| v.eps)
-        .collect()
+    let order = order.min(TAYLOR_MAX_ORDER);
+    with_capacity!(order, N => mixed_series_in::<T, N>(f, g, h, x0, order))
 }
 
 /// [`mixed_series`] in jets of one fixed capacity N (see [`lie_series_in`]).
