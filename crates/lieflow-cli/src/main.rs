@@ -1,0 +1,3 @@
+//! The lieflow command line: analyze, eval, simulate, models and paper.
+
+fn main() {}
