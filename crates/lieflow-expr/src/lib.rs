@@ -1,1 +1,70 @@
-//! Model files for lieflow: a TOML format with expressions compiled to a tape and evaluated over the engine's scalar types.
+//! # lieflow-expr: model files
+//!
+//! A control-affine system ẋ = f(x) + Σⱼ gⱼ(x) uⱼ, y = h(x) written as a TOML file
+//! (the format is documented in `docs/model-format.md`), compiled once to flat tapes and
+//! evaluated generically over the engine's [`Scalar`](lieflow_core::Scalar)s — so the Lie
+//! derivatives of a model file are as exact as those of a model written in Rust.
+//!
+//! ```
+//! use lieflow_core::{ControlAffine, Path, lie_derivatives, mixed_lie_derivatives};
+//! use lieflow_expr::ExprModel;
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let text = r#"
+//! name = "unicycle"
+//! states = ["x", "y", "theta"]
+//! inputs = ["v", "omega"]
+//! params = { L = 0.5 }
+//! defs = { px = "x + L*cos(theta)" }
+//! f = ["0", "0", "0"]
+//! g = [["cos(theta)", "sin(theta)", "0"], ["0", "0", "1"]]
+//! h = ["px", "y + L*sin(theta)"]
+//! domain = { theta = [-3.0, 3.0] }
+//! "#;
+//! let model = ExprModel::parse(text, "unicycle.toml")?;
+//! assert_eq!(model.signature().n(), 3);
+//!
+//! // The decoupling matrix of the look-ahead point: [[cos θ, −L sin θ], [sin θ, L cos θ]].
+//! let x = [0.1, 0.2, 0.7];
+//! let a = &mixed_lie_derivatives(&model, &x, 0, Path::Taylor)?[0];
+//! assert!((a[(0, 1)] + 0.5 * 0.7f64.sin()).abs() < 1e-15);
+//! assert!((a[(1, 0)] - 0.7f64.sin()).abs() < 1e-15);
+//!
+//! // Errors name the file, the line and the column.
+//! let bad = text.replace("L*sin(theta)", "L*sin(theta, x)");
+//! let error = ExprModel::parse(&bad, "unicycle.toml").unwrap_err();
+//! assert_eq!(
+//!     error.to_string(),
+//!     "unicycle.toml:9:19: function `sin` takes 1 argument(s), found 2"
+//! );
+//! # let _ = lie_derivatives(&model, &x, 2, Path::Taylor)?;
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! The pieces, in the order a file goes through them:
+//!
+//! - [`parse::parse_expression`]: the expression grammar (winnow), `^` right-associative and
+//!   above unary minus, total on every input;
+//! - [`tape::Tape`]: the compiled form, instruction k writing register k, constants folded;
+//! - [`ExprModel`]: the file compiled, a [`ControlAffine`](lieflow_core::ControlAffine)
+//!   system, with [`ExprModel::diagnose`] naming the expression behind a non-finite value;
+//! - [`ExprMap`]: a list of expressions as a [`SmoothMap`](lieflow_core::SmoothMap);
+//! - [`ModelError`]: every error with its file, line, column and what was expected.
+
+pub mod ast;
+mod compile;
+mod diagnose;
+mod document;
+mod error;
+pub mod function;
+mod map;
+mod model;
+pub mod parse;
+mod source;
+pub mod tape;
+
+pub use diagnose::NonFiniteExpression;
+pub use error::{ErrorKind, Location, ModelError, Result};
+pub use map::ExprMap;
+pub use model::{DEFAULT_INTERVAL, ExprModel};
