@@ -44,3 +44,8 @@ fn robot_lie_output() {
 fn robot_analysis_output() {
     insta::assert_snapshot!(run_example("robot_analysis"));
 }
+
+#[test]
+fn paper_output() {
+    insta::assert_snapshot!(run_example("paper"));
+}
