@@ -1,0 +1,157 @@
+//! The reproduction on the default robot and on parameters where the paper's claims change:
+//! L = 0 (the look-ahead point is the centre point) and L < 0 (a point behind the axle, which
+//! the robot pushes when moving forward). Expected values are worked out by hand from the
+//! paper's formulas, not taken from the code.
+
+use lieflow_analysis::AnalysisConfig;
+use lieflow_models::RobotParams;
+use lieflow_paper::{Paper, PaperError, Verdict, reproduce, set_parameter};
+
+fn figure(paper: &Paper, claim: &str, name: &str) -> serde_json::Value {
+    let claim = paper
+        .claim(claim)
+        .unwrap_or_else(|| panic!("no claim {claim}"));
+    claim
+        .computed
+        .iter()
+        .find(|f| f.name == name)
+        .unwrap_or_else(|| panic!("no figure {name} in {}", claim.id))
+        .value
+        .clone()
+}
+
+fn verdicts(paper: &Paper) -> Vec<Verdict> {
+    paper.abstract_results.iter().map(|r| r.verdict).collect()
+}
+
+#[test]
+fn default_robot_reproduces_the_five_results_of_the_abstract() -> lieflow_paper::Result<()> {
+    let paper = reproduce(&RobotParams::default(), &AnalysisConfig::default())?;
+    assert_eq!(
+        verdicts(&paper),
+        [
+            Verdict::Reproduced,
+            Verdict::Reproduced,
+            Verdict::Reproduced,
+            Verdict::Reproduced,
+            Verdict::ReproducedWithErrata
+        ]
+    );
+    // Section 2.1: 5 coordinates, 3 constraints, dim Δ* = 4 → 1 holonomic, 2 nonholonomic.
+    assert_eq!(figure(&paper, "constraints", "dim Δ*"), 4);
+    assert_eq!(figure(&paper, "constraints", "holonomic"), 1);
+    assert_eq!(figure(&paper, "constraints", "nonholonomic"), 2);
+    // Theorem 1: dim D₁ = 2 (the two inputs), D₂ adds the two fields S η-directions.
+    assert_eq!(figure(&paper, "theorem-1", "first non-involutive Dⱼ"), 2);
+    // det Φ = −2 c² b L = −2 · 0.1² · 0.75 · 0.5 = −0.0075.
+    let det = figure(&paper, "look-ahead", "det A(x) at the first sample");
+    let det = det.as_f64().unwrap_or(f64::NAN);
+    assert!((det + 0.0075).abs() < 1e-15, "det Φ = {det}");
+    // The heading's rate at φ = 0 is ∓ε/L = ∓0.5/0.5 = ∓1 per second.
+    let forward = figure(&paper, "internal-motion", "forward dφ̇/dφ at φ = 0 (1/s)");
+    let backward = figure(&paper, "internal-motion", "backward dφ̇/dφ at φ = 0 (1/s)");
+    assert!((forward.as_f64().unwrap_or(f64::NAN) + 1.0).abs() < 1e-7);
+    assert!((backward.as_f64().unwrap_or(f64::NAN) - 1.0).abs() < 1e-7);
+    // Every erratum of docs/paper-errata.md is listed, numbered 1 to 7.
+    let numbers: Vec<usize> = paper.errata.iter().map(|e| e.number).collect();
+    assert_eq!(numbers, [1, 2, 3, 4, 5, 6, 7]);
+    Ok(())
+}
+
+#[test]
+fn look_ahead_zero_degenerates_to_the_centre_point() -> lieflow_paper::Result<()> {
+    let mut params = RobotParams::default();
+    set_parameter(&mut params, "L", "0")?;
+    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let look = paper.claim("look-ahead").map(|c| c.verdict);
+    assert_eq!(look, Some(Verdict::Degenerate));
+    assert_eq!(figure(&paper, "look-ahead", "generic rank of A(x)"), 1);
+    assert_eq!(paper.abstract_results[3].verdict, Verdict::Degenerate);
+    assert_eq!(paper.abstract_results[4].verdict, Verdict::Degenerate);
+    // The results that do not involve L are unchanged.
+    assert_eq!(paper.abstract_results[0].verdict, Verdict::Reproduced);
+    assert_eq!(paper.abstract_results[2].verdict, Verdict::Reproduced);
+    Ok(())
+}
+
+#[test]
+fn a_point_behind_the_axle_is_pushed_forward_unstable() -> lieflow_paper::Result<()> {
+    // With L < 0, φ̇ = −σ(ε/L) sin φ: forward motion (σ = 1) now has rate +ε/|L|.
+    let mut params = RobotParams::default();
+    set_parameter(&mut params, "L", "-0.5")?;
+    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let forward = figure(&paper, "internal-motion", "forward dφ̇/dφ at φ = 0 (1/s)");
+    assert!((forward.as_f64().unwrap_or(f64::NAN) - 1.0).abs() < 1e-7);
+    let internal = paper.claim("internal-motion").map(|c| c.verdict);
+    assert_eq!(internal, Some(Verdict::NotReproduced));
+    // The look-ahead decoupling itself holds for any L ≠ 0: det Φ = +0.0075.
+    assert_eq!(paper.abstract_results[3].verdict, Verdict::Reproduced);
+    Ok(())
+}
+
+#[test]
+fn parameters_are_validated() {
+    let mut params = RobotParams::default();
+    assert!(matches!(
+        set_parameter(&mut params, "wheelbase", "1"),
+        Err(PaperError::UnknownParameter { .. })
+    ));
+    for (name, value) in [
+        ("b", "0"),
+        ("r", "-0.1"),
+        ("m_w", "-1"),
+        ("L", "nan"),
+        ("d", "x"),
+    ] {
+        assert!(
+            matches!(
+                set_parameter(&mut params, name, value),
+                Err(PaperError::InvalidParameter { .. })
+            ),
+            "{name}={value} accepted"
+        );
+    }
+    assert_eq!(
+        params,
+        RobotParams::default(),
+        "a rejected value changed the robot"
+    );
+    assert!(set_parameter(&mut params, "I_c", "10").is_ok());
+    assert_eq!(params.i_c, 10.0);
+}
+
+#[test]
+fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
+-> Result<(), Box<dyn std::error::Error>> {
+    let paper = reproduce(
+        &RobotParams::default(),
+        &AnalysisConfig::default().with_samples(8)?,
+    )?;
+    let dir = std::env::temp_dir().join(format!("lieflow-paper-{}", std::process::id()));
+    let files = paper.write_to(&dir)?;
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[0])?)?;
+    std::fs::remove_dir_all(&dir)?;
+    let claims = json["claims"].as_array().ok_or("claims is not an array")?;
+    assert_eq!(claims.len(), 8);
+    for claim in claims {
+        for key in [
+            "id",
+            "section",
+            "equations",
+            "paper",
+            "finding",
+            "computed",
+            "verdict",
+        ] {
+            assert!(!claim[key].is_null(), "claim without {key}: {claim}");
+        }
+    }
+    assert_eq!(json["abstract_results"].as_array().map(Vec::len), Some(5));
+    assert_eq!(json["parameters"]["L"], 0.5);
+    for erratum in json["errata"].as_array().ok_or("errata is not an array")? {
+        for key in ["equation", "printed", "correct", "evidence"] {
+            assert!(erratum[key].is_string(), "erratum without {key}: {erratum}");
+        }
+    }
+    Ok(())
+}
