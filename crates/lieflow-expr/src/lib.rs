@@ -50,6 +50,7 @@
 //! - [`ExprModel`]: the file compiled, a [`ControlAffine`](lieflow_core::ControlAffine)
 //!   system, with [`ExprModel::diagnose`] naming the expression behind a non-finite value;
 //! - [`ExprMap`]: a list of expressions as a [`SmoothMap`](lieflow_core::SmoothMap);
+//! - [`ModelFile`]: a model's parts as text, printed as a model file;
 //! - [`ModelError`]: every error with its file, line, column and what was expected.
 
 pub mod ast;
@@ -63,8 +64,10 @@ mod model;
 pub mod parse;
 mod source;
 pub mod tape;
+mod writer;
 
 pub use diagnose::NonFiniteExpression;
 pub use error::{ErrorKind, Location, ModelError, Result};
 pub use map::ExprMap;
 pub use model::{DEFAULT_INTERVAL, ExprModel};
+pub use writer::ModelFile;
