@@ -148,15 +148,18 @@ impl<D: Dynamics> Run<'_, D> {
         let span = t_end - t0;
         let mut t = t0;
         let mut x = x0.to_vec();
+        // A start on a guard's stopping side is reported as such, even where F itself is
+        // singular (the row is recorded when its observables can be evaluated).
+        if let Some(g) = guards.iter().find(|g| g.tripped(t, &x)) {
+            let _ = self.record(t, &x);
+            return guard_stop(g, t, &x);
+        }
         let mut f = match rate(self.dynamics, t, &x, &mut self.counters) {
             Ok(f) => f,
             Err(failure) => return self.failed(failure, t, &x),
         };
         if let Err(stop) = self.record(t, &x) {
             return stop;
-        }
-        if let Some(g) = guards.iter().find(|g| g.tripped(t, &x)) {
-            return guard_stop(g, t, &x);
         }
         let method = self.settings.method();
         let (fixed, tol) = match self.settings.stepping() {
