@@ -149,15 +149,18 @@ proptest! {
     fn bracket_agrees_with_finite_differences(x in point3()) {
         let stress = Stress::new().expect("system");
         let (f, g) = (Drift(&stress), InputField::new(&stress, 1).expect("g2"));
-        let (bracket, terms) = lieflow::core::bracket_with_terms(&f, &g, &x).expect("[f,g]");
+        let scales = stress.signature().domain().scales();
+        let (bracket, _) = lieflow::core::bracket_with_terms(&f, &g, &x, &scales).expect("[f,g]");
         let fx = eval_at(&f, &x).expect("f");
         let gx = eval_at(&g, &x).expect("g");
         let dg_f = central_difference(&g, &x, &fx, 1e-3);
         let df_g = central_difference(&f, &x, &gx, 1e-3);
         for i in 0..3 {
             let fd = dg_f[i] - df_g[i];
+            // The truncation error of the differences scales with the terms |Dg·f| + |Df·g|.
+            let terms = dg_f[i].abs() + df_g[i].abs();
             prop_assert!(
-                (bracket[i] - fd).abs() <= 1e-9 * terms[i].max(1e-300),
+                (bracket[i] - fd).abs() <= 1e-9 * terms.max(1e-300),
                 "[f,g]_{i} = {} vs {fd}", bracket[i]
             );
         }

@@ -94,7 +94,7 @@ fn steps_at<Sys: ControlAffine>(
                 let t = v.iter().map(|a| a.abs()).collect();
                 (v, t)
             } else {
-                bracket_with_terms(&f, &IteratedBracket::new(&f, g, k - 1)?, x)?
+                bracket_with_terms(&f, &IteratedBracket::new(&f, g, k - 1)?, x, &scales)?
             };
             columns.column_mut(c).copy_from_slice(&v);
             terms.column_mut(c).copy_from_slice(&t);
@@ -123,7 +123,7 @@ fn steps_at<Sys: ControlAffine>(
         for b in 0..width {
             for a in 0..b {
                 if b >= (j - 1) * m {
-                    let (v, t) = bracket_with_terms(&fields[a], &fields[b], x)?;
+                    let (v, t) = bracket_with_terms(&fields[a], &fields[b], x, &scales)?;
                     pair_values.push((a, b, v, t));
                 }
             }

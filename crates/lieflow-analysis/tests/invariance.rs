@@ -1,12 +1,15 @@
 //! The numerics policy: structural answers do not change with the units of states and time
 //! (millimetres instead of metres, milliseconds or kiloseconds instead of seconds), nor with
-//! the seed of the samples.
+//! the seed of the samples, nor with a random rotation of the state coordinates.
 
 use lieflow_analysis::{AnalysisConfig, Result, decoupling, input_state_linearizability};
-use lieflow_core::{Algebra, ControlAffine, Rescaled, accessibility};
+use lieflow_core::{
+    Algebra, ControlAffine, LieError, OrthogonalChange, Rescaled, SplitMix64, accessibility,
+};
 use lieflow_models::{
     BallBeam, FlexibleJoint, LinearSystem, Pvtol, ReducedRobot, RobotOutput, RobotParams, Unicycle,
 };
+use nalgebra::DMatrix;
 
 /// Everything the analyses decide about a system, as one comparable value.
 #[derive(Debug, PartialEq)]
@@ -72,6 +75,45 @@ fn check_invariance<Sys: ControlAffine>(system: &Sys) -> Result<()> {
         reference,
         "another seed"
     );
+    for seed in [1, 2] {
+        let q = random_rotation(n, seed);
+        let rotated = OrthogonalChange::new(system, &q)?;
+        assert_eq!(
+            verdicts(&rotated, &config)?,
+            reference,
+            "{} in coordinates rotated by\n{q}",
+            system.signature().name()
+        );
+    }
+    Ok(())
+}
+
+/// A random orthogonal n × n matrix: the Q factor of a matrix of uniform entries in [−1, 1].
+fn random_rotation(n: usize, seed: u64) -> DMatrix<f64> {
+    let mut rng = SplitMix64::new(seed);
+    let a = DMatrix::from_fn(n, n, |_, _| 2.0 * rng.next_unit() - 1.0);
+    a.qr().q()
+}
+
+#[test]
+fn a_matrix_that_is_not_a_rotation_is_refused() -> Result<()> {
+    let system = Unicycle::new()?;
+    let mut shear = DMatrix::identity(3, 3);
+    shear[(0, 1)] = 0.1;
+    assert!(matches!(
+        OrthogonalChange::new(&system, &shear),
+        Err(LieError::NotOrthogonal { .. })
+    ));
+    assert!(matches!(
+        OrthogonalChange::new(&system, &DMatrix::identity(2, 2)),
+        Err(LieError::DimensionMismatch { .. })
+    ));
+    let mut nan = DMatrix::identity(3, 3);
+    nan[(2, 2)] = f64::NAN;
+    assert!(matches!(
+        OrthogonalChange::new(&system, &nan),
+        Err(LieError::NonFiniteEntry { .. })
+    ));
     Ok(())
 }
 

@@ -77,15 +77,28 @@ pub(crate) fn bracket_at<S: Scalar>(
     }
 }
 
-/// \[X, Y\](x) and the size of the terms behind each component, |DY·X|ᵢ + |DX·Y|ᵢ: a bracket
-/// that vanishes identically comes out as round-off of that size.
+/// \[X, Y\](x) and the size of the terms behind each component, for the zero test of
+/// [`crate::numerical_rank_with_terms`]:
+///
+/// ```text
+/// tᵢ = |DY·X|ᵢ + |DX·Y|ᵢ + |Yᵢ| Σₖ |Xₖ|/ℓₖ + |Xᵢ| Σₖ |Yₖ|/ℓₖ,
+/// ```
+///
+/// with ℓ the state scales (the widths of the sampling box). The first two terms catch a
+/// bracket that vanishes identically by cancellation; the last two say how large the bracket
+/// would be if X and Y changed by their own size across the box, so that a derivative below
+/// `zero_rtol` of that — a field constant but for round-off, as a constant field is after a
+/// rotation of the coordinates — counts as zero too. The floor has the units of the bracket,
+/// so the decision does not depend on the units of the states or of time.
 pub fn bracket_with_terms(
     x_field: &impl SmoothMap,
     y_field: &impl SmoothMap,
     x: &[f64],
+    scales: &[f64],
 ) -> Result<(Vec<f64>, Vec<f64>)> {
     LieBracket::new(x_field, y_field)?;
     check_point(x, x_field.dim_in())?;
+    check_scales(scales, x.len())?;
     let n = x.len();
     let mut xv = vec![0.0; n];
     let mut yv = vec![0.0; n];
@@ -96,13 +109,33 @@ pub fn bracket_with_terms(
     y_field.eval(&seed(x, &xv), &mut dy_x);
     x_field.eval(&seed(x, &yv), &mut dx_y);
     let value: Vec<f64> = dy_x.iter().zip(&dx_y).map(|(a, b)| a.eps - b.eps).collect();
-    let terms: Vec<f64> = dy_x
-        .iter()
-        .zip(&dx_y)
-        .map(|(a, b)| a.eps.abs() + b.eps.abs())
+    let rate = |v: &[f64]| -> f64 { v.iter().zip(scales).map(|(a, l)| a.abs() / l).sum() };
+    let (x_rate, y_rate) = (rate(&xv), rate(&yv));
+    let terms: Vec<f64> = (0..n)
+        .map(|i| {
+            dy_x[i].eps.abs() + dx_y[i].eps.abs() + yv[i].abs() * x_rate + xv[i].abs() * y_rate
+        })
         .collect();
     check_finite(&value, "Lie bracket", x)?;
     Ok((value, terms))
+}
+
+/// State scales: n of them, each finite and positive.
+pub(crate) fn check_scales(scales: &[f64], n: usize) -> Result<()> {
+    if scales.len() != n {
+        return Err(LieError::DimensionMismatch {
+            what: "state scales",
+            expected: n,
+            found: scales.len(),
+        });
+    }
+    match scales.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+        Some(&value) => Err(LieError::InvalidScale {
+            what: "state scale",
+            value,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The dual point x + ε v.

@@ -7,20 +7,27 @@ use crate::{FieldFamily, LieError, LieWord, MAX_BRACKET_DEPTH, Result};
 
 /// The values of `words` at `x`, one column per word (n × k).
 pub fn span_at<F: FieldFamily>(family: &F, words: &[LieWord], x: &[f64]) -> Result<DMatrix<f64>> {
-    Ok(span_with_terms_at(family, words, x)?.0)
+    let mut columns = DMatrix::zeros(family.dim(), words.len());
+    for (j, w) in words.iter().enumerate() {
+        columns
+            .column_mut(j)
+            .copy_from_slice(&w.eval_at(family, x)?);
+    }
+    Ok(columns)
 }
 
 /// The values of `words` at `x` and the sizes of their terms (see
-/// [`LieWord::eval_with_terms`]), one column per word.
+/// [`LieWord::eval_with_terms`], with the state scales `scales`), one column per word.
 pub fn span_with_terms_at<F: FieldFamily>(
     family: &F,
     words: &[LieWord],
     x: &[f64],
+    scales: &[f64],
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let mut columns = DMatrix::zeros(family.dim(), words.len());
     let mut terms = DMatrix::zeros(family.dim(), words.len());
     for (j, w) in words.iter().enumerate() {
-        let (v, t) = w.eval_with_terms(family, x)?;
+        let (v, t) = w.eval_with_terms(family, x, scales)?;
         columns.column_mut(j).copy_from_slice(&v);
         terms.column_mut(j).copy_from_slice(&t);
     }
@@ -49,14 +56,14 @@ pub fn involutivity_at<F: FieldFamily>(
     scales: &[f64],
     policy: &RankPolicy,
 ) -> Result<InvolutivityReport> {
-    let base = span_with_terms_at(family, words, x)?;
+    let base = span_with_terms_at(family, words, x, scales)?;
     let span = numerical_rank_with_terms(&base.0, &base.1, scales, policy)?;
     let mut all = base.clone();
     let mut escaping_pairs = Vec::new();
     for a in 0..words.len() {
         for b in a + 1..words.len() {
             let w = LieWord::bracket(words[a].clone(), words[b].clone());
-            let (v, t) = w.eval_with_terms(family, x)?;
+            let (v, t) = w.eval_with_terms(family, x, scales)?;
             let one = (with_column(&base.0, &v), with_column(&base.1, &t));
             if numerical_rank_with_terms(&one.0, &one.1, scales, policy)?.rank > span.rank {
                 escaping_pairs.push((a, b));
@@ -157,7 +164,7 @@ pub fn ideal_closure<F: FieldFamily>(
         let mut raised = Vec::with_capacity(points.len());
         let mut grown = Vec::with_capacity(points.len());
         for (x, span) in points.iter().zip(&spans) {
-            let (v, t) = candidate.eval_with_terms(family, x)?;
+            let (v, t) = candidate.eval_with_terms(family, x, scales)?;
             let s = (with_column(&span.0, &v), with_column(&span.1, &t));
             raised.push(numerical_rank_with_terms(&s.0, &s.1, scales, policy)?.rank);
             grown.push(s);

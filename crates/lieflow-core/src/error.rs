@@ -121,6 +121,12 @@ pub enum LieError {
         name: String,
     },
     /// faer's SVD did not converge (faer's `SvdError` is not an `std::error::Error`).
+    /// A matrix given as an orthogonal change of coordinates is not orthogonal.
+    #[error("the change of coordinates is not orthogonal: max |QᵀQ − I| = {deviation:e}")]
+    NotOrthogonal {
+        /// The largest entry of |QᵀQ − I|.
+        deviation: f64,
+    },
     #[error("the SVD of a {rows}x{cols} matrix did not converge")]
     SvdNoConvergence {
         /// Rows of the matrix.

@@ -67,12 +67,14 @@ impl LieWord {
     }
 
     /// The value of the word at `x` and the size of the terms behind each component: for a
-    /// bracket [a, b], |Db·a|ᵢ + |Da·b|ᵢ (see [`crate::bracket_with_terms`]); for a
-    /// generator, |Xᵢ(x)|. Feed both to [`crate::numerical_rank_with_terms`].
+    /// bracket [a, b], |Db·a|ᵢ + |Da·b|ᵢ plus the floor |bᵢ| Σₖ |aₖ|/ℓₖ + |aᵢ| Σₖ |bₖ|/ℓₖ
+    /// with ℓ = `scales` (see [`crate::bracket_with_terms`]); for a generator, |Xᵢ(x)|. Feed
+    /// both to [`crate::numerical_rank_with_terms`].
     pub fn eval_with_terms<F: FieldFamily>(
         &self,
         family: &F,
         x: &[f64],
+        scales: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check(family)?;
         match self {
@@ -83,7 +85,7 @@ impl LieWord {
             }
             Self::Bracket(a, b) => {
                 let (a, b) = (WordField { family, word: a }, WordField { family, word: b });
-                bracket_with_terms(&a, &b, x)
+                bracket_with_terms(&a, &b, x, scales)
             }
         }
     }
