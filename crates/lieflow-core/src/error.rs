@@ -120,13 +120,13 @@ pub enum LieError {
         /// The repeated name.
         name: String,
     },
-    /// faer's SVD did not converge (faer's `SvdError` is not an `std::error::Error`).
     /// A matrix given as an orthogonal change of coordinates is not orthogonal.
     #[error("the change of coordinates is not orthogonal: max |QᵀQ − I| = {deviation:e}")]
     NotOrthogonal {
         /// The largest entry of |QᵀQ − I|.
         deviation: f64,
     },
+    /// faer's SVD did not converge (faer's `SvdError` is not an `std::error::Error`).
     #[error("the SVD of a {rows}x{cols} matrix did not converge")]
     SvdNoConvergence {
         /// Rows of the matrix.
