@@ -5,7 +5,10 @@ use nalgebra::{DMatrix, DVector};
 use num_dual::Dual;
 use num_dual::linalg::LU;
 
-use crate::linalg::{check_finite, check_point, conditioning, constraint_matrix, rank};
+use crate::linalg::{
+    check_finite, check_point, constraint_matrix, largest_singular_value, rank,
+    smallest_singular_value,
+};
 use crate::{MechError, MechanicalSystem, Result};
 
 /// A basis S(q) (n × (n − k)) of the null space of the constraint matrix, A(q) S(q) = 0: every
@@ -232,7 +235,7 @@ where
         }
         if let Some(dependent) = basis.dependent_coordinates() {
             let a_d = DMatrix::from_fn(k, k, |row, c| a[(row, dependent[c])]);
-            let ratio = conditioning(&a_d);
+            let ratio = smallest_singular_value(&a_d) / largest_singular_value(&a);
             if ratio < tol {
                 return Err(MechError::SingularEliminationBlock {
                     dependent: dependent.to_vec(),

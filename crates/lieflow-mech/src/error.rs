@@ -50,12 +50,12 @@ pub enum MechError {
     /// The block A_D of the dependent velocities is singular at q, so the null-space basis
     /// S = [−A_D⁻¹ A_I; I] is not defined there.
     #[error(
-        "the dependent-velocity block A_D (columns {dependent:?}) is singular at q = {point:?}: σ_min/σ_max = {ratio:e} < {tol:e}"
+        "the dependent-velocity block A_D (columns {dependent:?}) is singular at q = {point:?}: σ_min(A_D)/σ_max(A) = {ratio:e} < {tol:e}"
     )]
     SingularEliminationBlock {
         /// The dependent coordinates.
         dependent: Vec<usize>,
-        /// σ_min / σ_max of A_D.
+        /// σ_min(A_D) / σ_max(A).
         ratio: f64,
         /// The tolerance.
         tol: f64,

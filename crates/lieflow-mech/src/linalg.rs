@@ -38,6 +38,22 @@ pub(crate) fn conditioning(m: &DMatrix<f64>) -> f64 {
     if max > 0.0 { sv.min() / max } else { 0.0 }
 }
 
+/// The largest singular value (0 for an empty matrix).
+pub(crate) fn largest_singular_value(m: &DMatrix<f64>) -> f64 {
+    if m.is_empty() {
+        return 0.0;
+    }
+    m.clone().svd(false, false).singular_values.max()
+}
+
+/// The smallest singular value (0 for an empty matrix).
+pub(crate) fn smallest_singular_value(m: &DMatrix<f64>) -> f64 {
+    if m.is_empty() {
+        return 0.0;
+    }
+    m.clone().svd(false, false).singular_values.min()
+}
+
 /// The numerical rank: #{σᵢ > tol · σ_max}.
 pub(crate) fn rank(m: &DMatrix<f64>, tol: f64) -> usize {
     if m.is_empty() {

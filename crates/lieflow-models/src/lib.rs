@@ -43,11 +43,15 @@ mod brockett;
 mod constraints;
 mod flexible_joint;
 mod kinematic_car;
+mod knife_edge;
 mod linear;
 mod non_minimum_phase;
 mod pvtol;
 mod robot;
 mod robot_dynamics;
+mod robot_lagrangian;
+mod robot_pipeline;
+mod rolling_disk;
 mod unicycle;
 
 pub use ball_beam::BallBeam;
@@ -55,9 +59,15 @@ pub use brockett::BrockettIntegrator;
 pub use constraints::{ConstraintFields, constraint_matrix};
 pub use flexible_joint::FlexibleJoint;
 pub use kinematic_car::KinematicCar;
+pub use knife_edge::{KnifeEdge, KnifeEdgeBasis};
 pub use linear::LinearSystem;
 pub use non_minimum_phase::NonMinimumPhase;
 pub use pvtol::Pvtol;
 pub use robot::{ReducedRobot, RobotOutput, RobotParams};
 pub use robot_dynamics::RobotDynamics;
+pub use robot_lagrangian::RobotLagrangian;
+pub use robot_pipeline::{
+    PipelineReducedRobot, PipelineRobotDynamics, RobotLeaf, RobotLeafDynamics, RobotPipeline,
+};
+pub use rolling_disk::RollingDisk;
 pub use unicycle::Unicycle;
