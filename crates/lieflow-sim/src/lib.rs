@@ -1,4 +1,75 @@
-//! Closed-loop simulation for lieflow.
+//! # lieflow-sim: closed loops in time
+//!
+//! Integrators for ẋ = F(t, x), the closed loops of lieflow's feedback laws, reference
+//! trajectories with exact derivatives, clean stops with typed reports, CSV and SVG output
+//! and parallel sweeps. The paper's simulations (Yun & Yamamoto 1992, section 4.4 and the
+//! compensator of section 4.2) are one call each.
+//!
+//! ```
+//! use lieflow_sim::{LinearOde, Settings, simulate};
+//!
+//! # fn main() -> lieflow_sim::Result<()> {
+//! // q̈ = −4 q, q(0) = 1: q = cos 2t.
+//! let ode = LinearOde::harmonic_oscillator(2.0)?;
+//! let settings = Settings::dopri5(1e-10, 1e-12)?.with_output_every(0.5)?;
+//! let sim = simulate(&ode, &[1.0, 0.0], 0.0, 5.0, &settings, &[])?;
+//! assert!(sim.report.completed());
+//! let (t, x) = sim.trajectory.last().expect("the end point");
+//! assert_eq!(t, 5.0);
+//! assert!((x[0] - 10.0f64.cos()).abs() < 1e-8);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! ## The concepts, in the order you meet them
+//!
+//! - [`Dynamics`]: ẋ = F(t, x), generic over the [`Scalar`](lieflow_core::Scalar) type so
+//!   that the implicit method takes ∂F/∂(x, t) exactly by dual numbers; F may report a
+//!   [`Singularity`] of the controller instead of a value.
+//! - [`Settings`] and [`Method`]: Dormand–Prince 5(4) with error control and dense output
+//!   of order 4, the classical RK4 with fixed steps, and the Rosenbrock pair 2(3) of
+//!   Shampine & Reichelt for stiff systems (L-stable, exact Jacobian). Every method also runs
+//!   with fixed steps, for convergence studies.
+//! - [`simulate`]: the driver. A run ends with a [`SimReport`] whose [`Termination`] says
+//!   why — completed, a [`Guard`] tripped (located by bisection on the dense output), the
+//!   controller is singular, the state became non-finite, the step-size floor or the step
+//!   limit — with the time and the state. A trajectory never holds a NaN.
+//! - [`Reference`]: y_d(t) written generically; [`reference_derivatives`] evaluates it on a
+//!   Taylor [`Jet`](lieflow_core::Jet) for y_d^(k) exactly. [`StraightLine`], [`Circle`],
+//!   [`FigureEight`], [`Cosines`], [`Constant`].
+//! - [`Tracking`]: a plant under lieflow-analysis's
+//!   [`StaticDecoupling`](lieflow_analysis::StaticDecoupling) u = A⁻¹(v − b), or the
+//!   dynamic compensator of a [`DynamicExtension`](lieflow_analysis::DynamicExtension)
+//!   ([`Tracking::with_compensator`]), with the outer loop
+//!   vᵢ = y_d,i^(rᵢ) + Σ_k k_{i,k} (y_d,i^(k) − yᵢ^(k)) whose gains are the coefficients of
+//!   Πⱼ (s − pⱼ) ([`gains_from_poles`]).
+//! - The paper: [`look_ahead_run`] ((28) + (29) + (47), the reference point moving
+//!   [`Direction::Forward`] or [`Direction::Backward`]) with the closed-form internal motion
+//!   [`look_ahead_internal_motion`]; [`center_point_run`] (the compensator (36)–(43) on a
+//!   [`CenterPath::Circle`] or [`CenterPath::FigureEight`], guarded at its singular set).
+//! - Output: [`write_csv`] / [`to_csv`] (header `t,<names>`, round-trip numbers),
+//!   [`plot_svg`], [`plot_columns`] and [`plot_tracking`] (paths, tracking errors, internal
+//!   states; SVG text needs no fonts), and [`sweep`] (rayon, with an indicatif bar on a
+//!   terminal; parallel results are bit-identical to serial ones).
+//!
+//! ## Entry points for front ends
+//!
+//! ```no_run
+//! use lieflow_sim::*;
+//!
+//! # fn main() -> lieflow_sim::Result<()> {
+//! let backward = look_ahead_run(&LookAheadScenario::new(Direction::Backward)?)?;
+//! println!("{}", backward.report);
+//! write_csv("look_ahead_backward.csv", &backward.trajectory)?;
+//! plot_tracking(".", "look_ahead_backward", &backward.trajectory, &["phi"])?;
+//!
+//! let circle = CenterPath::Circle { radius: 1.0, angular_speed: 0.3, phase: -2.74 };
+//! let centre = center_point_run(&CenterScenario::new(circle)?)?;
+//! println!("{}", serde_json_free_report(&centre.report));
+//! # Ok(())
+//! # }
+//! # fn serde_json_free_report(r: &SimReport) -> String { r.to_string() }
+//! ```
 
 mod csv;
 mod dense;
