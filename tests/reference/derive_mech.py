@@ -198,6 +198,16 @@ checks["STE_is_identity"] = sp.simplify(STE - sp.eye(2)) == sp.zeros(2, 2)
 checks["alpha29_as_printed_matches"] = sp.simplify(
     S4.T * M4x * Sdot_eta + S4.T * V4x - alpha29) == sp.zeros(2, 1)
 checks["beta29_as_printed_matches"] = sp.simplify(STMS * STE - beta29) == sp.zeros(2, 2)
+# What the missing c of (15)/(21) changes downstream: S^T M S (the coupling
+# entries meet only the lateral components of S, which vanish) and
+# S^T M Sdot eta + S^T V, hence f of (28).
+STMS_printed = sp.simplify(S4.T * M21_printed * S4)
+rb_printed = sp.simplify(S4.T * M21_printed * Sdot_eta + S4.T * V4x)
+checks["STMS_with_printed_M_matches"] = sp.simplify(STMS_printed - STMS) == sp.zeros(2, 2)
+checks["reduced_bias_with_printed_M_matches"] = sp.simplify(rb_printed - rb) == sp.zeros(2, 1)
+# K as printed agrees with the true K along admissible motions q' = S eta.
+checks["K15_as_printed_matches_on_admissible_velocities"] = sp.simplify(
+    (K15_printed - K4s).subs({v4[i]: qdot_eta[i] for i in range(4)})) == 0
 # (28) as printed has S^T M S Sdot eta: a 2x2 matrix times a 4-vector.
 checks["f28_as_printed_is_dimensionally_consistent"] = STMS.shape[1] == Sdot_eta.shape[0]
 
@@ -322,6 +332,7 @@ out = {
         "V4_symbolic": str(V4),
         "STMS_symbolic": str(STMS),
         "reduced_bias_symbolic": str(rb),
+        "reduced_bias_with_printed_M_symbolic": str(rb_printed),
     },
 }
 with open(os.path.join(HERE, "mech.json"), "w") as fh:

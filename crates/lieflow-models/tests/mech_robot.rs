@@ -418,6 +418,10 @@ fn paper_15_21_28_29_against_the_pipeline() -> Result<()> {
     assert!(!flag("M21_as_printed_matches"));
     assert!(flag("M21_with_c_matches"));
     assert!(flag("V21_as_printed_matches"));
+    // The missing c is invisible along q̇ = Sη and in SᵀMS, but not in SᵀMṠη + SᵀV (so f).
+    assert!(flag("K15_as_printed_matches_on_admissible_velocities"));
+    assert!(flag("STMS_with_printed_M_matches"));
+    assert!(!flag("reduced_bias_with_printed_M_matches"));
     assert!(flag("eq17_as_printed_matches") && flag("eq18_as_printed_matches"));
     assert!(!flag("eq19_as_printed_matches") && !flag("eq20_as_printed_matches"));
     assert!(flag("eq19_with_c_matches") && flag("eq20_with_c_matches"));
@@ -459,5 +463,89 @@ fn multipliers_of_5_match_sympy() -> Result<()> {
         );
         assert!(forces.residual < 1e-13, "residual {}", forces.residual);
     }
+    Ok(())
+}
+
+// ----------------------------------------------------------------------------------------------
+// The paper's own model (15) + (14), through the same pipeline
+// ----------------------------------------------------------------------------------------------
+
+/// The paper's section 2.2 as stated: q = (x₁, x₂, θ₁, θ₂), K of (15) (printed, or with the
+/// factor c in its cross term), constraints (14), E of (21).
+struct PaperModel {
+    params: RobotParams,
+    with_c: bool,
+    signature: lieflow_mech::MechSignature,
+}
+
+impl PaperModel {
+    fn new(with_c: bool) -> Result<Self> {
+        let domain = Domain::new(vec![-1.0, -1.0, -10.0, -10.0], vec![1.0, 1.0, 10.0, 10.0])?;
+        Ok(Self {
+            params: RobotParams::default(),
+            with_c,
+            signature: lieflow_mech::MechSignature::new(
+                "paper_15_14",
+                &["x1", "x2", "theta1", "theta2"],
+                &["tau1", "tau2"],
+                2,
+                domain,
+            )?,
+        })
+    }
+}
+
+impl MechanicalSystem for PaperModel {
+    fn signature(&self) -> &lieflow_mech::MechSignature {
+        &self.signature
+    }
+    fn kinetic_energy<S: lieflow_core::Scalar>(&self, q: &[S], v: &[S]) -> S {
+        let (c, p) = (self.params.c(), &self.params);
+        let m = p.m_c + 2.0 * p.m_w;
+        let i = p.i_c + 2.0 * p.m_w * p.b * p.b + 2.0 * p.i_m;
+        let (sn, cs) = ((q[2] - q[3]) * c).sin_cos();
+        let cross = p.m_c * p.d * if self.with_c { c } else { 1.0 };
+        (v[0] * v[0] + v[1] * v[1]) * (0.5 * m)
+            + (v[2] - v[3]) * (v[1] * cs - v[0] * sn) * cross
+            + (v[2] * v[2] + v[3] * v[3]) * (0.5 * p.i_w)
+            + (v[2] - v[3]) * (v[2] - v[3]) * (0.5 * i * c * c)
+    }
+    fn input_matrix<S: lieflow_core::Scalar>(&self, _q: &[S], e: &mut [S]) {
+        e.fill(S::zero());
+        e[2] = S::one();
+        e[4 + 3] = S::one();
+    }
+    fn constraint_matrix<S: lieflow_core::Scalar>(&self, q: &[S], a: &mut [S]) {
+        let (sn, cs) = ((q[2] - q[3]) * self.params.c()).sin_cos();
+        let (z, cb) = (S::zero(), S::from(self.params.cb()));
+        a.copy_from_slice(&[-sn, cs, z, z, -cs, -sn, cb, cb]);
+    }
+}
+
+#[test]
+fn the_papers_15_through_the_pipeline_gives_the_wrong_f_and_with_c_the_right_one() -> Result<()> {
+    let r = reference();
+    let entry = &r["robot4"];
+    let speeds = Domain::new(vec![-2.0, -2.0], vec![2.0, 2.0])?;
+    let mut printed_misses = 0;
+    for with_c in [false, true] {
+        let model = PaperModel::new(with_c)?;
+        let basis = ConstraintNullSpace::with_independent(&model, &[2, 3])?;
+        let dynamics = ConstrainedDynamics::new(model, basis, &speeds)?;
+        for (i, p) in rows(&entry["points"]).iter().enumerate() {
+            let x = flat(p);
+            let (f, g) = fields(&dynamics, &x);
+            let want_f = flat(&entry["f"][i]);
+            // g depends on SᵀMS only, which the missing c does not touch.
+            assert_close("g (paper's model)", &g, &flat(&entry["g"][i]), TOL);
+            if with_c {
+                assert_close("f (paper's model with c)", &f, &want_f, TOL);
+            } else if f.iter().zip(&want_f).any(|(a, b)| (a - b).abs() > 1e-9) {
+                printed_misses += 1;
+            }
+        }
+    }
+    // Every point with η₁ ≠ η₂ (φ̇ ≠ 0) shows the printed (15)'s error; the last has η = 0.
+    assert_eq!(printed_misses, rows(&entry["points"]).len() - 1);
     Ok(())
 }
