@@ -94,7 +94,7 @@ mod trajectory;
 pub use csv::{to_csv, write_csv};
 pub use dynamics::{Dynamics, LinearOde, Singularity};
 pub use error::{Result, SimError};
-pub use guard::Guard;
+pub use guard::{Guard, decoupling_guard};
 pub use plot::{Series, plot_columns, plot_svg, plot_tracking};
 pub use poles::gains_from_poles;
 pub use reference::{

@@ -235,13 +235,17 @@ pub struct CenterScenario {
     pub min_cos: f64,
     /// The guard on the forward speed (m/s).
     pub min_speed: f64,
+    /// The guard on the extended decoupling matrix, |det A| / Π ‖rows‖ (see
+    /// [`decoupling_guard`](crate::decoupling_guard)).
+    pub min_decoupling: f64,
     /// The integrator.
     pub settings: Settings,
 }
 
 impl CenterScenario {
     /// The default run on `path`: on the reference displaced by (0.1, −0.05) m, 10 s, poles
-    /// (−2, −3, −4), guards |cos φ| ≤ 0.05 and speed ≤ 1 mm/s, Dormand–Prince with rtol
+    /// (−2, −3, −4), guards |cos φ| ≤ 0.05, speed ≤ 1 mm/s and decoupling ratio ≤ 10⁻⁶,
+    /// Dormand–Prince with rtol
     /// 1e-7, recorded every 0.1 s.
     pub fn new(path: CenterPath) -> Result<Self> {
         Ok(Self {
@@ -253,6 +257,7 @@ impl CenterScenario {
             poles: [-2.0, -3.0, -4.0],
             min_cos: 0.05,
             min_speed: 1e-3,
+            min_decoupling: 1e-6,
             settings: Settings::dopri5(1e-7, 1e-9)?.with_output_every(0.1)?,
         })
     }
@@ -346,6 +351,11 @@ pub fn center_point_run(scenario: &CenterScenario) -> Result<Simulation> {
             "forward speed |cb (eta1 + eta2)|",
             scenario.min_speed,
             move |_, x| (cb * (x[4] + x[5])).abs(),
+        )?,
+        crate::decoupling_guard(
+            &extension.extended,
+            &extension.report.relative_degree,
+            scenario.min_decoupling,
         )?,
     ];
     let mut sim = simulate(

@@ -36,7 +36,7 @@ pub fn simulate<D: Dynamics>(
     t0: f64,
     t_end: f64,
     settings: &Settings,
-    guards: &[Guard],
+    guards: &[Guard<'_>],
 ) -> Result<Simulation> {
     let n = dynamics.dim();
     if x0.len() != n {
@@ -143,7 +143,7 @@ impl<D: Dynamics> Run<'_, D> {
         }
     }
 
-    fn integrate(&mut self, x0: &[f64], guards: &[Guard]) -> Termination {
+    fn integrate(&mut self, x0: &[f64], guards: &[Guard<'_>]) -> Termination {
         let (t0, t_end) = (self.t0, self.t_end);
         let span = t_end - t0;
         let mut t = t0;
@@ -393,7 +393,7 @@ fn singular(s: Singularity, t: f64, x: &[f64]) -> Termination {
     }
 }
 
-fn guard_stop(g: &Guard, t: f64, x: &[f64]) -> Termination {
+fn guard_stop(g: &Guard<'_>, t: f64, x: &[f64]) -> Termination {
     Termination::Guard {
         name: g.name().to_string(),
         t,
@@ -404,7 +404,7 @@ fn guard_stop(g: &Guard, t: f64, x: &[f64]) -> Termination {
 }
 
 /// The first time in (t₀, t₁] where the guard trips, by bisection on the dense output.
-fn locate(g: &Guard, dense: &Dense, t0: f64, t1: f64, x1: &[f64]) -> (f64, Vec<f64>) {
+fn locate(g: &Guard<'_>, dense: &Dense, t0: f64, t1: f64, x1: &[f64]) -> (f64, Vec<f64>) {
     let (mut lo, mut hi) = (t0, t1);
     let mut x_hi = x1.to_vec();
     for _ in 0..BISECTIONS {

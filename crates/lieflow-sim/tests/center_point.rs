@@ -110,8 +110,22 @@ fn a_start_at_rest_stops_at_once_with_a_report() {
         }
         other => panic!("{other:?}"),
     }
-    // Without the guard, the compensator itself is singular there: det = −2c²b(η₁+η₂)/cos φ = 0.
+    // Without the speed guard, the generic guard on the extended decoupling matrix sees
+    // det A = −2c²b(η₁+η₂)/cos φ = 0.
     scenario.min_speed = -1.0;
+    let sim = center_point_run(&scenario).expect("run");
+    println!("{}", sim.report);
+    match &sim.report.termination {
+        Termination::Guard {
+            name, t, margin, ..
+        } => {
+            assert!(name.contains("decoupling matrix"), "{name}");
+            assert_eq!((*t, *margin), (0.0, 0.0));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Without any guard, the compensator itself reports its singularity.
+    scenario.min_decoupling = -1.0;
     let sim = center_point_run(&scenario).expect("run");
     println!("{}", sim.report);
     assert!(
