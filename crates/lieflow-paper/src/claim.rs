@@ -17,6 +17,9 @@ pub enum Verdict {
     /// The statement does not apply to these parameters (e.g. L = 0 for the look-ahead
     /// point): the computation says why.
     Degenerate,
+    /// The computation could not decide: too ill-conditioned at these parameters (e.g.
+    /// L = 1e-9, where Φ⁻¹ is of size 1/L); the finding gives the numerical reason.
+    Undecided,
 }
 
 impl fmt::Display for Verdict {
@@ -26,6 +29,7 @@ impl fmt::Display for Verdict {
             Verdict::ReproducedWithErrata => "REPRODUCED (with errata)",
             Verdict::NotReproduced => "NOT REPRODUCED",
             Verdict::Degenerate => "DEGENERATE",
+            Verdict::Undecided => "UNDECIDED",
         })
     }
 }

@@ -59,7 +59,7 @@ use lieflow_models::RobotParams;
 /// reported as [`Verdict::Degenerate`] with the reason, not as errors.
 pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper> {
     let look_ahead = claims::look_ahead(params, config)?;
-    let decouples = look_ahead.verdict != Verdict::Degenerate;
+    let look_ahead_verdict = look_ahead.verdict;
     let mut list = vec![
         claims::constraints(params, config.sampling())?,
         claims::theorem_1(params, config)?,
@@ -69,15 +69,46 @@ pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper>
         look_ahead,
     ];
     let mut internal_errata = None;
-    if decouples {
-        list.push(claims::normal_form(params, config)?);
-        let (claim, figures) = claims::internal_motion(params, config)?;
-        list.push(claim);
-        internal_errata = Some(figures);
+    if look_ahead_verdict == Verdict::Undecided {
+        for (id, equations) in [
+            ("normal-form", "(50)–(54)"),
+            ("internal-motion", "(52), (55)–(56)"),
+        ] {
+            list.push(unsupported(
+                id,
+                equations,
+                Verdict::Undecided,
+                "undecided: builds on the look-ahead feedback (47), whose rank is too close to \
+                 the threshold at these parameters"
+                    .to_string(),
+            ));
+        }
+    } else if look_ahead_verdict != Verdict::Degenerate {
+        list.push(
+            claims::normal_form(params, config)
+                .or_else(|e| undecided("normal-form", "(50)–(54)", e))?,
+        );
+        match claims::internal_motion(params, config) {
+            Ok((claim, figures)) => {
+                list.push(claim);
+                internal_errata = Some(figures);
+            }
+            Err(e) => list.push(undecided("internal-motion", "(52), (55)–(56)", e)?),
+        }
     } else {
         list.extend([
-            degenerate("normal-form", "(50)–(54)"),
-            degenerate("internal-motion", "(52), (55)–(56)"),
+            unsupported(
+                "normal-form",
+                "(50)–(54)",
+                Verdict::Degenerate,
+                NO_DECOUPLING.to_string(),
+            ),
+            unsupported(
+                "internal-motion",
+                "(52), (55)–(56)",
+                Verdict::Degenerate,
+                NO_DECOUPLING.to_string(),
+            ),
         ]);
     }
     Ok(Paper::new(
@@ -89,18 +120,39 @@ pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper>
     ))
 }
 
-/// A claim of section 4.4 that needs the look-ahead decoupling, when there is none.
-fn degenerate(id: &'static str, equations: &'static str) -> Claim {
+/// Why the claims of section 4.4 are not defined when the look-ahead point does not decouple.
+const NO_DECOUPLING: &str = "not defined: the look-ahead point does not decouple (L = 0), so \
+                             there is no feedback (47) and no normal form built on it";
+
+/// A claim of section 4.4 that could not be computed, with the verdict and the reason.
+fn unsupported(
+    id: &'static str,
+    equations: &'static str,
+    verdict: Verdict,
+    finding: String,
+) -> Claim {
     Claim {
         id,
         section: "4.4",
         equations,
         paper: "the normal form and the internal dynamics under the look-ahead feedback (47)",
-        finding: "not defined: the look-ahead point does not decouple (L = 0), so there is no \
-                  feedback (47) and no normal form built on it"
-            .to_string(),
+        finding,
         computed: vec![],
-        verdict: Verdict::Degenerate,
+        verdict,
         errata: vec![],
+    }
+}
+
+/// A section 4.4 claim whose computation failed numerically (the look-ahead feedback is
+/// nearly singular): [`Verdict::Undecided`] with the reason. Other errors are passed on.
+fn undecided(id: &'static str, equations: &'static str, error: PaperError) -> Result<Claim> {
+    match error {
+        PaperError::Analysis(e) => Ok(unsupported(
+            id,
+            equations,
+            Verdict::Undecided,
+            format!("undecided: the computation is too ill-conditioned at these parameters ({e})"),
+        )),
+        other => Err(other),
     }
 }

@@ -67,13 +67,15 @@ const ABSTRACT: [(&str, &[&str]); 5] = [
     ),
 ];
 
-/// The weakest of several verdicts: not reproduced, then degenerate, then with errata.
+/// The weakest of several verdicts: not reproduced, then undecided, then degenerate, then
+/// with errata.
 fn weakest(verdicts: impl IntoIterator<Item = Verdict>) -> Verdict {
     let rank = |v: Verdict| match v {
         Verdict::NotReproduced => 0,
-        Verdict::Degenerate => 1,
-        Verdict::ReproducedWithErrata => 2,
-        Verdict::Reproduced => 3,
+        Verdict::Undecided => 1,
+        Verdict::Degenerate => 2,
+        Verdict::ReproducedWithErrata => 3,
+        Verdict::Reproduced => 4,
     };
     verdicts
         .into_iter()

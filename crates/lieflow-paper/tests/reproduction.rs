@@ -155,3 +155,39 @@ fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
     }
     Ok(())
 }
+
+#[test]
+fn a_look_ahead_of_a_nanometre_is_undecided_not_flipped() -> lieflow_paper::Result<()> {
+    // L = 1e-9 m: det Φ = −2c²bL = −1.5e-11 against entries of size cb = 0.075, a condition
+    // number of b/L = 7.5e8, within a factor of a few of the rank threshold 1e-9.
+    let mut params = RobotParams::default();
+    set_parameter(&mut params, "L", "1e-9")?;
+    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    assert_eq!(
+        paper.claim("look-ahead").map(|c| c.verdict),
+        Some(Verdict::Undecided)
+    );
+    let margin = figure(&paper, "look-ahead", "smallest rank margin");
+    assert!(
+        margin.as_f64().unwrap_or(f64::NAN) < 10.0,
+        "margin {margin}"
+    );
+    assert_eq!(paper.abstract_results[3].verdict, Verdict::Undecided);
+    assert_eq!(paper.abstract_results[4].verdict, Verdict::Undecided);
+    Ok(())
+}
+
+#[test]
+fn a_look_ahead_of_a_micrometre_still_decouples() -> lieflow_paper::Result<()> {
+    // L = 1e-6 m: condition number 7.5e5, far enough from the threshold to decide.
+    let mut params = RobotParams::default();
+    set_parameter(&mut params, "L", "1e-6")?;
+    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    assert_eq!(
+        paper.claim("look-ahead").map(|c| c.verdict),
+        Some(Verdict::Reproduced),
+        "{paper}"
+    );
+    assert_eq!(paper.abstract_results[3].verdict, Verdict::Reproduced);
+    Ok(())
+}

@@ -134,16 +134,19 @@ pub(crate) fn internal_motion(
             .chain(forward.wheel_rates.iter().map(|&w| (w, eps / r))),
     );
     let rate_gap = relative_deviation([(backward.rate, eps / l), (forward.rate, -eps / l)]);
-    // The central difference is exact to O(δ²) ≈ 1e-8 relative.
+    // The wheel rates are Φ⁻¹ (z₂, z₄): their accuracy is the engine's times the condition
+    // number of the printed Φ, whose singular values are √2 cb and √2 c|L|. The central
+    // difference is exact to O(δ²) ≈ 1e-8 relative.
+    let tolerance = AGREES * (params.b / l.abs()).max(l.abs() / params.b).max(1.0);
     let reproduced = backward.rate > 0.0
         && forward.rate < 0.0
         && rate_gap < 1e-6
-        && backward.heading_gap < AGREES
-        && forward.heading_gap < AGREES
-        && backward.lyapunov_gap < AGREES
-        && forward.lyapunov_gap < AGREES
-        && straight_gap < AGREES
-        && backward.zeta_corrected_gap < AGREES;
+        && backward.heading_gap < tolerance
+        && forward.heading_gap < tolerance
+        && backward.lyapunov_gap < tolerance
+        && forward.lyapunov_gap < tolerance
+        && straight_gap < tolerance
+        && backward.zeta_corrected_gap < tolerance;
     let claim = Claim {
         id: "internal-motion",
         section: "4.4",

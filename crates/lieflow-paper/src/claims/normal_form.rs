@@ -12,19 +12,20 @@ use crate::{Claim, Figure, Result, Verdict};
 /// internal dynamics ż² = (θ̇₁, θ̇₂) under (47) equal the printed
 /// w(z) = −1/(2c²bL) [[cb sin φ − cL cos φ, −cb cos φ − cL sin φ],
 ///                     [−cb sin φ − cL cos φ, cb cos φ − cL sin φ]] (z₂, z₄) (52),
-/// and that the zero dynamics w(0, z²) vanish (54).
+/// and that the zero dynamics w(0, z²) vanish (54) — to the engine's precision times the
+/// condition number of ∂T/∂x.
 pub(crate) fn normal_form(params: &RobotParams, config: &AnalysisConfig) -> Result<Claim> {
     let robot = ReducedRobot::new(*params, RobotOutput::LookAhead)?;
     let coordinates = NormalCoordinates::new(&robot, &[2, 2], &[2, 3])?;
     let report = normal_form_report(&coordinates, config)?;
     let (c, cb, b, l) = (params.c(), params.cb(), params.b, params.look_ahead);
     let points = config.sampling().points(robot.signature().domain())?;
-    let mut det_pairs = Vec::new();
+    let (mut det_pairs, mut condition) = (Vec::new(), 1.0f64);
     for x in &points {
-        det_pairs.push((
-            jacobian(&coordinates, x)?.determinant(),
-            2.0 * c * c * b * l,
-        ));
+        let jac = jacobian(&coordinates, x)?;
+        let sigma = jac.singular_values();
+        condition = condition.max(sigma.max() / sigma.min());
+        det_pairs.push((jac.determinant(), 2.0 * c * c * b * l));
     }
     let internal = InternalDynamics::new(coordinates)?;
     let (mut w_pairs, mut zero_pairs) = (Vec::new(), Vec::new());
@@ -46,11 +47,13 @@ pub(crate) fn normal_form(params: &RobotParams, config: &AnalysisConfig) -> Resu
     let det_gap = relative_deviation(det_pairs.iter().copied());
     let w_gap = relative_deviation(w_pairs);
     let zero_gap = relative_deviation(zero_pairs);
+    // det ∂T/∂x and T⁻¹ lose accuracy in proportion to the condition number of ∂T/∂x.
+    let tolerance = AGREES * condition;
     let reproduced = report.jacobian_rank == 6
         && report.zero_dynamics_dim == 2
-        && det_gap < AGREES
-        && w_gap < AGREES
-        && zero_gap < AGREES;
+        && det_gap < tolerance
+        && w_gap < tolerance
+        && zero_gap < tolerance;
     Ok(Claim {
         id: "normal-form",
         section: "4.4",
@@ -58,14 +61,24 @@ pub(crate) fn normal_form(params: &RobotParams, config: &AnalysisConfig) -> Resu
         paper: "T(x) = (h₁, L_f h₁, h₂, L_f h₂, θ₁, θ₂) is a diffeomorphism; under (47) \
                 ż¹ = Az¹ + Bu, ż² = w(z¹, z²) = Φ⁻¹(z₂, z₄); the zero dynamics ż² = 0 are \
                 stable, not asymptotically",
-        finding: format!(
-            "rank ∂T/∂x = {} with det = 2c²bL at every sample; ż² equals the printed w(z); \
-             the zero dynamics (dimension {}) vanish: the wheels stand still when P_r does",
-            report.jacobian_rank, report.zero_dynamics_dim
-        ),
+        finding: if reproduced {
+            format!(
+                "rank ∂T/∂x = {} with det = 2c²bL at every sample; ż² equals the printed w(z); \
+                 the zero dynamics (dimension {}) vanish: the wheels stand still when P_r does",
+                report.jacobian_rank, report.zero_dynamics_dim
+            )
+        } else {
+            format!(
+                "rank ∂T/∂x = {}, zero dynamics of dimension {}, but det ∂T/∂x = 2c²bL, the \
+                 printed w(z) or the vanishing zero dynamics disagree with the computation \
+                 beyond its precision",
+                report.jacobian_rank, report.zero_dynamics_dim
+            )
+        },
         computed: vec![
             Figure::new("samples", points.len()),
             Figure::new("rank ∂T/∂x", report.jacobian_rank),
+            Figure::new("largest condition number of ∂T/∂x", condition),
             Figure::new("det ∂T/∂x vs 2c²bL: relative deviation", det_gap),
             Figure::new("ż² vs printed w(z): relative deviation", w_gap),
             Figure::new("zero dynamics dimension", report.zero_dynamics_dim),
