@@ -23,6 +23,12 @@ pub enum SimError {
         /// The rule it breaks.
         rule: &'static str,
     },
+    /// Error control asked of a method without an error estimate.
+    #[error("{method} has no error estimate: use it with fixed steps")]
+    NotAdaptive {
+        /// The method's name.
+        method: &'static str,
+    },
     /// A vector or list with the wrong length.
     #[error("dimension mismatch in {what}: expected {expected}, found {found}")]
     DimensionMismatch {

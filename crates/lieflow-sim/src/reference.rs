@@ -132,10 +132,28 @@ impl Reference for Constant {
 /// derivative is aᵢ ωᵢᵏ cos(ωᵢ t + kπ/2).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cosines {
-    /// aᵢ.
-    pub amplitudes: Vec<f64>,
-    /// ωᵢ.
-    pub frequencies: Vec<f64>,
+    amplitudes: Vec<f64>,
+    frequencies: Vec<f64>,
+}
+
+impl Cosines {
+    /// The wave with amplitudes aᵢ and frequencies ωᵢ (as many, all finite).
+    pub fn new(amplitudes: Vec<f64>, frequencies: Vec<f64>) -> crate::Result<Self> {
+        if amplitudes.len() != frequencies.len() {
+            return Err(crate::SimError::DimensionMismatch {
+                what: "frequencies (one per amplitude)",
+                expected: amplitudes.len(),
+                found: frequencies.len(),
+            });
+        }
+        for &v in amplitudes.iter().chain(&frequencies) {
+            crate::error::finite("amplitude or frequency", v)?;
+        }
+        Ok(Self {
+            amplitudes,
+            frequencies,
+        })
+    }
 }
 
 impl Reference for Cosines {
@@ -143,9 +161,8 @@ impl Reference for Cosines {
         self.amplitudes.len()
     }
     fn eval<S: Scalar>(&self, t: S, y: &mut [S]) {
-        for (i, yi) in y.iter_mut().enumerate() {
-            let w = self.frequencies.get(i).copied().unwrap_or(0.0);
-            *yi = (t * w).cos() * self.amplitudes[i];
+        for ((yi, &a), &w) in y.iter_mut().zip(&self.amplitudes).zip(&self.frequencies) {
+            *yi = (t * w).cos() * a;
         }
     }
 }

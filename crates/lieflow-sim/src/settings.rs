@@ -85,14 +85,12 @@ impl Settings {
     /// The step-size floor relative to the length of the span, when none is set.
     pub const DEFAULT_MIN_STEP_FRACTION: f64 = 1e-10;
 
-    /// An adaptive method (Dormand–Prince or Rosenbrock) with tolerances in (0, 1) and ≥ 0
-    /// (`rtol` finite in (0, 1), `atol` finite and positive).
+    /// An adaptive method (Dormand–Prince or Rosenbrock) with `rtol` finite in (0, 1) and
+    /// `atol` finite and positive.
     pub fn adaptive(method: Method, rtol: f64, atol: f64) -> Result<Self> {
         if method == Method::Rk4 {
-            return Err(SimError::InvalidSetting {
-                what: "method for error control (rk4 has no error estimate)",
-                value: f64::NAN,
-                rule: "use dopri5 or rosenbrock23",
+            return Err(SimError::NotAdaptive {
+                method: method.name(),
             });
         }
         if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {

@@ -34,10 +34,7 @@ fn flexible_joint_static_feedback_gives_y4_equal_v() {
     // y(t) = a (cos ωt − 1 + ω² t² / 2).
     let joint = FlexibleJoint::new(2.0, 1.0, 0.5, 10.0).expect("model");
     let (a, w) = (0.3, 1.5);
-    let reference = Cosines {
-        amplitudes: vec![a],
-        frequencies: vec![w],
-    };
+    let reference = Cosines::new(vec![a], vec![w]).expect("reference");
     let tracking = Tracking::new(&joint, &[4], reference, &[vec![0.0; 4]]).expect("loop");
     let sim = simulate(&tracking, &[0.0; 4], 0.0, 3.0, &settings(), &[]).expect("run");
     println!("{}", sim.report);
@@ -55,10 +52,7 @@ fn linear_chain_static_feedback_gives_y_r_equal_v() {
     // y₁ = x₁(0) + x₂(0) t + a₁ (cos ω₁t − 1),  y₂ = x₃(0) + a₂ (cos ω₂t − 1).
     let chain = LinearSystem::controllable_chain().expect("model");
     let (a, w) = ([1.0, 0.5], [2.0, 3.0]);
-    let reference = Cosines {
-        amplitudes: a.to_vec(),
-        frequencies: w.to_vec(),
-    };
+    let reference = Cosines::new(a.to_vec(), w.to_vec()).expect("reference");
     let poles = [vec![0.0, 0.0], vec![0.0]];
     let tracking = Tracking::new(&chain, &[2, 1], reference, &poles).expect("loop");
     let x0 = [0.3, -0.2, 0.1];
@@ -82,10 +76,7 @@ fn unicycle_dynamic_compensator_gives_y2_equal_v() {
     let extension = dynamic_extension(&unicycle, &config).expect("extension");
     assert_eq!(extension.report.relative_degree, [2, 2]);
     let (a, w) = ([0.2, 0.2], [1.0, 1.5]);
-    let reference = Cosines {
-        amplitudes: a.to_vec(),
-        frequencies: w.to_vec(),
-    };
+    let reference = Cosines::new(a.to_vec(), w.to_vec()).expect("reference");
     let poles = [vec![0.0, 0.0], vec![0.0, 0.0]];
     let tracking = Tracking::with_compensator(&extension, reference, &poles).expect("loop");
     let (theta0, xi0) = (0.3f64, 1.0);
