@@ -1,3 +1,79 @@
-//! The lieflow benchmark: workloads W1-W5 computed with the public API, checked against the reference values, timed.
+//! The lieflow benchmark: workloads W1–W5 of `shared/bench/WORKLOADS.md` computed with
+//! lieflow's public API, checked against `expected_values.json`, timed as §10 says, and
+//! written as §11 says.
+//!
+//! ```text
+//! cargo run --release -p lieflow-bench -- --out DIR [--workloads W1,W3] [--threads N]
+//!                                          [--expected FILE]
+//! ```
+//!
+//! Every workload runs on both engine paths (`taylor`, `nested`) where both apply, on one
+//! thread, and W1 and W5 also on `N` threads (default 2). Any result that differs from the
+//! reference values beyond 1e-9 (normwise relative, §9), or from the other engine path, stops
+//! the program with a nonzero exit status before anything is written.
 
-fn main() {}
+mod error;
+mod models;
+mod points;
+mod reference;
+mod report;
+mod runner;
+mod timing;
+mod workloads;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::error::{BenchError, Result};
+use crate::runner::{Options, Workload};
+
+/// The reference values beside the workload definitions (`../shared/bench/` of the repository).
+const DEFAULT_EXPECTED: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/bench/expected_values.json"
+);
+
+fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
+    let mut out = None;
+    let mut workloads = Workload::ALL.to_vec();
+    let mut threads = 2;
+    let mut expected = PathBuf::from(DEFAULT_EXPECTED);
+    while let Some(arg) = args.next() {
+        let mut value = |flag: &'static str| args.next().ok_or(BenchError::MissingValue { flag });
+        match arg.as_str() {
+            "--out" => out = Some(PathBuf::from(value("--out")?)),
+            "--workloads" => {
+                workloads = value("--workloads")?
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(Workload::parse)
+                    .collect::<Result<_>>()?;
+            }
+            "--threads" => {
+                let v = value("--threads")?;
+                threads = match v.parse::<usize>() {
+                    Ok(t) if t > 0 => t,
+                    _ => return Err(BenchError::BadThreads { value: v }),
+                };
+            }
+            "--expected" => expected = PathBuf::from(value("--expected")?),
+            _ => return Err(BenchError::UnknownArgument { arg }),
+        }
+    }
+    Ok(Options {
+        out: out.ok_or(BenchError::MissingOut)?,
+        workloads,
+        threads,
+        expected,
+    })
+}
+
+fn main() -> ExitCode {
+    match parse_args(std::env::args().skip(1)).and_then(runner::run) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("lieflow-bench: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

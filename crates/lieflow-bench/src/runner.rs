@@ -1,0 +1,593 @@
+//! Runs the selected workloads: builds each computation, times it, checks it, and collects
+//! the records and arrays of the output files.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use lieflow_core::Path;
+use rayon::{ThreadPool, ThreadPoolBuilder};
+
+use crate::error::{BenchError, Result};
+use crate::models::{Family, Robot, RobotModel, RobotOutput};
+use crate::points::PointSet;
+use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
+use crate::report::{Array, Record, Summary, write_arrays, write_summary};
+use crate::timing::{batch, time_call};
+use crate::workloads::{
+    self, PointFn, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key, robot_key,
+};
+
+/// Points of the robot set (W1–W3).
+const ROBOT_POINTS: usize = 10_000;
+/// Points of W4 and of each family set (W5).
+const SMALL_POINTS: usize = 1_000;
+/// Points with reference values.
+const REFERENCE_POINTS: usize = 3;
+/// The engine paths, the one whose arrays are written first.
+const PATHS: [Path; 2] = [Path::Taylor, Path::Nested];
+
+/// A workload of §8.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Workload {
+    /// L_f^k h, k = 1..8.
+    W1,
+    /// L_f^k h for one k (growth study).
+    W1k,
+    /// ad_f^k g_j, k = 1..4.
+    W2,
+    /// The decoupling matrix and its determinant.
+    W3,
+    /// The involutivity SVDs.
+    W4,
+    /// The scalable family.
+    W5,
+}
+
+impl Workload {
+    /// Every workload, in order.
+    pub const ALL: [Workload; 6] = [
+        Workload::W1,
+        Workload::W1k,
+        Workload::W2,
+        Workload::W3,
+        Workload::W4,
+        Workload::W5,
+    ];
+
+    /// `W1`, `W1_k`, … (case-insensitive).
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|w| w.key().eq_ignore_ascii_case(name.trim()))
+            .ok_or_else(|| BenchError::UnknownWorkload {
+                name: name.to_string(),
+            })
+    }
+
+    /// The name used in the records.
+    pub fn key(self) -> &'static str {
+        match self {
+            Workload::W1 => "W1",
+            Workload::W1k => "W1_k",
+            Workload::W2 => "W2",
+            Workload::W3 => "W3",
+            Workload::W4 => "W4",
+            Workload::W5 => "W5",
+        }
+    }
+}
+
+/// What to run and where to write.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The output folder.
+    pub out: PathBuf,
+    /// The workloads to run.
+    pub workloads: Vec<Workload>,
+    /// Threads of the parallel records of W1 and W5 (1: none).
+    pub threads: usize,
+    /// The reference values.
+    pub expected: PathBuf,
+}
+
+/// The selectors of one record.
+#[derive(Debug, Clone, Copy)]
+struct Job {
+    workload: Workload,
+    model: Option<RobotModel>,
+    output: Option<RobotOutput>,
+    k: Option<usize>,
+    n: Option<usize>,
+    path: Path,
+    width: usize,
+    setup_s: f64,
+    parallel: bool,
+}
+
+impl Job {
+    fn new(workload: Workload, path: Path, width: usize, setup_s: f64) -> Self {
+        Self {
+            workload,
+            model: None,
+            output: None,
+            k: None,
+            n: None,
+            path,
+            width,
+            setup_s,
+            parallel: false,
+        }
+    }
+
+    fn label(&self) -> String {
+        let mut label = self.workload.key().to_string();
+        if let Some(m) = self.model {
+            label += &format!("/{}", m.key());
+        }
+        if let Some(o) = self.output {
+            label += &format!("/{}", o.key());
+        }
+        if let Some(n) = self.n {
+            label += &format!(" n={n}");
+        }
+        if let Some(k) = self.k {
+            label += &format!(" k={k}");
+        }
+        label + &format!(" [{}]", path_key(self.path))
+    }
+}
+
+struct Bench {
+    reference: Reference,
+    pool: Option<(usize, ThreadPool)>,
+    records: Vec<Record>,
+    arrays: Vec<Array>,
+    notes: Vec<String>,
+}
+
+/// Seconds taken by `build`, and its value.
+fn timed<T>(build: impl FnOnce() -> T) -> (f64, T) {
+    let start = Instant::now();
+    let value = build();
+    (start.elapsed().as_secs_f64(), value)
+}
+
+/// Rows `rows` of every point's `width` values, `[point][row][..]` → the chosen part.
+fn columns(data: &[f64], width: usize, range: std::ops::Range<usize>) -> Vec<f64> {
+    data.chunks(width)
+        .flat_map(|point| point[range.clone()].iter().copied())
+        .collect()
+}
+
+impl Bench {
+    /// Times `work` over `points` (batch on one thread, latency at point 0, and the batch on
+    /// the pool if the job is parallel), records the results, and returns the warm-up output.
+    fn measure(&mut self, job: Job, work: &PointFn<'_>, points: &PointSet) -> Result<Vec<f64>> {
+        let (batch_s, out) = time_call(|| batch(work, points, job.width, None))?;
+        let x0 = points.point(0);
+        let (latency_s, _) = time_call(|| {
+            let mut o = vec![0.0; job.width];
+            work(x0, &mut o)?;
+            Ok(o)
+        })?;
+        let npts = points.len();
+        let record = Record {
+            workload: job.workload.key(),
+            model: job.model.map(RobotModel::key),
+            output: job.output.map(RobotOutput::key),
+            k: job.k,
+            n: job.n,
+            path: path_key(job.path),
+            threads: 1,
+            setup_s: job.setup_s,
+            batch_s,
+            per_point_s: batch_s / npts as f64,
+            latency_s,
+            npts,
+        };
+        eprintln!(
+            "{:<28} 1 thread : {:>10.1} ns/point, latency {:>10.1} ns",
+            job.label(),
+            record.per_point_s * 1e9,
+            latency_s * 1e9
+        );
+        self.records.push(record.clone());
+        if let (true, Some((threads, pool))) = (job.parallel, &self.pool) {
+            let (batch_s, parallel_out) = time_call(|| batch(work, points, job.width, Some(pool)))?;
+            if parallel_out
+                .iter()
+                .zip(&out)
+                .any(|(a, b)| a.to_bits() != b.to_bits())
+            {
+                self.notes.push(format!(
+                    "{}: the {threads}-thread batch differs from the serial one",
+                    job.label()
+                ));
+            }
+            let per_point_s = batch_s / npts as f64;
+            eprintln!(
+                "{:<28} {threads} threads: {:>10.1} ns/point, speed-up {:.2}",
+                job.label(),
+                per_point_s * 1e9,
+                record.per_point_s / per_point_s
+            );
+            self.records.push(Record {
+                threads: *threads,
+                batch_s,
+                per_point_s,
+                ..record
+            });
+        }
+        Ok(out)
+    }
+
+    fn note_accuracy(&mut self, label: &str, against: &str, err: f64) {
+        self.notes.push(format!(
+            "{label}: max normwise relative error against {against}: {err:.2e}"
+        ));
+    }
+
+    /// Checks the first points' `range` of each point against `reference`.
+    fn check_reference(
+        &mut self,
+        job: &Job,
+        key: &str,
+        out: &[f64],
+        range: std::ops::Range<usize>,
+        reference: &[f64],
+        group: usize,
+    ) -> Result<()> {
+        let per_point = range.len();
+        let head = columns(&out[..REFERENCE_POINTS * job.width], job.width, range);
+        let err = check_groups(
+            &format!("{key} [{}]", path_key(job.path)),
+            "the reference values",
+            &head,
+            reference,
+            per_point,
+            group,
+        )?;
+        self.note_accuracy(&job.label(), "the reference (first 3 points)", err);
+        Ok(())
+    }
+
+    /// Checks the nested path against the Taylor path at every point.
+    fn check_paths(
+        &mut self,
+        key: &str,
+        taylor: &[f64],
+        nested: &[f64],
+        per_point: usize,
+        group: usize,
+    ) -> Result<()> {
+        let err = check_groups(key, "the Taylor path", nested, taylor, per_point, group)?;
+        self.note_accuracy(
+            &format!("{key} nested"),
+            "the Taylor path (all points)",
+            err,
+        );
+        Ok(())
+    }
+
+    fn push_array(&mut self, key: String, shape: Vec<usize>, data: Vec<f64>) {
+        self.arrays.push(Array { key, shape, data });
+    }
+
+    fn w1(&mut self, points: &PointSet) -> Result<()> {
+        for model in RobotModel::ALL {
+            let key = robot_key("W1", model, None);
+            let reference = self.reference.array(&key)?;
+            let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
+            let robot = robot?;
+            let mut outs = Vec::new();
+            for path in PATHS {
+                let job = Job {
+                    model: Some(model),
+                    parallel: true,
+                    ..Job::new(Workload::W1, path, 2 * W1_ORDER, setup_s)
+                };
+                let out = self.measure(job, &workloads::w1(&robot, path), points)?;
+                self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
+                outs.push(out);
+            }
+            self.check_paths(&key, &outs[0], &outs[1], 2 * W1_ORDER, 2)?;
+            self.push_array(key, vec![points.len(), W1_ORDER, 2], outs.swap_remove(0));
+        }
+        Ok(())
+    }
+
+    fn w1_k(&mut self, points: &PointSet) -> Result<()> {
+        for model in RobotModel::ALL {
+            let w1_reference = self.reference.array(&robot_key("W1", model, None))?;
+            let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
+            let robot = robot?;
+            for k in W1K_ORDERS {
+                let key = format!("{}/{k}", robot_key("W1_k", model, None));
+                let mut outs = Vec::new();
+                for path in PATHS.into_iter().filter(|p| k <= p.max_order()) {
+                    let job = Job {
+                        model: Some(model),
+                        k: Some(k),
+                        ..Job::new(Workload::W1k, path, 2, setup_s)
+                    };
+                    let out = self.measure(job, &workloads::w1_k(&robot, k, path), points)?;
+                    if k <= W1_ORDER {
+                        let reference = columns(&w1_reference, 2 * W1_ORDER, 2 * (k - 1)..2 * k);
+                        self.check_reference(&job, &key, &out, 0..2, &reference, 2)?;
+                    }
+                    outs.push(out);
+                }
+                if outs.len() == 2 {
+                    self.check_paths(&key, &outs[0], &outs[1], 2, 2)?;
+                } else {
+                    self.notes.push(format!(
+                        "{key}: no reference value and no second path beyond order {W1_ORDER}"
+                    ));
+                }
+                self.push_array(key, vec![points.len(), 2], outs.swap_remove(0));
+            }
+        }
+        Ok(())
+    }
+
+    fn w2(&mut self, points: &PointSet) -> Result<()> {
+        for model in RobotModel::ALL {
+            let key = robot_key("W2", model, None);
+            let reference = self.reference.array(&key)?;
+            let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
+            let robot = robot?;
+            let width = workloads::W2_ORDER * 2 * 6;
+            let mut outs = Vec::new();
+            for path in PATHS {
+                let job = Job {
+                    model: Some(model),
+                    ..Job::new(Workload::W2, path, width, setup_s)
+                };
+                let out = self.measure(job, &workloads::w2(&robot, path), points)?;
+                self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
+                outs.push(out);
+            }
+            self.check_paths(&key, &outs[0], &outs[1], width, 6)?;
+            self.push_array(
+                key,
+                vec![points.len(), workloads::W2_ORDER, 2, 6],
+                outs.swap_remove(0),
+            );
+        }
+        Ok(())
+    }
+
+    /// det against `det_ref` (one value or one per point) at every point, scaled by the
+    /// products of `scale_a` (row-major A, 5 values per point with det last).
+    fn check_det(
+        &mut self,
+        key: &str,
+        against: &'static str,
+        out: &[f64],
+        det_ref: impl Fn(usize) -> f64,
+        scale_a: &[f64],
+    ) -> Result<f64> {
+        let mut worst: f64 = 0.0;
+        for (point, (o, a)) in out.chunks(5).zip(scale_a.chunks(5)).enumerate() {
+            let err = det_error(o[4], det_ref(point), &a[..4]);
+            if err.is_nan() || err > TOLERANCE {
+                return Err(BenchError::Mismatch {
+                    key: key.to_string(),
+                    against,
+                    point,
+                    quantity: 0,
+                    err,
+                    tol: TOLERANCE,
+                });
+            }
+            worst = worst.max(err);
+        }
+        Ok(worst)
+    }
+
+    fn w3(&mut self, points: &PointSet) -> Result<()> {
+        for model in RobotModel::ALL {
+            for output in RobotOutput::ALL {
+                let key = robot_key("W3", model, Some(output));
+                let a_ref = self.reference.array(&format!("{key}/A"))?;
+                let det_ref = self.reference.array(&format!("{key}/det"))?;
+                let (setup_s, robot) = timed(|| Robot::new(model, output));
+                let robot = robot?;
+                let mut outs = Vec::new();
+                for path in PATHS {
+                    let job = Job {
+                        model: Some(model),
+                        output: Some(output),
+                        ..Job::new(Workload::W3, path, 5, setup_s)
+                    };
+                    let out = self.measure(job, &workloads::w3(&robot, path), points)?;
+                    self.check_reference(&job, &format!("{key}/A"), &out, 0..4, &a_ref, 4)?;
+                    let label = format!("{key}/det [{}]", path_key(path));
+                    // The reference A (5-wide, det last) for the scale of the first points.
+                    let scale: Vec<f64> = a_ref
+                        .chunks(4)
+                        .flat_map(|a| a.iter().copied().chain([0.0]))
+                        .collect();
+                    let err = self.check_det(
+                        &label,
+                        "the reference values",
+                        &out[..REFERENCE_POINTS * 5],
+                        |p| det_ref[p],
+                        &scale,
+                    )?;
+                    self.note_accuracy(&label, "the reference (first 3 points)", err);
+                    // The structure of §8 at every point: det ≡ 0 (center), det = const (look).
+                    let constant = match output {
+                        RobotOutput::Center => 0.0,
+                        RobotOutput::Look => det_ref[0],
+                    };
+                    let err =
+                        self.check_det(&label, "the expected structure", &out, |_| constant, &out)?;
+                    self.note_accuracy(&label, "its constant value (all points)", err);
+                    outs.push(out);
+                }
+                let (taylor, nested) = (&outs[0], &outs[1]);
+                let nested_a = columns(nested, 5, 0..4);
+                let taylor_a = columns(taylor, 5, 0..4);
+                self.check_paths(&format!("{key}/A"), &taylor_a, &nested_a, 4, 4)?;
+                let label = format!("{key}/det");
+                let err = self.check_det(
+                    &label,
+                    "the Taylor path",
+                    nested,
+                    |p| taylor[5 * p + 4],
+                    taylor,
+                )?;
+                self.note_accuracy(
+                    &format!("{label} nested"),
+                    "the Taylor path (all points)",
+                    err,
+                );
+                let taylor = outs.swap_remove(0);
+                self.push_array(format!("{key}/A"), vec![points.len(), 2, 2], taylor_a);
+                self.push_array(
+                    format!("{key}/det"),
+                    vec![points.len()],
+                    columns(&taylor, 5, 4..5),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn w4(&mut self, points: &PointSet) -> Result<()> {
+        for model in RobotModel::ALL {
+            let key = robot_key("W4", model, None);
+            let sv_d2_ref = self.reference.array(&format!("{key}/sv_d2"))?;
+            let sv_aug_ref = self.reference.array(&format!("{key}/sv_aug"))?;
+            let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
+            let robot = robot?;
+            let mut outs = Vec::new();
+            for path in PATHS {
+                let (build_s, work) = timed(|| workloads::w4(&robot, path));
+                let work = work?;
+                let job = Job {
+                    model: Some(model),
+                    ..Job::new(Workload::W4, path, W4_WIDTH, setup_s + build_s)
+                };
+                let out = self.measure(job, &work, points)?;
+                self.check_reference(&job, &format!("{key}/sv_d2"), &out, 0..4, &sv_d2_ref, 4)?;
+                self.check_reference(&job, &format!("{key}/sv_aug"), &out, 4..10, &sv_aug_ref, 6)?;
+                for (point, o) in out.chunks(W4_WIDTH).enumerate() {
+                    for (found, expected) in [(o[10], 4), (o[11], 5)] {
+                        if found != expected as f64 {
+                            return Err(BenchError::RankMismatch {
+                                key: format!("{key} [{}]", path_key(path)),
+                                point,
+                                found: found as usize,
+                                expected,
+                            });
+                        }
+                    }
+                }
+                self.notes.push(format!(
+                    "{}: rank_d2 = 4 and rank_aug = 5 at all {} points",
+                    job.label(),
+                    points.len()
+                ));
+                outs.push(out);
+            }
+            let (taylor, nested) = (&outs[0], &outs[1]);
+            for (name, range) in [("sv_d2", 0..4), ("sv_aug", 4..10)] {
+                let len = range.len();
+                let (t, n) = (
+                    columns(taylor, W4_WIDTH, range.clone()),
+                    columns(nested, W4_WIDTH, range),
+                );
+                self.check_paths(&format!("{key}/{name}"), &t, &n, len, len)?;
+                self.push_array(format!("{key}/{name}"), vec![points.len(), len], t);
+            }
+        }
+        Ok(())
+    }
+
+    fn w5(&mut self) -> Result<()> {
+        for n in W5_DIMS {
+            let points = PointSet::family(n, SMALL_POINTS);
+            self.reference
+                .check_points(&format!("family/{n}"), &points)?;
+            let reference = self.reference.array(&format!("W5/{n}"))?;
+            let (setup_s, family) = timed(|| Family::new(n));
+            let family = family?;
+            for k in W5_ORDERS {
+                let key = format!("W5/{n}/{k}");
+                let mut outs = Vec::new();
+                for path in PATHS {
+                    let job = Job {
+                        k: Some(k),
+                        n: Some(n),
+                        parallel: true,
+                        ..Job::new(Workload::W5, path, 1, setup_s)
+                    };
+                    let out = self.measure(job, &workloads::w5(&family, k, path), &points)?;
+                    let per_k = columns(&reference, 6, k - 1..k);
+                    self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
+                    outs.push(out);
+                }
+                self.check_paths(&key, &outs[0], &outs[1], 1, 1)?;
+                self.push_array(key, vec![points.len()], outs.swap_remove(0));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Runs the benchmark and writes `lieflow.json` and `lieflow_arrays.json` into `options.out`.
+pub fn run(options: Options) -> Result<()> {
+    let reference = Reference::load(&options.expected)?;
+    let pool = match options.threads {
+        1 => None,
+        t => Some((t, ThreadPoolBuilder::new().num_threads(t).build()?)),
+    };
+    let mut bench = Bench {
+        reference,
+        pool,
+        records: Vec::new(),
+        arrays: Vec::new(),
+        notes: Vec::new(),
+    };
+    let robot_points = PointSet::robot(ROBOT_POINTS);
+    bench.reference.check_points("robot", &robot_points)?;
+    for workload in &options.workloads {
+        match workload {
+            Workload::W1 => bench.w1(&robot_points)?,
+            Workload::W1k => bench.w1_k(&robot_points)?,
+            Workload::W2 => bench.w2(&robot_points)?,
+            Workload::W3 => bench.w3(&robot_points)?,
+            Workload::W4 => bench.w4(&robot_points.head(SMALL_POINTS))?,
+            Workload::W5 => bench.w5()?,
+        }
+    }
+    bench.notes.extend([
+        "All results were checked against expected_values.json (first 3 points, normwise relative error <= 1e-9, §9) and the nested path against the Taylor path at every point; the program stops with a nonzero exit status on any mismatch.".to_string(),
+        "Arrays are those of the Taylor path.".to_string(),
+        "setup_s is the run-time construction of the model and the computation; the models are Rust code compiled ahead of time, so code generation is the crate's build (see docs/performance.md).".to_string(),
+        "latency_s is always the single-thread latency at point 0 through the single-point API (lie_derivatives, ad_sequence, mixed_lie_derivatives, LieWord::eval_at, LieBracket), including its checks and allocations.".to_string(),
+        "W1_k with k > 8 runs on the Taylor path only (the nested path stops at order 8).".to_string(),
+        "W4 [taylor]: D2 from ad_sequence on the Taylor path, brackets as LieBracket of InputField and taylor::IteratedBracket; W4 [nested]: every column a LieWord; singular values by nalgebra's SVD, unscaled as §8 defines them.".to_string(),
+    ]);
+    std::fs::create_dir_all(&options.out).map_err(|source| BenchError::Io {
+        path: options.out.clone(),
+        source,
+    })?;
+    let summary = Summary {
+        tool: "lieflow",
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        records: &bench.records,
+        notes: &bench.notes,
+    };
+    write_summary(&options.out.join("lieflow.json"), &summary)?;
+    write_arrays(&options.out.join("lieflow_arrays.json"), &bench.arrays)?;
+    eprintln!(
+        "wrote {} records and {} arrays to {}",
+        bench.records.len(),
+        bench.arrays.len(),
+        options.out.display()
+    );
+    Ok(())
+}

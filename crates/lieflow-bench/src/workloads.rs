@@ -1,0 +1,185 @@
+//! The workloads of `WORKLOADS.md` §8 as per-point computations through lieflow's public API.
+//!
+//! Every computation writes one point's results into a slice in the layout of §8 (the layout
+//! of `lieflow_arrays.json`), so a batch is a loop over points and nothing is kept between
+//! calls.
+
+use lieflow_core::taylor::IteratedBracket;
+use lieflow_core::{
+    Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields, ad_sequence, eval_at,
+    lie_derivatives, mixed_lie_derivatives,
+};
+use nalgebra::DMatrix;
+
+use crate::models::{Family, Robot, RobotModel, RobotOutput};
+
+/// The rank threshold of §9: singular values `> 1e-9 · σ_max` count.
+pub const RANK_RTOL: f64 = 1e-9;
+
+/// The highest order of W1.
+pub const W1_ORDER: usize = 8;
+/// The highest order of W2.
+pub const W2_ORDER: usize = 4;
+/// The orders of W5.
+pub const W5_ORDERS: std::ops::RangeInclusive<usize> = 1..=6;
+/// The dimensions of W5.
+pub const W5_DIMS: [usize; 4] = [6, 12, 24, 48];
+/// The orders of the growth study W1_k (the nested path stops at 8).
+pub const W1K_ORDERS: [usize; 6] = [1, 2, 4, 8, 16, 24];
+
+/// The per-point width of W4's output: sv_d2 (4), sv_aug (6), rank_d2, rank_aug.
+pub const W4_WIDTH: usize = 12;
+
+/// A per-point computation: the point, then the slice its results go to.
+pub type PointFn<'a> =
+    Box<dyn Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a>;
+
+/// The lowercase name of an engine path, as in the records.
+pub fn path_key(path: Path) -> &'static str {
+    match path {
+        Path::Taylor => "taylor",
+        Path::Nested => "nested",
+    }
+}
+
+/// W1: L_f^k h_i for k = 1..8, layout `[k-1][i]` (16 values).
+pub fn w1(robot: &Robot, path: Path) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        let table = lie_derivatives(robot, x, W1_ORDER, path)?;
+        for k in 1..=W1_ORDER {
+            for i in 0..2 {
+                out[(k - 1) * 2 + i] = table[(k, i)];
+            }
+        }
+        Ok(())
+    })
+}
+
+/// W1_k: L_f^k h_i for one k, layout `[i]` (2 values).
+pub fn w1_k(robot: &Robot, k: usize, path: Path) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        let table = lie_derivatives(robot, x, k, path)?;
+        out[0] = table[(k, 0)];
+        out[1] = table[(k, 1)];
+        Ok(())
+    })
+}
+
+/// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values).
+pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        let tables = ad_sequence(robot, x, W2_ORDER, path)?;
+        for (k, table) in tables.iter().enumerate().skip(1) {
+            for j in 0..2 {
+                for c in 0..6 {
+                    out[((k - 1) * 2 + j) * 6 + c] = table[(c, j)];
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// W3: the decoupling matrix A[i][j] = L_gj L_f h_i (row-major) and det A (5 values).
+pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        let tables = mixed_lie_derivatives(robot, x, 1, path)?;
+        let a = &tables[1];
+        out[0] = a[(0, 0)];
+        out[1] = a[(0, 1)];
+        out[2] = a[(1, 0)];
+        out[3] = a[(1, 1)];
+        out[4] = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        Ok(())
+    })
+}
+
+/// The Lie words of W4 in the family (f, g1, g2): v = (g1, g2, ad_f g1, ad_f g2) and the
+/// brackets [v1,v2], [v1,v3], [v1,v4], [v2,v3], [v2,v4], [v3,v4].
+fn w4_words() -> ([LieWord; 4], [LieWord; 6]) {
+    let v = [
+        LieWord::Generator(1),
+        LieWord::Generator(2),
+        LieWord::ad(0, 1, 1),
+        LieWord::ad(0, 1, 2),
+    ];
+    let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    let brackets = pairs.map(|(a, b)| LieWord::bracket(v[a].clone(), v[b].clone()));
+    (v, brackets)
+}
+
+/// [a, b](x) as a lieflow [`LieBracket`] of two maps.
+fn bracket_at(a: &impl SmoothMap, b: &impl SmoothMap, x: &[f64]) -> lieflow_core::Result<Vec<f64>> {
+    eval_at(&LieBracket::new(a, b)?, x)
+}
+
+/// The descending singular values of the 6 × c matrix with the given columns, and the rank
+/// of §9 (singular values `> 1e-9 · σ_max`).
+fn singular_values(columns: &[Vec<f64>], out: &mut [f64]) -> usize {
+    let matrix = DMatrix::from_fn(6, columns.len(), |i, j| columns[j][i]);
+    let mut sv: Vec<f64> = matrix.singular_values().iter().copied().collect();
+    sv.sort_by(|a, b| b.total_cmp(a));
+    out.copy_from_slice(&sv[..out.len()]);
+    let max = sv.first().copied().unwrap_or(0.0);
+    sv.iter().filter(|&&s| s > RANK_RTOL * max).count()
+}
+
+/// W4: D2 = [g1 g2 ad_f g1 ad_f g2] and Maug = [D2 | brackets], their singular values and
+/// ranks; layout sv_d2 (4), sv_aug (6), rank_d2, rank_aug (12 values).
+///
+/// On the nested path every column is a [`LieWord`] of the system's fields; on the Taylor path
+/// ad_f g comes from [`ad_sequence`] and the brackets are [`LieBracket`]s of the input fields
+/// and the Taylor-path [`IteratedBracket`]s (one dual level on top of the Taylor path).
+pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
+    let (words, brackets) = w4_words();
+    let g1 = InputField::new(robot, 0)?;
+    let g2 = InputField::new(robot, 1)?;
+    let ad1 = IteratedBracket::new(Drift(robot), InputField::new(robot, 0)?, 1)?;
+    let ad2 = IteratedBracket::new(Drift(robot), InputField::new(robot, 1)?, 1)?;
+    Ok(Box::new(move |x, out| {
+        let mut columns: Vec<Vec<f64>> = Vec::with_capacity(10);
+        match path {
+            Path::Nested => {
+                let fields = SystemFields(robot);
+                for word in words.iter().chain(&brackets) {
+                    columns.push(word.eval_at(&fields, x)?);
+                }
+            }
+            Path::Taylor => {
+                let tables = ad_sequence(robot, x, 1, Path::Taylor)?;
+                for table in &tables {
+                    for j in 0..2 {
+                        columns.push(table.column(j).iter().copied().collect());
+                    }
+                }
+                columns.push(bracket_at(&g1, &g2, x)?);
+                columns.push(bracket_at(&g1, &ad1, x)?);
+                columns.push(bracket_at(&g1, &ad2, x)?);
+                columns.push(bracket_at(&g2, &ad1, x)?);
+                columns.push(bracket_at(&g2, &ad2, x)?);
+                columns.push(bracket_at(&ad1, &ad2, x)?);
+            }
+        }
+        let (sv, ranks) = out.split_at_mut(10);
+        let (sv_d2, sv_aug) = sv.split_at_mut(4);
+        ranks[0] = singular_values(&columns[..4], sv_d2) as f64;
+        ranks[1] = singular_values(&columns, sv_aug) as f64;
+        Ok(())
+    }))
+}
+
+/// W5: L_f^k h of the family member, for one k (1 value).
+pub fn w5(family: &Family, k: usize, path: Path) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        out[0] = lie_derivatives(family, x, k, path)?[(k, 0)];
+        Ok(())
+    })
+}
+
+/// The key of a robot workload in `lieflow_arrays.json`, e.g. `W1/kin`.
+pub fn robot_key(workload: &str, model: RobotModel, output: Option<RobotOutput>) -> String {
+    match output {
+        Some(o) => format!("{workload}/{}/{}", model.key(), o.key()),
+        None => format!("{workload}/{}", model.key()),
+    }
+}
