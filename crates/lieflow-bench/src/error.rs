@@ -10,7 +10,7 @@ use lieflow_core::LieError;
 pub enum BenchError {
     /// A flag that the program does not know.
     #[error(
-        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--expected FILE])"
+        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--paths taylor,nested] [--models kin,dyn] [--expected FILE])"
     )]
     UnknownArgument {
         /// The argument as given.
@@ -28,6 +28,18 @@ pub enum BenchError {
     /// A workload name that is not W1, W1_k, W2, W3, W4 or W5.
     #[error("unknown workload `{name}` (known: W1, W1_k, W2, W3, W4, W5)")]
     UnknownWorkload {
+        /// The name as given.
+        name: String,
+    },
+    /// A robot model that is not `kin` or `dyn`.
+    #[error("unknown model `{name}` (known: kin, dyn)")]
+    UnknownModel {
+        /// The name as given.
+        name: String,
+    },
+    /// An engine path that is not `taylor` or `nested`.
+    #[error("unknown engine path `{name}` (known: taylor, nested)")]
+    UnknownPath {
         /// The name as given.
         name: String,
     },

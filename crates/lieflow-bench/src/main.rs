@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! cargo run --release -p lieflow-bench -- --out DIR [--workloads W1,W3] [--threads N]
-//!                                          [--expected FILE]
+//!                                          [--paths taylor,nested]
+//!                                          [--models kin,dyn] [--expected FILE]
 //! ```
 //!
 //! Every workload runs on both engine paths (`taylor`, `nested`) where both apply, on one
@@ -24,7 +25,10 @@ mod workloads;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use lieflow_core::Path;
+
 use crate::error::{BenchError, Result};
+use crate::models::RobotModel;
 use crate::runner::{Options, Workload};
 
 /// The reference values beside the workload definitions (`../shared/bench/` of the repository).
@@ -38,6 +42,8 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
     let mut workloads = Workload::ALL.to_vec();
     let mut threads = 2;
     let mut expected = PathBuf::from(DEFAULT_EXPECTED);
+    let mut paths = vec![Path::Taylor, Path::Nested];
+    let mut models = RobotModel::ALL.to_vec();
     while let Some(arg) = args.next() {
         let mut value = |flag: &'static str| args.next().ok_or(BenchError::MissingValue { flag });
         match arg.as_str() {
@@ -57,6 +63,20 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
                 };
             }
             "--expected" => expected = PathBuf::from(value("--expected")?),
+            "--models" => {
+                models = value("--models")?
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(runner::parse_model)
+                    .collect::<Result<_>>()?;
+            }
+            "--paths" => {
+                paths = value("--paths")?
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(runner::parse_path)
+                    .collect::<Result<_>>()?;
+            }
             _ => return Err(BenchError::UnknownArgument { arg }),
         }
     }
@@ -65,6 +85,8 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
         workloads,
         threads,
         expected,
+        paths,
+        models,
     })
 }
 

@@ -29,7 +29,8 @@ const LOOK_AHEAD: f64 = 0.5;
 pub enum RobotModel {
     /// Model A, "kin": system (30) after the computed-torque feedback (29).
     Kin,
-    /// Model B, "dyn": the full dynamics (28), built literally from S, M, Ṡ, V.
+    /// Model B, "dyn": the full dynamics (28), built from S, M, Ṡ, V at every point (the
+    /// matrix products skip structurally zero entries, as §4 allows).
     Dyn,
 }
 
@@ -81,66 +82,50 @@ fn heading<S: Scalar>(x: &[S]) -> S {
     (x[2] - x[3]) * C
 }
 
-/// S(q) of §4 (4 × 2).
-fn s_matrix<S: Scalar>(cp: S, sp: S) -> [[S; 2]; 4] {
-    let (o, z) = (S::one(), S::zero());
-    let (a, b) = (cp * CB, sp * CB);
-    [[a, a], [b, b], [o, z], [z, o]]
+/// The entries of S(q) and M(q) of §4 that are not structurally constant:
+/// S = [[a, a], [b, b], [1, 0], [0, 1]] with a = cb cos φ, b = cb sin φ, and the coupling
+/// terms m_c d c sin φ, m_c d c cos φ of M.
+struct Geometry<S> {
+    a: S,
+    b: S,
+    asp: S,
+    acp: S,
 }
 
-/// M(q) of §4 (4 × 4), with the c factor in the coupling terms.
-fn m_matrix<S: Scalar>(cp: S, sp: S) -> [[S; 4]; 4] {
-    let (asp, acp) = (sp * MCD_C, cp * MCD_C);
-    let (m, z) = (S::from(MASS), S::zero());
-    let (diag, off) = (S::from(IC2 + I_W), S::from(-IC2));
-    [
-        [m, z, -asp, asp],
-        [z, m, acp, -acp],
-        [-asp, acp, diag, off],
-        [asp, -acp, off, diag],
-    ]
-}
-
-/// Sᵀ v.
-fn s_transpose_times<S: Scalar>(s: &[[S; 2]; 4], v: &[S; 4]) -> [S; 2] {
-    std::array::from_fn(|i| {
-        let mut acc = S::zero();
-        for k in 0..4 {
-            acc += s[k][i] * v[k];
+impl<S: Scalar> Geometry<S> {
+    fn new(cp: S, sp: S) -> Self {
+        Self {
+            a: cp * CB,
+            b: sp * CB,
+            asp: sp * MCD_C,
+            acp: cp * MCD_C,
         }
-        acc
-    })
-}
+    }
 
-/// M v.
-fn m_times<S: Scalar>(m: &[[S; 4]; 4], v: &[S; 4]) -> [S; 4] {
-    std::array::from_fn(|k| {
-        let mut acc = S::zero();
-        for l in 0..4 {
-            acc += m[k][l] * v[l];
-        }
-        acc
-    })
-}
-
-/// (SᵀMS)⁻¹ = [[SMS22, −SMS12], [−SMS21, SMS11]] / det, from S and M as evaluated.
-fn minv<S: Scalar>(s: &[[S; 2]; 4], m: &[[S; 4]; 4]) -> [[S; 2]; 2] {
-    let columns: [[S; 4]; 2] =
-        std::array::from_fn(|j| m_times(m, &std::array::from_fn(|l| s[l][j])));
-    let sms: [[S; 2]; 2] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            let mut acc = S::zero();
-            for k in 0..4 {
-                acc += s[k][i] * columns[j][k];
-            }
-            acc
-        })
-    });
-    let det = sms[0][0] * sms[1][1] - sms[0][1] * sms[1][0];
-    [
-        [sms[1][1] / det, -sms[0][1] / det],
-        [-sms[1][0] / det, sms[0][0] / det],
-    ]
+    /// (SᵀMS)⁻¹ = [[SMS22, −SMS12], [−SMS21, SMS11]] / det, with SᵀMS formed from S and M as
+    /// they stand — M = [[m, 0, −a sφ, a sφ], [0, m, a cφ, −a cφ], [−a sφ, a cφ, Ic2 + I_w,
+    /// −Ic2], [a sφ, −a cφ, −Ic2, Ic2 + I_w]] — skipping only structural zeros and ones.
+    fn minv(&self) -> [[S; 2]; 2] {
+        let Self { a, b, asp, acp } = *self;
+        let (diag, off) = (IC2 + I_W, -IC2);
+        // Rows 2 and 3 of M S share −a sφ·a + a cφ·b (with opposite signs).
+        let t = -asp * a + acp * b;
+        // Column j of M S: M[:,0]·a + M[:,1]·b + M[:,2+j].
+        let ms0 = [a * MASS - asp, b * MASS + acp, t + diag, -t + off];
+        let ms1 = [a * MASS + asp, b * MASS - acp, t + off, -t + diag];
+        // SMS[i][j] = a·(MS)[0][j] + b·(MS)[1][j] + (MS)[2+i][j].
+        let top0 = a * ms0[0] + b * ms0[1];
+        let top1 = a * ms1[0] + b * ms1[1];
+        let sms = [
+            [top0 + ms0[2], top1 + ms1[2]],
+            [top0 + ms0[3], top1 + ms1[3]],
+        ];
+        let det = sms[0][0] * sms[1][1] - sms[0][1] * sms[1][0];
+        [
+            [sms[1][1] / det, -sms[0][1] / det],
+            [-sms[1][0] / det, sms[0][0] / det],
+        ]
+    }
 }
 
 impl Robot {
@@ -183,24 +168,29 @@ impl ControlAffine for Robot {
                 f[5] = S::zero();
             }
             RobotModel::Dyn => {
-                let eta = [x[4], x[5]];
-                let s = s_matrix(cp, sp);
-                let m = m_matrix(cp, sp);
-                for (fi, row) in f[..4].iter_mut().zip(&s) {
-                    *fi = row[0] * eta[0] + row[1] * eta[1];
-                }
-                let phi_dot = (eta[0] - eta[1]) * C;
-                let (a, b) = (-sp * CB * phi_dot, cp * CB * phi_dot);
-                let z = S::zero();
-                let s_dot = [[a, a], [b, b], [z, z], [z, z]];
-                let s_dot_eta: [S; 4] =
-                    std::array::from_fn(|k| s_dot[k][0] * eta[0] + s_dot[k][1] * eta[1]);
+                let geo = Geometry::new(cp, sp);
+                let (a, b) = (geo.a, geo.b);
+                let (e1, e2) = (x[4], x[5]);
+                let speed = e1 + e2;
+                // q̇ = S η.
+                f[0] = a * speed;
+                f[1] = b * speed;
+                f[2] = e1;
+                f[3] = e2;
+                // φ̇ = c (η1 − η2); Ṡ = [[−cb sφ φ̇, ·], [cb cφ φ̇, ·], 0, 0], so
+                // Ṡ η = (−b φ̇ (η1 + η2), a φ̇ (η1 + η2), 0, 0).
+                let phi_dot = (e1 - e2) * C;
+                let w = phi_dot * speed;
+                let sd = [-b * w, a * w];
+                // M Ṡη = M[:,0]·sd0 + M[:,1]·sd1 = (m sd0, m sd1, u, −u).
+                let u = -geo.asp * sd[0] + geo.acp * sd[1];
+                // Sᵀ (M Ṡη) = (a m sd0 + b m sd1) + (u, −u).
+                let top = a * (sd[0] * MASS) + b * (sd[1] * MASS);
+                // V = (−m_c d φ̇² cφ, −m_c d φ̇² sφ, 0, 0); Sᵀ V = (a v0 + b v1)(1, 1).
                 let mcd_phi_dot2 = phi_dot * phi_dot * MCD;
-                let v = [-mcd_phi_dot2 * cp, -mcd_phi_dot2 * sp, z, z];
-                let coriolis = s_transpose_times(&s, &m_times(&m, &s_dot_eta));
-                let centripetal = s_transpose_times(&s, &v);
-                let rhs = [coriolis[0] + centripetal[0], coriolis[1] + centripetal[1]];
-                let minv = minv(&s, &m);
+                let stv = a * (-mcd_phi_dot2 * cp) + b * (-mcd_phi_dot2 * sp);
+                let rhs = [top + u + stv, top - u + stv];
+                let minv = geo.minv();
                 f[4] = -(minv[0][0] * rhs[0] + minv[0][1] * rhs[1]);
                 f[5] = -(minv[1][0] * rhs[0] + minv[1][1] * rhs[1]);
             }
@@ -216,7 +206,7 @@ impl ControlAffine for Robot {
             }
             RobotModel::Dyn => {
                 let (sp, cp) = heading(x).sin_cos();
-                let minv = minv(&s_matrix(cp, sp), &m_matrix(cp, sp));
+                let minv = Geometry::new(cp, sp).minv();
                 for j in 0..2 {
                     g[j * 6 + 4] = minv[0][j];
                     g[j * 6 + 5] = minv[1][j];

@@ -23,8 +23,6 @@ const ROBOT_POINTS: usize = 10_000;
 const SMALL_POINTS: usize = 1_000;
 /// Points with reference values.
 const REFERENCE_POINTS: usize = 3;
-/// The engine paths, the one whose arrays are written first.
-const PATHS: [Path; 2] = [Path::Taylor, Path::Nested];
 
 /// A workload of §8.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,6 +86,31 @@ pub struct Options {
     pub threads: usize,
     /// The reference values.
     pub expected: PathBuf,
+    /// The engine paths to run (the arrays come from the first).
+    pub paths: Vec<Path>,
+    /// The robot models to run (W1–W4).
+    pub models: Vec<RobotModel>,
+}
+
+/// `kin` or `dyn`.
+pub fn parse_model(name: &str) -> Result<RobotModel> {
+    RobotModel::ALL
+        .into_iter()
+        .find(|m| m.key().eq_ignore_ascii_case(name.trim()))
+        .ok_or_else(|| BenchError::UnknownModel {
+            name: name.to_string(),
+        })
+}
+
+/// `taylor` or `nested`.
+pub fn parse_path(name: &str) -> Result<Path> {
+    match name.trim().to_ascii_lowercase().as_str() {
+        "taylor" => Ok(Path::Taylor),
+        "nested" => Ok(Path::Nested),
+        _ => Err(BenchError::UnknownPath {
+            name: name.to_string(),
+        }),
+    }
 }
 
 /// The selectors of one record.
@@ -143,6 +166,8 @@ struct Bench {
     records: Vec<Record>,
     arrays: Vec<Array>,
     notes: Vec<String>,
+    paths: Vec<Path>,
+    models: Vec<RobotModel>,
 }
 
 /// Seconds taken by `build`, and its value.
@@ -274,13 +299,13 @@ impl Bench {
     }
 
     fn w1(&mut self, points: &PointSet) -> Result<()> {
-        for model in RobotModel::ALL {
+        for model in self.models.clone() {
             let key = robot_key("W1", model, None);
             let reference = self.reference.array(&key)?;
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
             let mut outs = Vec::new();
-            for path in PATHS {
+            for path in self.paths.clone() {
                 let job = Job {
                     model: Some(model),
                     parallel: true,
@@ -290,21 +315,28 @@ impl Bench {
                 self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
                 outs.push(out);
             }
-            self.check_paths(&key, &outs[0], &outs[1], 2 * W1_ORDER, 2)?;
+            if let [taylor, nested] = &outs[..] {
+                self.check_paths(&key, taylor, nested, 2 * W1_ORDER, 2)?;
+            }
             self.push_array(key, vec![points.len(), W1_ORDER, 2], outs.swap_remove(0));
         }
         Ok(())
     }
 
     fn w1_k(&mut self, points: &PointSet) -> Result<()> {
-        for model in RobotModel::ALL {
+        for model in self.models.clone() {
             let w1_reference = self.reference.array(&robot_key("W1", model, None))?;
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
             for k in W1K_ORDERS {
                 let key = format!("{}/{k}", robot_key("W1_k", model, None));
                 let mut outs = Vec::new();
-                for path in PATHS.into_iter().filter(|p| k <= p.max_order()) {
+                for path in self
+                    .paths
+                    .clone()
+                    .into_iter()
+                    .filter(|p| k <= p.max_order())
+                {
                     let job = Job {
                         model: Some(model),
                         k: Some(k),
@@ -317,28 +349,30 @@ impl Bench {
                     }
                     outs.push(out);
                 }
-                if outs.len() == 2 {
-                    self.check_paths(&key, &outs[0], &outs[1], 2, 2)?;
-                } else {
+                if let [taylor, nested] = &outs[..] {
+                    self.check_paths(&key, taylor, nested, 2, 2)?;
+                } else if k > W1_ORDER {
                     self.notes.push(format!(
                         "{key}: no reference value and no second path beyond order {W1_ORDER}"
                     ));
                 }
-                self.push_array(key, vec![points.len(), 2], outs.swap_remove(0));
+                if !outs.is_empty() {
+                    self.push_array(key, vec![points.len(), 2], outs.swap_remove(0));
+                }
             }
         }
         Ok(())
     }
 
     fn w2(&mut self, points: &PointSet) -> Result<()> {
-        for model in RobotModel::ALL {
+        for model in self.models.clone() {
             let key = robot_key("W2", model, None);
             let reference = self.reference.array(&key)?;
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
             let width = workloads::W2_ORDER * 2 * 6;
             let mut outs = Vec::new();
-            for path in PATHS {
+            for path in self.paths.clone() {
                 let job = Job {
                     model: Some(model),
                     ..Job::new(Workload::W2, path, width, setup_s)
@@ -347,7 +381,9 @@ impl Bench {
                 self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
                 outs.push(out);
             }
-            self.check_paths(&key, &outs[0], &outs[1], width, 6)?;
+            if let [taylor, nested] = &outs[..] {
+                self.check_paths(&key, taylor, nested, width, 6)?;
+            }
             self.push_array(
                 key,
                 vec![points.len(), workloads::W2_ORDER, 2, 6],
@@ -386,7 +422,7 @@ impl Bench {
     }
 
     fn w3(&mut self, points: &PointSet) -> Result<()> {
-        for model in RobotModel::ALL {
+        for model in self.models.clone() {
             for output in RobotOutput::ALL {
                 let key = robot_key("W3", model, Some(output));
                 let a_ref = self.reference.array(&format!("{key}/A"))?;
@@ -394,7 +430,7 @@ impl Bench {
                 let (setup_s, robot) = timed(|| Robot::new(model, output));
                 let robot = robot?;
                 let mut outs = Vec::new();
-                for path in PATHS {
+                for path in self.paths.clone() {
                     let job = Job {
                         model: Some(model),
                         output: Some(output),
@@ -426,23 +462,16 @@ impl Bench {
                     self.note_accuracy(&label, "its constant value (all points)", err);
                     outs.push(out);
                 }
-                let (taylor, nested) = (&outs[0], &outs[1]);
-                let nested_a = columns(nested, 5, 0..4);
-                let taylor_a = columns(taylor, 5, 0..4);
-                self.check_paths(&format!("{key}/A"), &taylor_a, &nested_a, 4, 4)?;
-                let label = format!("{key}/det");
-                let err = self.check_det(
-                    &label,
-                    "the Taylor path",
-                    nested,
-                    |p| taylor[5 * p + 4],
-                    taylor,
-                )?;
-                self.note_accuracy(
-                    &format!("{label} nested"),
-                    "the Taylor path (all points)",
-                    err,
-                );
+                let taylor_a = columns(&outs[0], 5, 0..4);
+                if let [taylor, nested] = &outs[..] {
+                    let nested_a = columns(nested, 5, 0..4);
+                    self.check_paths(&format!("{key}/A"), &taylor_a, &nested_a, 4, 4)?;
+                    let label = format!("{key}/det");
+                    let det = |p: usize| taylor[5 * p + 4];
+                    let err = self.check_det(&label, "the Taylor path", nested, det, taylor)?;
+                    let label = format!("{label} nested");
+                    self.note_accuracy(&label, "the Taylor path (all points)", err);
+                }
                 let taylor = outs.swap_remove(0);
                 self.push_array(format!("{key}/A"), vec![points.len(), 2, 2], taylor_a);
                 self.push_array(
@@ -456,14 +485,14 @@ impl Bench {
     }
 
     fn w4(&mut self, points: &PointSet) -> Result<()> {
-        for model in RobotModel::ALL {
+        for model in self.models.clone() {
             let key = robot_key("W4", model, None);
             let sv_d2_ref = self.reference.array(&format!("{key}/sv_d2"))?;
             let sv_aug_ref = self.reference.array(&format!("{key}/sv_aug"))?;
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
             let mut outs = Vec::new();
-            for path in PATHS {
+            for path in self.paths.clone() {
                 let (build_s, work) = timed(|| workloads::w4(&robot, path));
                 let work = work?;
                 let job = Job {
@@ -492,15 +521,14 @@ impl Bench {
                 ));
                 outs.push(out);
             }
-            let (taylor, nested) = (&outs[0], &outs[1]);
             for (name, range) in [("sv_d2", 0..4), ("sv_aug", 4..10)] {
                 let len = range.len();
-                let (t, n) = (
-                    columns(taylor, W4_WIDTH, range.clone()),
-                    columns(nested, W4_WIDTH, range),
-                );
-                self.check_paths(&format!("{key}/{name}"), &t, &n, len, len)?;
-                self.push_array(format!("{key}/{name}"), vec![points.len(), len], t);
+                let first = columns(&outs[0], W4_WIDTH, range.clone());
+                if let Some(nested) = outs.get(1) {
+                    let second = columns(nested, W4_WIDTH, range);
+                    self.check_paths(&format!("{key}/{name}"), &first, &second, len, len)?;
+                }
+                self.push_array(format!("{key}/{name}"), vec![points.len(), len], first);
             }
         }
         Ok(())
@@ -517,7 +545,7 @@ impl Bench {
             for k in W5_ORDERS {
                 let key = format!("W5/{n}/{k}");
                 let mut outs = Vec::new();
-                for path in PATHS {
+                for path in self.paths.clone() {
                     let job = Job {
                         k: Some(k),
                         n: Some(n),
@@ -529,7 +557,9 @@ impl Bench {
                     self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
                     outs.push(out);
                 }
-                self.check_paths(&key, &outs[0], &outs[1], 1, 1)?;
+                if let [taylor, nested] = &outs[..] {
+                    self.check_paths(&key, taylor, nested, 1, 1)?;
+                }
                 self.push_array(key, vec![points.len()], outs.swap_remove(0));
             }
         }
@@ -539,6 +569,11 @@ impl Bench {
 
 /// Runs the benchmark and writes `lieflow.json` and `lieflow_arrays.json` into `options.out`.
 pub fn run(options: Options) -> Result<()> {
+    if options.paths.is_empty() {
+        return Err(BenchError::UnknownPath {
+            name: String::new(),
+        });
+    }
     let reference = Reference::load(&options.expected)?;
     let pool = match options.threads {
         1 => None,
@@ -550,6 +585,8 @@ pub fn run(options: Options) -> Result<()> {
         records: Vec::new(),
         arrays: Vec::new(),
         notes: Vec::new(),
+        paths: options.paths.clone(),
+        models: options.models.clone(),
     };
     let robot_points = PointSet::robot(ROBOT_POINTS);
     bench.reference.check_points("robot", &robot_points)?;
@@ -565,7 +602,7 @@ pub fn run(options: Options) -> Result<()> {
     }
     bench.notes.extend([
         "All results were checked against expected_values.json (first 3 points, normwise relative error <= 1e-9, §9) and the nested path against the Taylor path at every point; the program stops with a nonzero exit status on any mismatch.".to_string(),
-        "Arrays are those of the Taylor path.".to_string(),
+        format!("Arrays are those of the {} path.", path_key(options.paths[0])),
         "setup_s is the run-time construction of the model and the computation; the models are Rust code compiled ahead of time, so code generation is the crate's build (see docs/performance.md).".to_string(),
         "latency_s is always the single-thread latency at point 0 through the single-point API (lie_derivatives, ad_sequence, mixed_lie_derivatives, LieWord::eval_at, LieBracket), including its checks and allocations.".to_string(),
         "W1_k with k > 8 runs on the Taylor path only (the nested path stops at order 8).".to_string(),
