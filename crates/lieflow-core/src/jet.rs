@@ -59,28 +59,37 @@ pub struct Jet<T, const N: usize> {
 
 /// Cauchy-product term Σ_j a_j b_{k−j}, summed over `lo ≤ j ≤ k` where both indices fall
 /// inside the slices.
-#[inline]
+///
+/// A plain index loop (the hot loop of every jet operation): the sum starts with its first
+/// term, as `f64`'s `Sum` does, and adds the others in increasing j.
+#[inline(always)]
 fn conv<T: DualNum<Primitive = f64> + Copy>(a: &[T], b: &[T], k: usize, lo: usize) -> T {
     let lo = lo.max((k + 1).saturating_sub(b.len()));
-    a.iter()
-        .enumerate()
-        .take(k + 1)
-        .skip(lo)
-        .map(|(j, &aj)| aj * b[k - j])
-        .sum()
+    let hi = k.min(a.len().wrapping_sub(1));
+    if a.is_empty() || lo > hi {
+        return T::zero();
+    }
+    let mut acc = a[lo] * b[k - lo];
+    for j in lo + 1..=hi {
+        acc += a[j] * b[k - j];
+    }
+    acc
 }
 
 /// Weighted Cauchy-product term Σ_j j·a_j b_{k−j}, summed over `lo ≤ j ≤ k` where both
-/// indices fall inside the slices.
-#[inline]
+/// indices fall inside the slices (a plain index loop, like [`conv`]).
+#[inline(always)]
 fn conv_weighted<T: DualNum<Primitive = f64> + Copy>(a: &[T], b: &[T], k: usize, lo: usize) -> T {
     let lo = lo.max((k + 1).saturating_sub(b.len()));
-    a.iter()
-        .enumerate()
-        .take(k + 1)
-        .skip(lo)
-        .map(|(j, &aj)| aj * b[k - j] * j as f64)
-        .sum()
+    let hi = k.min(a.len().wrapping_sub(1));
+    if a.is_empty() || lo > hi {
+        return T::zero();
+    }
+    let mut acc = a[lo] * b[k - lo] * lo as f64;
+    for j in lo + 1..=hi {
+        acc += a[j] * b[k - j] * j as f64;
+    }
+    acc
 }
 
 impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
@@ -207,6 +216,21 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
         v
     }
 
+    /// Appends one coefficient to the antiderivative: the degree grows by one (if there is
+    /// room) and the new top coefficient is a_k / (k + 1) with a_k = `ak`, k = the old degree —
+    /// coefficient k + 1 of [`Jet::integral`] of a series whose coefficient k is `ak`.
+    ///
+    /// The Picard passes of the flow use it: coefficients 0..=k of f(x(t)) depend only on
+    /// coefficients 0..=k of x(t), so a pass changes only the new top coefficient of x.
+    #[inline]
+    pub(crate) fn push_integral_coeff(&mut self, ak: T) {
+        let k = self.deg;
+        if k + 1 < N {
+            self.coeffs[k + 1] = ak / (k + 1) as f64;
+            self.deg = k + 1;
+        }
+    }
+
     /// The jet with coefficients f(a_k), of any coefficient type, with the same degree —
     /// e.g. a jet of duals from a jet of reals (`|a| Dual64::from_re(a)`).
     #[inline]
@@ -248,6 +272,7 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
     }
 
     /// c = a·b: c_k = Σ_{j=0}^{k} a_j b_{k−j}.
+    #[inline]
     fn mul_ref(&self, other: &Self) -> Self {
         let (a, b) = (self.coeffs(), other.coeffs());
         let d = self.deg.max(other.deg);
@@ -259,6 +284,7 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
     }
 
     /// c = a/b: c_k = (a_k − Σ_{j=1}^{k} b_j c_{k−j}) / b_0.
+    #[inline]
     fn div_ref(&self, other: &Self) -> Self {
         let b = other.coeffs();
         let d = self.deg.max(other.deg);
@@ -325,6 +351,7 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
     }
 
     /// v = exp(s·u) with v_0 = `v0` and v_k = (s/k) Σ_{j=1}^{k} j u_j v_{k−j}.
+    #[inline]
     fn exp_rec(&self, v0: T, s: f64) -> Self {
         let u = self.coeffs();
         let mut v = Self::zeroed(self.deg);
@@ -350,6 +377,7 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
 
     /// (s, c) = (sin u, cos u) when `sign = −1`, or (sinh u, cosh u) when `sign = +1`:
     /// s_k = (1/k) Σ_{j=1}^{k} j u_j c_{k−j} and c_k = (sign/k) Σ_{j=1}^{k} j u_j s_{k−j}.
+    #[inline]
     fn sin_cos_rec(&self, s0: T, c0: T, sign: f64) -> (Self, Self) {
         let u = self.coeffs();
         let mut s = Self::zeroed(self.deg);

@@ -46,7 +46,11 @@ macro_rules! with_capacity {
                 const $cap: usize = 8;
                 $body
             }
-            8..=15 => {
+            8..=11 => {
+                const $cap: usize = 12;
+                $body
+            }
+            12..=15 => {
                 const $cap: usize = 16;
                 $body
             }
@@ -62,6 +66,10 @@ macro_rules! with_capacity {
 ///
 /// Each pass x ← x₀ + ∫ f(x) dt fixes one more coefficient; all jets are kept at the working
 /// degree so that products of low-degree polynomials are not truncated early.
+///
+/// Taylor arithmetic is causal — coefficient j of f(x(t)) depends only on coefficients 0..=j
+/// of x(t) — so pass k reproduces coefficients 0..k of the previous pass exactly and only its
+/// coefficient k is new: x_{k+1} = f_k / (k + 1) is appended, and nothing else is rewritten.
 pub(crate) fn flow_jets<T: Scalar, const N: usize>(
     f: &impl SmoothMap,
     x0: &[T],
@@ -69,10 +77,10 @@ pub(crate) fn flow_jets<T: Scalar, const N: usize>(
 ) -> Vec<Jet<T, N>> {
     let mut x: Vec<Jet<T, N>> = x0.iter().map(|&v| Jet::constant(v)).collect();
     let mut fx = vec![Jet::<T, N>::zero(); x0.len()];
-    for k in 0..order {
+    for k in 0..order.min(N - 1) {
         f.eval(&x, &mut fx);
-        for ((xi, fi), &x0i) in x.iter_mut().zip(&fx).zip(x0) {
-            *xi = fi.integral(x0i).with_degree(k + 1);
+        for (xi, fi) in x.iter_mut().zip(&fx) {
+            xi.push_integral_coeff(fi.coeff(k));
         }
     }
     x
