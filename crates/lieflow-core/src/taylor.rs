@@ -35,6 +35,11 @@ pub const TAYLOR_MAX_ORDER: usize = 31;
 
 /// Runs `$body` with `$cap` bound to a jet capacity of at least `$order + 1` coefficients,
 /// choosing among a few capacities so the models are compiled only a few times.
+///
+/// The capacities keep the jets the paths use most — `Jet<f64, N>` to order 11 and
+/// `Jet<Dual64, N>` (mixed derivatives, ad_f^k g) to order 6 — within 128 bytes, which the
+/// compiler moves with inline loads and stores; larger jets are moved by calls to `memcpy`,
+/// which dominated the cost of a jet operation at 136 bytes (N = 16 for order 8 before).
 macro_rules! with_capacity {
     ($order:expr, $cap:ident => $body:expr) => {
         match $order {
@@ -42,11 +47,11 @@ macro_rules! with_capacity {
                 const $cap: usize = 4;
                 $body
             }
-            4..=7 => {
-                const $cap: usize = 8;
+            4..=6 => {
+                const $cap: usize = 7;
                 $body
             }
-            8..=11 => {
+            7..=11 => {
                 const $cap: usize = 12;
                 $body
             }
