@@ -360,6 +360,51 @@ impl Bench {
                     self.push_array(key, vec![points.len(), 2], outs.swap_remove(0));
                 }
             }
+            self.note_order_costs(model, &robot, points)?;
+        }
+        Ok(())
+    }
+
+    /// The order targets of the issue, as notes: t(16)/t(8) of W1_k on the Taylor path, and
+    /// the cost of L_f^0..k h in evaluations of f and h on `f64` (against 2k²).
+    fn note_order_costs(
+        &mut self,
+        model: RobotModel,
+        robot: &Robot,
+        points: &PointSet,
+    ) -> Result<()> {
+        let (eval_s, _) = time_call(|| batch(&workloads::f_and_h(robot), points, 8, None))?;
+        let eval = eval_s / points.len() as f64;
+        let taylor = |k: usize| {
+            self.records
+                .iter()
+                .find(|r| {
+                    r.workload == "W1_k"
+                        && r.model == Some(model.key())
+                        && r.k == Some(k)
+                        && r.path == "taylor"
+                        && r.threads == 1
+                })
+                .map(|r| r.per_point_s)
+        };
+        let mut costs = Vec::new();
+        for k in W1K_ORDERS {
+            if let Some(t) = taylor(k) {
+                costs.push(format!("k={k}: {:.0} (2k² = {})", t / eval, 2 * k * k));
+            }
+        }
+        self.notes.push(format!(
+            "W1_k/{}: f and h on f64 cost {:.1} ns per point; L_f^0..k h on the Taylor path costs, in such evaluations: {}",
+            model.key(),
+            eval * 1e9,
+            costs.join(", ")
+        ));
+        if let (Some(t8), Some(t16)) = (taylor(8), taylor(16)) {
+            self.notes.push(format!(
+                "W1_k/{}: t(16)/t(8) on the Taylor path = {:.2} (target <= 4.5)",
+                model.key(),
+                t16 / t8
+            ));
         }
         Ok(())
     }

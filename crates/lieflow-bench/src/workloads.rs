@@ -6,8 +6,8 @@
 
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
-    Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields, ad_sequence, eval_at,
-    lie_derivatives, mixed_lie_derivatives,
+    ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
+    ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::DMatrix;
 
@@ -51,6 +51,16 @@ pub fn w1(robot: &Robot, path: Path) -> PointFn<'_> {
                 out[(k - 1) * 2 + i] = table[(k, i)];
             }
         }
+        Ok(())
+    })
+}
+
+/// f(x) and h(x) on `f64`, the unit of the order-cost target: 8 values (f, then h).
+pub fn f_and_h(robot: &Robot) -> PointFn<'_> {
+    Box::new(move |x, out| {
+        let (f, h) = out.split_at_mut(6);
+        robot.drift(x, f);
+        robot.output(x, h);
         Ok(())
     })
 }
