@@ -254,8 +254,11 @@ impl ControlAffine for Family {
 
     fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
         let n = x.len();
+        // sin and cos of each state once: sin x_{i+1} serves f_i, cos x_{i+1} serves f_{i+1}
+        // (`sin_cos` gives exactly `sin` and `cos`, on f64, duals and jets alike).
+        let trig: Vec<(S, S)> = x.iter().map(|xi| xi.sin_cos()).collect();
         for (i, fi) in f.iter_mut().enumerate() {
-            *fi = x[(i + 1) % n].sin() * x[(i + n - 1) % n] + x[i].cos();
+            *fi = trig[(i + 1) % n].0 * x[(i + n - 1) % n] + trig[i].1;
         }
     }
 
