@@ -215,6 +215,19 @@ impl ControlAffine for Robot {
         }
     }
 
+    fn input_field<S: Scalar>(&self, j: usize, x: &[S], gj: &mut [S]) {
+        gj.fill(S::zero());
+        match self.model {
+            RobotModel::Kin => gj[4 + j] = S::one(),
+            RobotModel::Dyn => {
+                let (sp, cp) = heading(x).sin_cos();
+                let minv = Geometry::new(cp, sp).minv();
+                gj[4] = minv[0][j];
+                gj[5] = minv[1][j];
+            }
+        }
+    }
+
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
         match self.output {
             RobotOutput::Center => y.copy_from_slice(&x[..2]),
@@ -267,6 +280,11 @@ impl ControlAffine for Family {
         if let Some(last) = g.last_mut() {
             *last = S::one();
         }
+    }
+
+    fn input_field<S: Scalar>(&self, _j: usize, x: &[S], gj: &mut [S]) {
+        // m = 1: the only column is all of g.
+        self.input_fields(x, gj);
     }
 
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
