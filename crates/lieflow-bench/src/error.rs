@@ -118,6 +118,9 @@ pub enum BenchError {
         /// The rank expected.
         expected: usize,
     },
+    /// The model file of the model-file measurement does not compile.
+    #[error(transparent)]
+    ModelFile(#[from] lieflow_expr::ModelError),
     /// The engine refused a computation.
     #[error(transparent)]
     Lie(#[from] LieError),

@@ -292,3 +292,23 @@ impl ControlAffine for Family {
         y[0] = x.iter().fold(S::zero(), |sum, &xi| sum + xi);
     }
 }
+
+/// Model A ("kin") with the look-ahead output as a lieflow model file (lieflow-expr), with
+/// the literals of §2, for the model-file target of issue 9 (W1 kin through the compiled tape).
+pub const KIN_LOOK_MODEL_FILE: &str = r#"
+name = "kin_look"
+states = ["x1", "x2", "theta1", "theta2", "eta1", "eta2"]
+inputs = ["u1", "u2"]
+outputs = ["y1", "y2"]
+f = ["(cb*cos(phi))*(eta1 + eta2)", "(cb*sin(phi))*(eta1 + eta2)", "eta1", "eta2", "0", "0"]
+g = [["0", "0", "0", "0", "1", "0"], ["0", "0", "0", "0", "0", "1"]]
+h = ["x1 + L*cos(phi)", "x2 + L*sin(phi)"]
+
+[params]
+c = 0.1
+cb = 0.075
+L = 0.5
+
+[defs]
+phi = "c*(theta1 - theta2)"
+"#;

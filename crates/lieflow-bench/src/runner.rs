@@ -5,10 +5,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use lieflow_core::Path;
+use lieflow_expr::ExprModel;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 
 use crate::error::{BenchError, Result};
-use crate::models::{Family, Robot, RobotModel, RobotOutput};
+use crate::models::{Family, KIN_LOOK_MODEL_FILE, Robot, RobotModel, RobotOutput};
 use crate::points::PointSet;
 use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
 use crate::report::{Array, Record, Summary, write_arrays, write_summary};
@@ -318,8 +319,43 @@ impl Bench {
             if let [taylor, nested] = &outs[..] {
                 self.check_paths(&key, taylor, nested, 2 * W1_ORDER, 2)?;
             }
+            if model == RobotModel::Kin && self.paths.contains(&Path::Taylor) {
+                self.w1_model_file(points, &key, &reference)?;
+            }
             self.push_array(key, vec![points.len(), W1_ORDER, 2], outs.swap_remove(0));
         }
+        Ok(())
+    }
+
+    /// The model-file target: W1 kin from [`KIN_LOOK_MODEL_FILE`] through lieflow-expr's
+    /// compiled tape on the Taylor path, against the same model in Rust. Reported in the notes
+    /// (the records of §11 have no selector for it); setup is parsing and compiling the file.
+    fn w1_model_file(&mut self, points: &PointSet, key: &str, reference: &[f64]) -> Result<()> {
+        let start = Instant::now();
+        let model = ExprModel::parse(KIN_LOOK_MODEL_FILE, "kin_look.toml")?;
+        let setup_s = start.elapsed().as_secs_f64();
+        let work = workloads::w1(&model, Path::Taylor);
+        let width = 2 * W1_ORDER;
+        let (batch_s, out) = time_call(|| batch(&work, points, width, None))?;
+        let head = &out[..REFERENCE_POINTS * width];
+        let err = check_groups(key, "the reference values", head, reference, width, 2)?;
+        let rust = self
+            .records
+            .iter()
+            .find(|r| r.workload == "W1" && r.model == Some("kin") && r.path == "taylor")
+            .map(|r| r.per_point_s);
+        let per_point = batch_s / points.len() as f64;
+        eprintln!(
+            "W1/kin model file [taylor]   1 thread : {:>10.1} ns/point",
+            per_point * 1e9
+        );
+        self.notes.push(format!(
+            "W1/kin from a model file (lieflow-expr tape), Taylor path: {:.1} ns per point, setup (parse + compile) {:.1} us, max normwise relative error against the reference {err:.2e}; the same model in Rust: {} ns per point (ratio {}, target <= 3)",
+            per_point * 1e9,
+            setup_s * 1e6,
+            rust.map_or("-".to_string(), |t| format!("{:.1}", t * 1e9)),
+            rust.map_or("-".to_string(), |t| format!("{:.2}", per_point / t)),
+        ));
         Ok(())
     }
 

@@ -42,8 +42,9 @@ pub fn path_key(path: Path) -> &'static str {
     }
 }
 
-/// W1: L_f^k h_i for k = 1..8, layout `[k-1][i]` (16 values).
-pub fn w1(robot: &Robot, path: Path) -> PointFn<'_> {
+/// W1: L_f^k h_i for k = 1..8, layout `[k-1][i]` (16 values), of the robot or of the same
+/// model read from a model file.
+pub fn w1<Sys: ControlAffine + Sync>(robot: &Sys, path: Path) -> PointFn<'_> {
     Box::new(move |x, out| {
         let table = lie_derivatives(robot, x, W1_ORDER, path)?;
         for k in 1..=W1_ORDER {
