@@ -35,6 +35,11 @@ pub const TAYLOR_MAX_ORDER: usize = 31;
 
 /// Runs `$body` with `$cap` bound to a jet capacity of at least `$order + 1` coefficients,
 /// choosing among a few capacities so the models are compiled only a few times.
+///
+/// The capacities keep the jets the paths use most — `Jet<f64, N>` to order 11 and
+/// `Jet<Dual64, N>` (mixed derivatives, ad_f^k g) to order 6 — within 128 bytes, which the
+/// compiler moves with inline loads and stores; larger jets are moved by calls to `memcpy`,
+/// which dominated the cost of a jet operation at 136 bytes (N = 16 for order 8 before).
 macro_rules! with_capacity {
     ($order:expr, $cap:ident => $body:expr) => {
         match $order {
@@ -42,11 +47,15 @@ macro_rules! with_capacity {
                 const $cap: usize = 4;
                 $body
             }
-            4..=7 => {
-                const $cap: usize = 8;
+            4..=6 => {
+                const $cap: usize = 7;
                 $body
             }
-            8..=15 => {
+            7..=11 => {
+                const $cap: usize = 12;
+                $body
+            }
+            12..=15 => {
                 const $cap: usize = 16;
                 $body
             }
@@ -62,6 +71,10 @@ macro_rules! with_capacity {
 ///
 /// Each pass x ← x₀ + ∫ f(x) dt fixes one more coefficient; all jets are kept at the working
 /// degree so that products of low-degree polynomials are not truncated early.
+///
+/// Taylor arithmetic is causal — coefficient j of f(x(t)) depends only on coefficients 0..=j
+/// of x(t) — so pass k reproduces coefficients 0..k of the previous pass exactly and only its
+/// coefficient k is new: x_{k+1} = f_k / (k + 1) is appended, and nothing else is rewritten.
 pub(crate) fn flow_jets<T: Scalar, const N: usize>(
     f: &impl SmoothMap,
     x0: &[T],
@@ -69,10 +82,10 @@ pub(crate) fn flow_jets<T: Scalar, const N: usize>(
 ) -> Vec<Jet<T, N>> {
     let mut x: Vec<Jet<T, N>> = x0.iter().map(|&v| Jet::constant(v)).collect();
     let mut fx = vec![Jet::<T, N>::zero(); x0.len()];
-    for k in 0..order {
+    for k in 0..order.min(N - 1) {
         f.eval(&x, &mut fx);
-        for ((xi, fi), &x0i) in x.iter_mut().zip(&fx).zip(x0) {
-            *xi = fi.integral(x0i).with_degree(k + 1);
+        for (xi, fi) in x.iter_mut().zip(&fx) {
+            xi.push_integral_coeff(fi.coeff(k));
         }
     }
     x
