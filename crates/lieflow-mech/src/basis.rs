@@ -84,6 +84,9 @@ impl ConstraintNullSpace {
     pub fn automatic<Sys: MechanicalSystem + ?Sized>(system: &Sys) -> Result<Self> {
         let sig = system.signature();
         let (n, k) = (sig.n(), sig.k());
+        if k > 0 && !system.states_constraints() {
+            return Err(MechError::NoConstraints);
+        }
         let domain = sig.configurations();
         let centre: Vec<f64> = domain
             .lo()
@@ -202,9 +205,10 @@ where
 /// The default relative tolerance of the singular-matrix decisions (σ_min < tol · σ_max).
 pub const DEFAULT_SINGULAR_RTOL: f64 = 1e-10;
 
-/// S(q) at a plain configuration, checked: q finite with n components; A(q) finite with
-/// rank k; for a computed basis, A_D regular; S finite, A S = 0 and rank S = n − k, each
-/// decided relative to `tol` (σ_min/σ_max or ‖AS‖/(‖A‖‖S‖)).
+/// S(q) at a plain configuration, checked: q finite with n components; where the system
+/// states A, A(q) finite with rank k, for a computed basis A_D regular, and A S = 0; S finite
+/// with rank S = n − k. Each is decided relative to `tol` (σ_min/σ_max, σ_min(A_D)/σ_max(A)
+/// or ‖AS‖/(‖A‖‖S‖)).
 pub fn checked_basis<Sys, B>(system: &Sys, basis: &B, q: &[f64], tol: f64) -> Result<DMatrix<f64>>
 where
     Sys: MechanicalSystem + ?Sized,
@@ -222,9 +226,10 @@ where
             found: r,
         });
     }
+    let stated = k > 0 && system.states_constraints();
     let a = constraint_matrix(system, q);
     check_finite(a.as_slice(), "constraint matrix", q)?;
-    if k > 0 {
+    if stated {
         let rank_a = rank(&a, tol);
         if rank_a < k {
             return Err(MechError::DependentConstraints {
@@ -248,7 +253,7 @@ where
     }
     let s = basis_matrix(system, basis, q);
     check_finite(s.as_slice(), "null-space basis", q)?;
-    if k > 0 {
+    if stated {
         let scale = a.norm() * s.norm();
         let residual = if scale > 0.0 {
             (&a * &s).norm() / scale

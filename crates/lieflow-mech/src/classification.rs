@@ -123,7 +123,7 @@ where
             omega.iter_mut().for_each(|v| *v /= lead);
         }
     }
-    let row_combinations = if sig.k() == 0 {
+    let row_combinations = if sig.k() == 0 || !system.states_constraints() {
         Vec::new()
     } else {
         let a = constraint_matrix(system, &reference);

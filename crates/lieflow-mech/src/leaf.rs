@@ -241,6 +241,10 @@ impl<Sys: MechanicalSystem> MechanicalSystem for HolonomicLeaf<Sys> {
         }
     }
 
+    fn states_constraints(&self) -> bool {
+        self.system.states_constraints()
+    }
+
     fn constraint_matrix<S: Scalar>(&self, q: &[S], a: &mut [S]) {
         let r = self.embedding.ncols();
         let full = constraint_matrix(&self.system, &self.lift(q, true));

@@ -33,7 +33,7 @@ where
 {
     let system = dynamics.system();
     let n = system.signature().n();
-    if system.signature().k() == 0 {
+    if system.signature().k() == 0 || !system.states_constraints() {
         return Err(MechError::NoConstraints);
     }
     let speed_rates = dynamics.speed_rates_at(x, tau)?;

@@ -152,9 +152,17 @@ pub trait MechanicalSystem {
     fn input_matrix<S: Scalar>(&self, q: &[S], e: &mut [S]);
 
     /// The constraint matrix A(q), row-major: `a[r * n + i]` multiplies q̇ᵢ in constraint r.
-    /// Systems with k = 0 rows need not override it.
+    /// Systems with k = 0 rows, or that state only a basis, need not override it.
     fn constraint_matrix<S: Scalar>(&self, _q: &[S], a: &mut [S]) {
         a.fill(S::zero());
+    }
+
+    /// Whether [`MechanicalSystem::constraint_matrix`] states A(q) (the default). A system that
+    /// states its admissible velocities only through a basis S(q) (a
+    /// [`NullSpaceBasis`](crate::NullSpaceBasis) of its own, with k = n − columns) returns
+    /// false: then A is neither checked nor used, and there are no multipliers.
+    fn states_constraints(&self) -> bool {
+        true
     }
 }
 
@@ -176,5 +184,8 @@ impl<T: MechanicalSystem + ?Sized> MechanicalSystem for &T {
     }
     fn constraint_matrix<S: Scalar>(&self, q: &[S], a: &mut [S]) {
         (**self).constraint_matrix(q, a);
+    }
+    fn states_constraints(&self) -> bool {
+        (**self).states_constraints()
     }
 }

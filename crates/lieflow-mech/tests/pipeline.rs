@@ -332,3 +332,73 @@ fn the_circle_is_holonomic_but_not_linear() -> Result<()> {
     ));
     Ok(())
 }
+
+// ---------------------------------------------------------------------------------------------
+// A system stated by its basis S(q) alone
+// ---------------------------------------------------------------------------------------------
+
+/// A planar body that moves only along its heading, stated by S(q) = [(cos θ, sin θ, 0),
+/// (0, 0, 1)] without a constraint matrix: K = ½ m (ẋ² + ẏ²) + ½ J θ̇², a force F along the
+/// heading and a torque T. Textbook: m v̇ = F, J ω̇ = T with η = (v, ω).
+struct Skate(MechSignature);
+
+impl MechanicalSystem for Skate {
+    fn signature(&self) -> &MechSignature {
+        &self.0
+    }
+    fn kinetic_energy<S: Scalar>(&self, _q: &[S], v: &[S]) -> S {
+        (v[0] * v[0] + v[1] * v[1]) * 1.5 + v[2] * v[2] * 0.1
+    }
+    fn input_matrix<S: Scalar>(&self, q: &[S], e: &mut [S]) {
+        let (s, c) = q[2].sin_cos();
+        e.copy_from_slice(&[c, s, S::zero(), S::zero(), S::zero(), S::one()]);
+    }
+    fn states_constraints(&self) -> bool {
+        false
+    }
+}
+
+struct SkateBasis;
+
+impl NullSpaceBasis<Skate> for SkateBasis {
+    fn columns(&self, _: &Skate) -> usize {
+        2
+    }
+    fn eval<S: Scalar>(&self, _: &Skate, q: &[S], s: &mut [S]) {
+        let (sn, cs) = q[2].sin_cos();
+        s.copy_from_slice(&[cs, sn, S::zero(), S::zero(), S::zero(), S::one()]);
+    }
+}
+
+#[test]
+fn a_system_given_by_its_basis_alone() -> Result<()> {
+    let skate = Skate(MechSignature::new(
+        "skate",
+        &["x", "y", "theta"],
+        &["force", "torque"],
+        1,
+        Domain::cube(3, 2.0)?,
+    )?);
+    assert!(matches!(
+        ConstraintNullSpace::automatic(&skate),
+        Err(MechError::NoConstraints)
+    ));
+    let class = classify_constraints(
+        &skate,
+        &SkateBasis,
+        &Sampling::new(16, 2)?,
+        &lieflow_core::RankPolicy::default(),
+        4,
+    )?;
+    assert_eq!((class.holonomic, class.nonholonomic), (0, 1));
+    assert!(class.row_combinations.is_empty());
+    let dynamics = ConstrainedDynamics::new(skate, SkateBasis, &Domain::cube(2, 2.0)?)?;
+    // m = 3, J = 0.2: v̇ = F / 3, ω̇ = T / 0.2.
+    let rates = dynamics.speed_rates_at(&[0.1, 0.2, 0.7, 1.1, -0.4], &[0.6, 0.05])?;
+    close("η̇", rates.as_slice(), &[0.2, 0.25], 1e-14);
+    assert!(matches!(
+        lieflow_mech::constraint_forces(&dynamics, &[0.1, 0.2, 0.7, 1.1, -0.4], &[0.6, 0.05]),
+        Err(MechError::NoConstraints)
+    ));
+    Ok(())
+}

@@ -28,7 +28,7 @@ const CLOSURE_DEPTH: usize = 6;
 ///    q = (x₁, x₂, φ, θ₁, θ₂);
 /// 2. S(q) from A(q), the dependent velocities chosen by column pivoting (they come out as
 ///    ẋ₁, ẋ₂, φ̇, so η = (θ̇₁, θ̇₂) and S is the paper's (6));
-/// 3. the classification by Δ* = span{s₁, s₂, [s₁,s₂], [s₁,[s₁,s₂]]}: dim 4, so one
+/// 3. the classification by Δ* = span{s₁, s₂, `[s₁,s₂]`, `[s₁,[s₁,s₂]]`}: dim 4, so one
 ///    holonomic constraint (its differential (0, 0, 1, −c, c) = (A₃ − A₂)/2b, the paper's
 ///    (8)) and two nonholonomic ones;
 /// 4. the leaf φ − c θ₁ + c θ₂ = 0 (the paper's (9)), coordinates (x₁, x₂, θ₁, θ₂), with
