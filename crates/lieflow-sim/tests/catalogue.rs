@@ -91,3 +91,28 @@ fn unicycle_dynamic_compensator_gives_y2_equal_v() {
     println!("unicycle: |y − y*| ≤ {err:.2e}");
     assert!(err < 1e-8, "{err:.2e}");
 }
+
+#[test]
+fn the_implicit_method_differentiates_through_the_feedback() {
+    // The Rosenbrock pair takes ∂F/∂(x, t) of the whole closed loop — decoupling feedback,
+    // Taylor-path Lie derivatives, the reference's jets — by dual numbers; the same closed
+    // form as above must come out, to the method's accuracy.
+    use lieflow_sim::Method;
+    let chain = LinearSystem::controllable_chain().expect("model");
+    let (a, w) = ([1.0, 0.5], [2.0, 3.0]);
+    let reference = Cosines::new(a.to_vec(), w.to_vec()).expect("reference");
+    let poles = [vec![-1.0, -2.0], vec![-3.0]];
+    let tracking = Tracking::new(&chain, &[2, 1], reference, &poles).expect("loop");
+    // Start on the reference: y₁ = a₁, ẏ₁ = 0, y₂ = a₂ — then y ≡ y_d.
+    let x0 = [a[0], 0.0, a[1]];
+    let settings = Settings::adaptive(Method::Rosenbrock23, 1e-7, 1e-9)
+        .and_then(|s| s.with_output_every(0.1))
+        .expect("settings");
+    let sim = simulate(&tracking, &x0, 0.0, 2.0, &settings, &[]).expect("run");
+    println!("{}", sim.report);
+    assert!(sim.report.completed());
+    assert!(sim.report.jacobian_evaluations > 0);
+    let err = worst(&sim, &["y1", "y2"], |i, t| a[i] * (w[i] * t).cos());
+    println!("rosenbrock on the closed loop: |y − y_d| ≤ {err:.2e}");
+    assert!(err < 1e-5, "{err:.2e}");
+}
