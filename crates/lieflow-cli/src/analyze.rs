@@ -61,7 +61,7 @@ pub struct Extension {
 pub struct SingularSamples {
     /// How many.
     pub count: usize,
-    /// The first few (index, point, smallest margin there).
+    /// The first few: sample index, point, and (as `value`) the rank of the matrix there.
     pub examples: Vec<SingularSample>,
 }
 
@@ -199,8 +199,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.json {
         crate::json::print(&report)
     } else {
-        print!("{}", text(&report));
-        Ok(())
+        crate::json::print_text(&text(&report))
     }
 }
 
@@ -292,7 +291,7 @@ fn text(r: &AnalyzeReport) -> String {
         let point: Vec<String> = s.point.iter().map(|v| format!("{v:+.4}")).collect();
         let _ = writeln!(
             out,
-            "  sample {}: x = ({}), value {:.3e}",
+            "  sample {}: x = ({}), rank {}",
             s.index,
             point.join(", "),
             s.value

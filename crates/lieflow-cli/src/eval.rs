@@ -238,8 +238,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.json {
         crate::json::print(&report)
     } else {
-        print!("{}", text(&report));
-        Ok(())
+        crate::json::print_text(&text(&report))
     }
 }
 

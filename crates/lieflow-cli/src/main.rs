@@ -20,6 +20,7 @@ mod json;
 mod model;
 mod models;
 
+use std::io::Write as _;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -55,7 +56,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("lieflow: {error}");
+            // Nothing is left to do if standard error is closed too.
+            let _ = writeln!(std::io::stderr(), "lieflow: {error}");
             error.code()
         }
     }

@@ -42,7 +42,16 @@ pub struct Entry {
     /// Output names.
     pub outputs: Vec<String>,
     /// Parameters and defaults.
-    pub params: Vec<(&'static str, f64)>,
+    pub params: Vec<Param>,
+}
+
+/// A parameter and its default.
+#[derive(Debug, Serialize)]
+pub struct Param {
+    /// Its name (for `--param NAME=VALUE`).
+    pub name: &'static str,
+    /// Its default value.
+    pub value: f64,
 }
 
 /// Runs `lieflow models`.
@@ -54,8 +63,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             ))
         })?;
         let values = builtin::values(b, &args.params)?;
-        print!("{}", builtin::export(b, &values)?.to_toml());
-        return Ok(());
+        return crate::json::print_text(&builtin::export(b, &values)?.to_toml());
     }
     if !args.params.is_empty() {
         return Err(CliError::Usage("--param needs --export NAME".into()));
@@ -73,21 +81,22 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             states: s.states().to_vec(),
             inputs: s.inputs().to_vec(),
             outputs: s.outputs().to_vec(),
-            params: b.params.to_vec(),
+            params: b
+                .params
+                .iter()
+                .map(|&(name, value)| Param { name, value })
+                .collect(),
         });
     }
     if args.json {
-        let text = serde_json::to_string_pretty(&entries)
-            .map_err(|e| CliError::Numerical(format!("cannot write JSON: {e}")))?;
-        println!("{text}");
-    } else {
-        println!("{:<28} {:>2} {:>2} {:>2}  summary", "name", "n", "m", "p");
-        for e in &entries {
-            println!(
-                "{:<28} {:>2} {:>2} {:>2}  {}",
-                e.name, e.n, e.m, e.p, e.summary
-            );
-        }
+        return crate::json::print(&entries);
     }
-    Ok(())
+    let mut text = format!("{:<28} {:>2} {:>2} {:>2}  summary\n", "name", "n", "m", "p");
+    for e in &entries {
+        text += &format!(
+            "{:<28} {:>2} {:>2} {:>2}  {}\n",
+            e.name, e.n, e.m, e.p, e.summary
+        );
+    }
+    crate::json::print_text(&text)
 }

@@ -1,0 +1,237 @@
+//! Each subcommand and each exit code of the `lieflow` binary.
+
+mod common;
+
+use common::{close, json, lieflow};
+
+#[test]
+fn models_lists_the_catalogue_with_the_robot() {
+    let run = lieflow(&["models"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    for name in [
+        "robot_reduced_center",
+        "robot_reduced_look_ahead",
+        "robot_dynamics_center",
+        "robot_dynamics_look_ahead",
+        "unicycle",
+        "pvtol",
+    ] {
+        assert!(run.stdout.contains(name), "{name} missing:\n{}", run.stdout);
+    }
+    let list = json(&["models", "--json"]);
+    let entries = list.as_array().map(Vec::len).unwrap_or(0);
+    assert_eq!(entries, 13);
+    let robot = &list[0];
+    assert_eq!(robot["name"], "robot_reduced_center");
+    assert_eq!(
+        (robot["n"].as_u64(), robot["m"].as_u64()),
+        (Some(6), Some(2))
+    );
+    assert_eq!(robot["params"][0]["name"], "b");
+    assert_eq!(robot["params"][0]["value"], 0.75);
+}
+
+#[test]
+fn export_prints_a_model_file_with_parameters() {
+    let run = lieflow(&["models", "--export", "pvtol", "--param", "epsilon=0.25"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("epsilon = 0.25"), "{}", run.stdout);
+    assert!(
+        run.stdout.contains("\"epsilon*cos(theta)\""),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
+fn eval_at_a_named_and_a_positional_point() {
+    let named = json(&[
+        "eval",
+        "unicycle",
+        "--at",
+        "theta=0.5,x=0.1,y=0.2",
+        "--json",
+    ]);
+    let positional = json(&["eval", "unicycle", "--at", "0.1,0.2,0.5", "--json"]);
+    assert_eq!(close(&named, &positional, 0.0), Ok(()));
+    assert_eq!(named["point"], serde_json::json!([0.1, 0.2, 0.5]));
+    // Order 2 by default: three Lie derivatives per output, two mixed ones.
+    assert_eq!(named["lie"][0].as_array().map(Vec::len), Some(3));
+    assert_eq!(named["mixed"][1][0].as_array().map(Vec::len), Some(2));
+    assert_eq!(named["ad"][0].as_array().map(Vec::len), Some(3));
+    // L_g_v y = sin θ.
+    assert_eq!(named["mixed"][1][0][0], 0.5f64.sin());
+    let text = lieflow(&["eval", "unicycle", "--at", "0.1,0.2,0.5"]);
+    assert_eq!(text.code, 0);
+    assert!(
+        text.stdout.contains("decoupling matrix A(x):"),
+        "{}",
+        text.stdout
+    );
+}
+
+#[test]
+fn eval_the_robot_look_ahead_decoupling_matrix() {
+    // det Φ = −2c²bL at every point (Yun & Yamamoto, section 4.3).
+    let r = json(&[
+        "eval",
+        "robot_reduced_look_ahead",
+        "--at-index",
+        "3",
+        "--json",
+    ]);
+    let a = &r["decoupling_matrix"];
+    let entry = |i: usize, j: usize| a[i][j].as_f64().unwrap_or(f64::NAN);
+    let det = entry(0, 0) * entry(1, 1) - entry(0, 1) * entry(1, 0);
+    let (b, radius, look) = (0.75, 0.15, 0.5);
+    let c = radius / (2.0 * b);
+    assert!((det + 2.0 * c * c * b * look).abs() < 1e-15, "det = {det}");
+    assert_eq!(r["relative_degree"], serde_json::json!([2, 2]));
+}
+
+#[test]
+fn analyze_text_and_json() {
+    let run = lieflow(&["analyze", "flexible_joint", "--samples", "8"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        run.stdout.contains("input-state linearizable: yes"),
+        "{}",
+        run.stdout
+    );
+    let r = json(&[
+        "analyze",
+        "robot_reduced_look_ahead",
+        "--samples",
+        "8",
+        "--json",
+    ]);
+    assert_eq!(r["static_decouplable"], true);
+    assert_eq!(r["input_state_linearizable"], false);
+    assert_eq!(r["zero_dynamics_dim"], 2);
+    assert_eq!(r["dynamic_extension"], serde_json::Value::Null);
+    // The seed and the sample count are those asked for, and change nothing here.
+    let other = json(&[
+        "analyze",
+        "robot_reduced_look_ahead",
+        "--samples",
+        "9",
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(
+        (other["samples"].as_u64(), other["seed"].as_u64()),
+        (Some(9), Some(5))
+    );
+    assert_eq!(other["relative_degree"], r["relative_degree"]);
+}
+
+#[test]
+fn parameters_change_the_answer() {
+    // PVTOL: ε ≠ 0 makes the decoupling matrix regular.
+    let r = json(&[
+        "analyze",
+        "pvtol",
+        "--param",
+        "epsilon=0.1",
+        "--samples",
+        "8",
+        "--json",
+    ]);
+    assert_eq!(r["decoupling_rank"], 2);
+    assert_eq!(r["static_decouplable"], true);
+    let file = json(&[
+        "analyze",
+        "models/pvtol.toml",
+        "--param",
+        "epsilon=0.1",
+        "--samples",
+        "8",
+        "--json",
+    ]);
+    assert_eq!(file["decoupling_rank"], 2);
+}
+
+#[test]
+fn exit_code_2_for_usage_errors() {
+    for args in [
+        vec!["frobnicate"],
+        vec!["eval", "unicycle"],
+        vec!["eval", "unicycle", "--at", "x=1,y=2"],
+        vec!["eval", "unicycle", "--at", "x=1,y=2,z=3"],
+        vec!["eval", "unicycle", "--at", "1,2,nan"],
+        vec!["eval", "unicycle", "--at-index", "100000"],
+        vec!["eval", "unicycle", "--at", "1,2,3", "--order", "99"],
+        vec!["analyze", "unicycle", "--samples", "0"],
+        vec!["analyze", "unicycle", "--param", "L"],
+        vec!["analyze", "unicycle", "--param", "L=0.5"],
+        vec!["analyze", "models/unicycle.toml", "--param", "L=0.5"],
+        vec!["models", "--export", "no_such_model"],
+    ] {
+        let run = lieflow(&args);
+        assert_eq!(
+            run.code, 2,
+            "lieflow {args:?}: {}{}",
+            run.stdout, run.stderr
+        );
+        assert!(!run.stderr.is_empty(), "{args:?}");
+    }
+    let help = lieflow(&["--help"]);
+    assert_eq!(help.code, 0);
+}
+
+#[test]
+fn exit_code_3_for_model_errors_with_line_and_column() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"bad\"\nstates = [\"x\"]\ninputs = [\"u\"]\nf = [\"x + \"]\ng = [[\"1\"]]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let path = bad.display().to_string();
+    let run = lieflow(&["analyze", &path]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains(&format!("{path}:4:11: syntax error: expected a number")),
+        "{}",
+        run.stderr
+    );
+    let run = lieflow(&["eval", "no_such_model_or_file", "--at", "1"]);
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("no such file, and no built-in model"),
+        "{}",
+        run.stderr
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn exit_code_4_for_numerical_failures_naming_the_expression() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-num-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.join("edge.toml");
+    std::fs::write(
+        &file,
+        "name = \"edge\"\nstates = [\"x\", \"y\"]\ninputs = [\"u\"]\nf = [\"sqrt(x)\", \"y\"]\ng = [[\"0\", \"1\"]]\nh = [\"x\"]\ndomain = { x = [-1.0, -0.5] }\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let path = file.display().to_string();
+    // L_f² h = (d/dx √x) √x: infinite derivative at x = 0.
+    let run = lieflow(&["eval", &path, "--at", "x=0,y=1"]);
+    assert_eq!(run.code, 4, "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("f.x = \"sqrt(x)\" has a non-finite derivative along `x`"),
+        "{}",
+        run.stderr
+    );
+    // √x is NaN on the whole domain x < 0: no usable sample.
+    let run = lieflow(&["analyze", &path]);
+    assert_eq!(run.code, 4, "{}", run.stderr);
+    assert!(run.stderr.contains("numerical failure"), "{}", run.stderr);
+    let _ = std::fs::remove_dir_all(&dir);
+}
