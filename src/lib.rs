@@ -7,6 +7,10 @@
 //! - [`analysis`] (`lieflow-analysis`): relative degrees, decoupling, input-state
 //!   linearizability, normal form and zero dynamics.
 //! - [`models`] (`lieflow-models`): the Yun–Yamamoto mobile robot and textbook systems.
+//! - [`guide`]: the tutorial, from a first system to a dynamic compensator.
+
+#[doc = include_str!("../docs/guide.md")]
+pub mod guide {}
 
 pub use lieflow_analysis as analysis;
 pub use lieflow_core as core;
