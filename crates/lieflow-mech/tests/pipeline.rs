@@ -32,6 +32,7 @@ struct DoublePendulum {
     l1: f64,
     l2: f64,
     g: f64,
+    damping: f64,
 }
 
 impl DoublePendulum {
@@ -49,6 +50,7 @@ impl DoublePendulum {
             l1: 0.9,
             l2: 0.6,
             g: 9.81,
+            damping: 0.0,
         })
     }
 }
@@ -67,6 +69,12 @@ impl MechanicalSystem for DoublePendulum {
     fn potential_energy<S: Scalar>(&self, q: &[S]) -> S {
         -(q[0].cos() * ((self.m1 + self.m2) * self.g * self.l1)
             + q[1].cos() * (self.m2 * self.g * self.l2))
+    }
+    // Viscous joint friction Q = −c q̇.
+    fn generalized_forces<S: Scalar>(&self, _q: &[S], v: &[S], forces: &mut [S]) {
+        for (f, &vi) in forces.iter_mut().zip(v) {
+            *f = vi * (-self.damping);
+        }
     }
     fn input_matrix<S: Scalar>(&self, _q: &[S], e: &mut [S]) {
         e.fill(S::zero());
@@ -101,6 +109,19 @@ fn double_pendulum_m_and_v_are_the_textbook_ones() -> Result<()> {
             -m2 * l1 * l2 * s * v[0] * v[0] + m2 * g * l2 * q[1].sin(),
         ];
         close("V", bias.as_slice(), &want, 1e-14);
+        // With friction Q = −c q̇, V gains + c q̇.
+        let damped = DoublePendulum {
+            damping: 0.25,
+            ..DoublePendulum::new(&["u1", "u2"])?
+        };
+        let with_friction = bias_forces(&damped, &q, &v);
+        let want_damped = [want[0] + 0.25 * v[0], want[1] + 0.25 * v[1]];
+        close(
+            "V with friction",
+            with_friction.as_slice(),
+            &want_damped,
+            1e-14,
+        );
     }
     Ok(())
 }
@@ -400,5 +421,68 @@ fn a_system_given_by_its_basis_alone() -> Result<()> {
         lieflow_mech::constraint_forces(&dynamics, &[0.1, 0.2, 0.7, 1.1, -0.4], &[0.6, 0.05]),
         Err(MechError::NoConstraints)
     ));
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// A linear holonomic constraint with gravity, eliminated
+// ---------------------------------------------------------------------------------------------
+
+/// Two vertical particles tied by a rigid rod, q = (z₁, z₂), ż₁ − ż₂ = 0, P = g (m₁z₁ + m₂z₂),
+/// a force on particle 1. Textbook on the leaf z₁ = z₂ + ℓ: (m₁ + m₂) z̈₂ = u − (m₁ + m₂) g.
+struct Rod(MechSignature);
+
+impl MechanicalSystem for Rod {
+    fn signature(&self) -> &MechSignature {
+        &self.0
+    }
+    fn kinetic_energy<S: Scalar>(&self, _q: &[S], v: &[S]) -> S {
+        v[0] * v[0] * 1.0 + v[1] * v[1] * 1.5
+    }
+    fn potential_energy<S: Scalar>(&self, q: &[S]) -> S {
+        (q[0] * 2.0 + q[1] * 3.0) * 9.81
+    }
+    fn input_matrix<S: Scalar>(&self, _q: &[S], e: &mut [S]) {
+        e.copy_from_slice(&[S::one(), S::zero()]);
+    }
+    fn constraint_matrix<S: Scalar>(&self, _q: &[S], a: &mut [S]) {
+        a.copy_from_slice(&[S::one(), -S::one()]);
+    }
+}
+
+#[test]
+fn a_rod_is_eliminated_with_its_weight() -> Result<()> {
+    let rod = Rod(MechSignature::new(
+        "rod",
+        &["z1", "z2"],
+        &["u"],
+        1,
+        Domain::cube(2, 1.0)?,
+    )?);
+    let basis = ConstraintNullSpace::automatic(&rod)?;
+    let class = classify_constraints(
+        &rod,
+        &basis,
+        &Sampling::new(8, 4)?,
+        &lieflow_core::RankPolicy::default(),
+        4,
+    )?;
+    assert_eq!((class.holonomic, class.nonholonomic), (1, 0));
+    close("ω", &class.annihilator[0], &[1.0, -1.0], 1e-15);
+    let leaf = HolonomicLeaf::new(rod, &class, &[0.4], 1e-9)?;
+    assert_eq!((leaf.pivots(), leaf.free()), (&[0][..], &[1][..]));
+    close("ι", &leaf.embed(&[0.25]), &[0.65, 0.25], 1e-15);
+    assert_eq!(leaf.signature().k(), 0);
+    close("M", mass_matrix(&leaf, &[0.25]).as_slice(), &[5.0], 1e-15);
+    close(
+        "V",
+        bias_forces(&leaf, &[0.25], &[0.3]).as_slice(),
+        &[5.0 * 9.81],
+        1e-15,
+    );
+    let basis = ConstraintNullSpace::automatic(&leaf)?;
+    let dynamics = ConstrainedDynamics::new(leaf, basis, &Domain::cube(1, 1.0)?)?;
+    let rates = dynamics.speed_rates_at(&[0.25, 0.3], &[60.0])?;
+    close("z̈", rates.as_slice(), &[(60.0 - 5.0 * 9.81) / 5.0], 1e-14);
     Ok(())
 }
