@@ -152,3 +152,40 @@ where
         annihilator_variation,
     })
 }
+
+/// One paragraph: dim Δ*, the counts, and each holonomic differential with its combination of
+/// the constraint rows, e.g. `ω1 = (0, 0, 1, -0.1, 0.1) = -0.6667·A2 + 0.6667·A3`.
+impl std::fmt::Display for ConstraintClassification {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "dim Δ* = {} of n = {} ({}): {} holonomic, {} nonholonomic of {} constraints",
+            self.closure.dim,
+            self.coordinates,
+            self.closure_words.join(", "),
+            self.holonomic,
+            self.nonholonomic,
+            self.constraints
+        )?;
+        let show = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+        for (i, omega) in self.annihilator.iter().enumerate() {
+            let entries: Vec<String> = omega.iter().map(|v| format!("{:.4}", show(*v))).collect();
+            write!(f, "ω{} = ({})", i + 1, entries.join(", "))?;
+            if let Some(c) = self.row_combinations.get(i) {
+                let terms: Vec<String> = c
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| v.abs() > 1e-12)
+                    .map(|(r, v)| format!("{v:+.4}·A{}", r + 1))
+                    .collect();
+                write!(f, " = {}", terms.join(" "))?;
+            }
+            writeln!(f)?;
+        }
+        write!(
+            f,
+            "annihilator variation over the samples: {:.1e}",
+            self.annihilator_variation
+        )
+    }
+}
