@@ -78,9 +78,9 @@ pub struct EvalReport {
     pub decoupling_matrix: Option<Vec<Vec<f64>>>,
 }
 
-/// The point of `--at`: named (`x=1,y=2`) or positional (`1,2`).
-fn parse_point(text: &str, states: &[String]) -> Result<Vec<f64>, CliError> {
-    let usage = |m: String| CliError::Usage(format!("--at {text:?}: {m}"));
+/// The point of `--at` (or `flag`): named (`x=1,y=2`) or positional (`1,2`).
+pub fn parse_point(flag: &str, text: &str, states: &[String]) -> Result<Vec<f64>, CliError> {
+    let usage = |m: String| CliError::Usage(format!("{flag} {text:?}: {m}"));
     let parts: Vec<&str> = text
         .split(',')
         .map(str::trim)
@@ -222,7 +222,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let model = Model::load(&args.model, &args.params)?;
     let s = model.signature();
     let x = match (&args.at, args.at_index) {
-        (Some(text), _) => parse_point(text, s.states())?,
+        (Some(text), _) => parse_point("--at", text, s.states())?,
         (None, Some(index)) => {
             let points = config.sampling().points(s.domain())?;
             let count = points.len();

@@ -4,6 +4,7 @@
 //! lieflow models [--export NAME [--param k=v]…] [--json]
 //! lieflow analyze MODEL [--samples N] [--seed S] [--param k=v]… [--json]
 //! lieflow eval MODEL --at x=..,y=..|--at-index N [--order K] [--param k=v]… [--json]
+//! lieflow simulate MODEL --x0 POINT [--t-end T] [--reference REF] [--pole P] [--csv FILE] [--svg DIR] [--json]
 //! ```
 //!
 //! MODEL is a model file (docs/model-format.md) or a built-in model's name. Exit codes: 0
@@ -19,6 +20,7 @@ mod exit;
 mod json;
 mod model;
 mod models;
+mod simulate;
 
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -43,6 +45,8 @@ enum Command {
     Analyze(analyze::Args),
     /// Values at a point: f, g, h, L_f^k h, L_g L_f^k h, ad_f^k g, decoupling matrix.
     Eval(eval::Args),
+    /// A closed loop tracking a reference, written as CSV and SVG.
+    Simulate(simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
         Command::Models(args) => models::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Simulate(args) => simulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

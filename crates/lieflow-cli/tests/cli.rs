@@ -235,3 +235,85 @@ fn exit_code_4_for_numerical_failures_naming_the_expression() {
     assert!(run.stderr.contains("numerical failure"), "{}", run.stderr);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn simulate_tracks_and_writes_csv_and_svg() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let csv = dir.join("look_ahead.csv").display().to_string();
+    let svg = dir.display().to_string();
+    // The look-ahead point, statically decoupled, follows a line started at rest: the error
+    // obeys e'' + 4e' + 4e = 0 (two poles at −2) and is gone by t = 10.
+    let r = json(&[
+        "simulate",
+        "robot_reduced_look_ahead",
+        "--x0",
+        "0,0,0,0,0,0",
+        "--reference",
+        "line:0.1,0",
+        "--t-end",
+        "10",
+        "--csv",
+        &csv,
+        "--svg",
+        &svg,
+        "--json",
+    ]);
+    assert_eq!(r["closed_loop"], "static");
+    assert_eq!(r["report"]["termination"], "Completed");
+    let text = std::fs::read_to_string(&csv).unwrap_or_else(|e| panic!("{e}"));
+    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap_or("")
+        .split(',')
+        .map(|v| v.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert_eq!(last[0], 10.0);
+    for name in ["e:xr1", "e:xr2"] {
+        let k = header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        assert!(last[k].abs() < 1e-6, "{name} = {} at t = 10", last[k]);
+    }
+    assert!(r["max_tracking_error"][0].as_f64().unwrap_or(0.0) > 1e-3);
+    let svgs = std::fs::read_dir(&dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter(|e| e.path().extension().is_some_and(|x| x == "svg"))
+                .count()
+        })
+        .unwrap_or(0);
+    assert!(svgs >= 1);
+    // The unicycle needs the dynamic compensator: the extended state has the integrator.
+    let r = json(&[
+        "simulate",
+        "unicycle",
+        "--x0",
+        "0,0,0,1",
+        "--reference",
+        "circle:1,0.3",
+        "--t-end",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(
+        (r["closed_loop"].as_str(), r["integrators"].as_u64()),
+        (Some("dynamic"), Some(1))
+    );
+    let bad = lieflow(&["simulate", "unicycle", "--x0", "0,0,0"]);
+    assert_eq!(bad.code, 2, "{}", bad.stderr);
+    assert!(bad.stderr.contains("xi1_1"), "{}", bad.stderr);
+    let bad = lieflow(&[
+        "simulate",
+        "unicycle",
+        "--x0",
+        "0,0,0,1",
+        "--reference",
+        "spiral",
+    ]);
+    assert_eq!(bad.code, 2, "{}", bad.stderr);
+    let _ = std::fs::remove_dir_all(&dir);
+}
