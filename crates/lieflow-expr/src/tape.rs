@@ -126,12 +126,13 @@ impl Tape {
         }
     }
 
-    /// Appends aᵇ: an integer power when b is a constant integer, a real power when b is
-    /// another constant, exp(b ln c) for a constant base c > 0, exp(b ln a) otherwise.
+    /// Appends aᵇ: an integer power when b is a constant integer (|b| ≤ [`MAX_POWI`]), a real
+    /// power when b is another constant, exp(b ln c) for a constant base c > 0, exp(b ln a)
+    /// otherwise.
     pub fn pow(&mut self, a: usize, b: usize) -> usize {
         match (self.constant(a), self.constant(b)) {
             (Some(x), Some(y)) => self.constant_register(pow_f64(x, y)),
-            (_, Some(y)) if y.fract() == 0.0 && y.abs() <= f64::from(i32::MAX) => {
+            (_, Some(y)) if y.fract() == 0.0 && y.abs() <= f64::from(MAX_POWI) => {
                 self.emit(Instr::PowI(a, y as i32))
             }
             (_, Some(y)) => self.emit(Instr::PowF(a, y)),
@@ -223,6 +224,12 @@ impl Tape {
         self.outputs.get(k).copied()
     }
 }
+
+/// The largest |n| evaluated by `powi`; larger integer exponents go to `powf` (same value on
+/// `f64`, where |a|ⁿ is 0, 1 or infinite anyway). num-dual's `powi` on a dual number computes
+/// `n − 3` (and `n − 3` again per nested level) in `i32`, which overflows near `i32::MIN`:
+/// `y ^ -2147483647` panicked before this bound.
+pub const MAX_POWI: i32 = 1 << 16;
 
 /// aᵇ on plain numbers, as the tape evaluates it (an integer exponent by `powi`).
 fn pow_f64(a: f64, b: f64) -> f64 {
