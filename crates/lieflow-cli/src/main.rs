@@ -5,6 +5,7 @@
 //! lieflow analyze MODEL [--samples N] [--seed S] [--param k=v]… [--json]
 //! lieflow eval MODEL --at x=..,y=..|--at-index N [--order K] [--param k=v]… [--json]
 //! lieflow simulate MODEL --x0 POINT [--t-end T] [--reference REF] [--pole P] [--csv FILE] [--svg DIR] [--json]
+//! lieflow paper [--out DIR] [--param name=value]… [--samples N] [--seed S] [--json]
 //! ```
 //!
 //! MODEL is a model file (docs/model-format.md) or a built-in model's name. Exit codes: 0
@@ -20,6 +21,7 @@ mod exit;
 mod json;
 mod model;
 mod models;
+mod paper;
 mod simulate;
 
 use std::io::Write as _;
@@ -47,6 +49,8 @@ enum Command {
     Eval(eval::Args),
     /// A closed loop tracking a reference, written as CSV and SVG.
     Simulate(simulate::Args),
+    /// Yun & Yamamoto (1992) reproduced: every claim, the figures, the verdicts, the errata.
+    Paper(paper::Args),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +61,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Eval(args) => eval::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Paper(args) => paper::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

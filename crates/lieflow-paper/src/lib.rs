@@ -10,10 +10,10 @@
 //! ```
 //! use lieflow_analysis::AnalysisConfig;
 //! use lieflow_models::RobotParams;
-//! use lieflow_paper::{Verdict, reproduce};
+//! use lieflow_paper::{Verdict, reproduce_claims};
 //!
 //! # fn main() -> lieflow_paper::Result<()> {
-//! let paper = reproduce(&RobotParams::default(), &AnalysisConfig::default().with_samples(8)?)?;
+//! let paper = reproduce_claims(&RobotParams::default(), &AnalysisConfig::default().with_samples(8)?)?;
 //! let theorem_1 = paper.claim("theorem-1").map(|c| c.verdict);
 //! assert_eq!(theorem_1, Some(Verdict::Reproduced));
 //! # Ok(())
@@ -40,6 +40,7 @@ mod erratum;
 mod error;
 mod parameters;
 mod report;
+mod simulations;
 
 pub use claim::{Claim, Figure, Verdict};
 pub use claims::REFERENCE_SPEED;
@@ -47,17 +48,30 @@ pub use erratum::Erratum;
 pub use error::{PaperError, Result};
 pub use parameters::{PARAMETER_NAMES, ParameterRecord, set_parameter};
 pub use report::{AbstractResult, Paper, TITLE};
+pub use simulations::SimulationRecord;
 
 use lieflow_analysis::AnalysisConfig;
 use lieflow_models::RobotParams;
 
 /// Every claim of the paper recomputed for the robot `params`, each sampled analysis drawing
-/// the samples of `config`.
+/// the samples of `config`, and the closed-loop simulations that show them in time: what
+/// `lieflow paper` prints.
+pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper> {
+    reproduce_with(params, config, true)
+}
+
+/// [`reproduce`] without the simulations (a fraction of the time): the claims, the errata
+/// and the abstract's verdicts judged from the claims alone.
+pub fn reproduce_claims(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper> {
+    reproduce_with(params, config, false)
+}
+
+/// The claims, and the simulations when `simulate` is set.
 ///
 /// When the look-ahead point does not decouple (L = 0, where it is the centre point), the
 /// claims built on its static feedback — the normal form and the internal motion — are
 /// reported as [`Verdict::Degenerate`] with the reason, not as errors.
-pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper> {
+fn reproduce_with(params: &RobotParams, config: &AnalysisConfig, simulate: bool) -> Result<Paper> {
     let look_ahead = claims::look_ahead(params, config)?;
     let look_ahead_verdict = look_ahead.verdict;
     let mut list = vec![
@@ -111,11 +125,21 @@ pub fn reproduce(params: &RobotParams, config: &AnalysisConfig) -> Result<Paper>
             ),
         ]);
     }
+    let look_ahead_decouples = matches!(
+        look_ahead_verdict,
+        Verdict::Reproduced | Verdict::ReproducedWithErrata
+    );
+    let simulations = if simulate {
+        simulations::simulations(params, look_ahead_decouples)?
+    } else {
+        Vec::new()
+    };
     Ok(Paper::new(
         ParameterRecord::from(params),
         config.sampling().count(),
         config.sampling().seed(),
         list,
+        simulations,
         errata::errata(internal_errata.as_ref()),
     ))
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::{Claim, Erratum, PaperError, ParameterRecord, Result, Verdict};
+use crate::{Claim, Erratum, PaperError, ParameterRecord, Result, SimulationRecord, Verdict};
 
 /// One of the five main results listed in the paper's abstract, and how it fared.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -16,7 +16,7 @@ pub struct AbstractResult {
     pub statement: &'static str,
     /// The claims (by id) that decide it.
     pub claims: Vec<&'static str>,
-    /// The weakest verdict of those claims.
+    /// The weakest verdict of those claims and of their simulations.
     pub verdict: Verdict,
 }
 
@@ -35,6 +35,8 @@ pub struct Paper {
     pub abstract_results: Vec<AbstractResult>,
     /// Every claim, in the order of the paper.
     pub claims: Vec<Claim>,
+    /// The closed-loop simulations that show the claims in time.
+    pub simulations: Vec<SimulationRecord>,
     /// Every erratum found.
     pub errata: Vec<Erratum>,
 }
@@ -90,6 +92,7 @@ impl Paper {
         samples: usize,
         seed: u64,
         claims: Vec<Claim>,
+        simulations: Vec<SimulationRecord>,
         errata: Vec<Erratum>,
     ) -> Self {
         let abstract_results = ABSTRACT
@@ -103,7 +106,13 @@ impl Paper {
                     claims
                         .iter()
                         .filter(|c| ids.contains(&c.id))
-                        .map(|c| c.verdict),
+                        .map(|c| c.verdict)
+                        .chain(
+                            simulations
+                                .iter()
+                                .filter(|s| ids.contains(&s.claim))
+                                .map(|s| s.verdict),
+                        ),
                 ),
             })
             .collect();
@@ -114,6 +123,7 @@ impl Paper {
             seed,
             abstract_results,
             claims,
+            simulations,
             errata,
         }
     }
@@ -123,7 +133,9 @@ impl Paper {
         self.claims.iter().find(|c| c.id == id)
     }
 
-    /// Writes `paper.json` into `dir` (created if missing) and returns the files written.
+    /// Writes `paper.json` into `dir` (created if missing), and for each simulation its
+    /// trajectory as `<id>.csv` and its plots as `<id>_path.svg`, `<id>_errors.svg` and
+    /// `<id>_internal.svg` (the heading φ and the wheel speeds); returns the files written.
     pub fn write_to(&self, dir: &Path) -> Result<Vec<PathBuf>> {
         let io = |path: &Path| {
             let path = path.display().to_string();
@@ -136,7 +148,19 @@ impl Paper {
             source: std::io::Error::other(e),
         })?;
         std::fs::write(&path, json + "\n").map_err(io(&path))?;
-        Ok(vec![path])
+        let mut written = vec![path];
+        for sim in &self.simulations {
+            let csv = dir.join(format!("{}.csv", sim.id));
+            lieflow_sim::write_csv(&csv, &sim.trajectory)?;
+            written.push(csv);
+            written.extend(lieflow_sim::plot_tracking(
+                dir,
+                sim.id,
+                &sim.trajectory,
+                &["phi", "eta1", "eta2"],
+            )?);
+        }
+        Ok(written)
     }
 }
 
@@ -179,6 +203,10 @@ impl fmt::Display for Paper {
         )?;
         for claim in &self.claims {
             write!(f, "{claim}")?;
+        }
+        writeln!(f, "\nIn time: closed-loop simulations against closed forms")?;
+        for sim in &self.simulations {
+            write!(f, "{sim}")?;
         }
         writeln!(f, "\nErrata of the printed paper")?;
         for erratum in &self.errata {

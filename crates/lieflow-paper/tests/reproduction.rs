@@ -5,7 +5,7 @@
 
 use lieflow_analysis::AnalysisConfig;
 use lieflow_models::RobotParams;
-use lieflow_paper::{Paper, PaperError, Verdict, reproduce, set_parameter};
+use lieflow_paper::{Paper, PaperError, Verdict, reproduce, reproduce_claims, set_parameter};
 
 fn figure(paper: &Paper, claim: &str, name: &str) -> serde_json::Value {
     let claim = paper
@@ -26,7 +26,7 @@ fn verdicts(paper: &Paper) -> Vec<Verdict> {
 
 #[test]
 fn default_robot_reproduces_the_five_results_of_the_abstract() -> lieflow_paper::Result<()> {
-    let paper = reproduce(&RobotParams::default(), &AnalysisConfig::default())?;
+    let paper = reproduce_claims(&RobotParams::default(), &AnalysisConfig::default())?;
     assert_eq!(
         verdicts(&paper),
         [
@@ -62,7 +62,7 @@ fn default_robot_reproduces_the_five_results_of_the_abstract() -> lieflow_paper:
 fn look_ahead_zero_degenerates_to_the_centre_point() -> lieflow_paper::Result<()> {
     let mut params = RobotParams::default();
     set_parameter(&mut params, "L", "0")?;
-    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let paper = reproduce_claims(&params, &AnalysisConfig::default().with_samples(16)?)?;
     let look = paper.claim("look-ahead").map(|c| c.verdict);
     assert_eq!(look, Some(Verdict::Degenerate));
     assert_eq!(figure(&paper, "look-ahead", "generic rank of A(x)"), 1);
@@ -79,7 +79,7 @@ fn a_point_behind_the_axle_is_pushed_forward_unstable() -> lieflow_paper::Result
     // With L < 0, φ̇ = −σ(ε/L) sin φ: forward motion (σ = 1) now has rate +ε/|L|.
     let mut params = RobotParams::default();
     set_parameter(&mut params, "L", "-0.5")?;
-    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let paper = reproduce_claims(&params, &AnalysisConfig::default().with_samples(16)?)?;
     let forward = figure(&paper, "internal-motion", "forward dφ̇/dφ at φ = 0 (1/s)");
     assert!((forward.as_f64().unwrap_or(f64::NAN) - 1.0).abs() < 1e-7);
     let internal = paper.claim("internal-motion").map(|c| c.verdict);
@@ -130,6 +130,17 @@ fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
     let dir = std::env::temp_dir().join(format!("lieflow-paper-{}", std::process::id()));
     let files = paper.write_to(&dir)?;
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[0])?)?;
+    let fresh: Vec<(std::path::PathBuf, Vec<u8>)> = files
+        .iter()
+        .map(|f| std::fs::read(f).map(|bytes| (f.clone(), bytes)))
+        .collect::<Result<_, _>>()?;
+    let fresh_bytes = |path: &std::path::PathBuf| -> Result<Vec<u8>, String> {
+        fresh
+            .iter()
+            .find(|(p, _)| p == path)
+            .map(|(_, b)| b.clone())
+            .ok_or_else(|| format!("{} was not read", path.display()))
+    };
     std::fs::remove_dir_all(&dir)?;
     let claims = json["claims"].as_array().ok_or("claims is not an array")?;
     assert_eq!(claims.len(), 8);
@@ -147,6 +158,20 @@ fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
         }
     }
     assert_eq!(json["abstract_results"].as_array().map(Vec::len), Some(5));
+    // Two look-ahead runs and three centre-point runs, each a CSV and its plots.
+    let simulations = json["simulations"]
+        .as_array()
+        .ok_or("simulations is not an array")?;
+    assert_eq!(simulations.len(), 5);
+    for sim in simulations {
+        assert_eq!(sim["verdict"], "reproduced", "{sim}");
+    }
+    assert!(
+        files
+            .iter()
+            .any(|f| f.ends_with("look-ahead-backward_internal.svg"))
+    );
+    assert!(files.iter().any(|f| f.ends_with("centre-circle.csv")));
     assert_eq!(json["parameters"]["L"], 0.5);
     for erratum in json["errata"].as_array().ok_or("errata is not an array")? {
         for key in ["equation", "printed", "correct", "evidence"] {
@@ -162,7 +187,7 @@ fn a_look_ahead_of_a_nanometre_is_undecided_not_flipped() -> lieflow_paper::Resu
     // number of b/L = 7.5e8, within a factor of a few of the rank threshold 1e-9.
     let mut params = RobotParams::default();
     set_parameter(&mut params, "L", "1e-9")?;
-    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let paper = reproduce_claims(&params, &AnalysisConfig::default().with_samples(16)?)?;
     assert_eq!(
         paper.claim("look-ahead").map(|c| c.verdict),
         Some(Verdict::Undecided)
@@ -182,7 +207,7 @@ fn a_look_ahead_of_a_micrometre_still_decouples() -> lieflow_paper::Result<()> {
     // L = 1e-6 m: condition number 7.5e5, far enough from the threshold to decide.
     let mut params = RobotParams::default();
     set_parameter(&mut params, "L", "1e-6")?;
-    let paper = reproduce(&params, &AnalysisConfig::default().with_samples(16)?)?;
+    let paper = reproduce_claims(&params, &AnalysisConfig::default().with_samples(16)?)?;
     assert_eq!(
         paper.claim("look-ahead").map(|c| c.verdict),
         Some(Verdict::Reproduced),
