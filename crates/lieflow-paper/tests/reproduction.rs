@@ -172,6 +172,21 @@ fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
             .any(|f| f.ends_with("look-ahead-backward_internal.svg"))
     );
     assert!(files.iter().any(|f| f.ends_with("centre-circle.csv")));
+    // The plots of docs/paper.md are this output: they must not drift from the code.
+    let figures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/figures");
+    for entry in std::fs::read_dir(&figures)? {
+        let committed = entry?.path();
+        let name = committed.file_name().ok_or("a file name")?;
+        let written = files
+            .iter()
+            .find(|f| f.file_name() == Some(name))
+            .ok_or_else(|| format!("{} is not written by the report", committed.display()))?;
+        assert!(
+            std::fs::read(&committed)? == fresh_bytes(written)?,
+            "{} differs from the report's output: regenerate it with `lieflow paper --out DIR`",
+            committed.display()
+        );
+    }
     assert_eq!(json["parameters"]["L"], 0.5);
     for erratum in json["errata"].as_array().ok_or("errata is not an array")? {
         for key in ["equation", "printed", "correct", "evidence"] {
