@@ -104,6 +104,9 @@ pub fn bracket_with_terms(
     let mut yv = vec![0.0; n];
     x_field.eval(x, &mut xv);
     y_field.eval(x, &mut yv);
+    // A bracket can be finite where a field is not (a constant Y only sees ∂X/∂x).
+    check_finite(&xv, "Lie bracket (first field)", x)?;
+    check_finite(&yv, "Lie bracket (second field)", x)?;
     let mut dy_x = vec![Dual::<f64>::zero(); n];
     let mut dx_y = vec![Dual::<f64>::zero(); n];
     y_field.eval(&seed(x, &xv), &mut dy_x);

@@ -63,11 +63,29 @@ pub fn check_field_and_map(
     Ok(n)
 }
 
-/// Checks the drift f (a vector field), a map defined on its ℝⁿ and the point; returns n.
+/// Checks the drift f (a vector field), a map defined on its ℝⁿ, the point, and that f is
+/// finite at the point; returns n.
+///
+/// The last check is needed: a Lie derivative or bracket can come out finite where f is not —
+/// L_f h = ∇h · f is an exact 0 for an h that does not depend on the state along which f is
+/// NaN, and ad_f g of a constant g only sees ∂f/∂x — which would be an answer at a point where
+/// the system is not defined.
 pub(crate) fn check_drift_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
     let n = check_field_and_map(f, on, "the drift")?;
     check_point(x, n)?;
+    check_value_at(f, x, "drift")?;
     Ok(n)
+}
+
+/// Checks that `field` (defined on ℝⁿ, n = x.len()) is finite at `x`.
+pub(crate) fn check_value_at(
+    field: &impl SmoothMap,
+    x: &[f64],
+    quantity: &'static str,
+) -> Result<()> {
+    let mut value = vec![0.0; field.dim_out()];
+    field.eval(x, &mut value);
+    check_finite(&value, quantity, x)
 }
 
 /// Checks `order <= max` for the engine path `path`.

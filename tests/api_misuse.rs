@@ -1,0 +1,401 @@
+//! The public API driven with bad input: wrong dimensions, empty systems, orders and depths
+//! beyond the limits, invalid tolerances and sample counts, non-finite points, and models
+//! that produce NaN or ±∞. Each gets its typed error — never a panic, never a silent NaN —
+//! and sampling analyses skip non-finite samples, count them, and refuse a verdict when too
+//! few good ones remain. The table in `docs/reliability.md` follows this file.
+
+use lieflow::analysis::{AnalysisConfig, AnalysisError, decoupling, relative_degree};
+use lieflow::core::nested::NESTED_MAX_ORDER;
+use lieflow::core::taylor::TAYLOR_MAX_ORDER;
+use lieflow::core::{
+    Algebra, Domain, LieError, LieWord, MAX_BRACKET_DEPTH, Path, RankPolicy, Sampling, Signature,
+    SystemFields, accessibility, ad_sequence, lie_derivatives, mixed_lie_derivatives,
+};
+use lieflow_expr::{ErrorKind, ExprModel};
+
+type TestResult = Result<(), Box<dyn std::error::Error>>;
+
+/// A model file of n states with the given drift, one input field (1, 0, …) and outputs.
+fn model(states: &[&str], f: &[&str], h: &[&str], domain: &str) -> ExprModel {
+    let quote = |v: &[&str]| {
+        v.iter()
+            .map(|s| format!("\"{s}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let g: Vec<&str> = (0..states.len())
+        .map(|i| if i == 0 { "1" } else { "0" })
+        .collect();
+    let text = format!(
+        "name = \"misuse\"\nstates = [{}]\ninputs = [\"u\"]\nf = [{}]\ng = [[{}]]\nh = [{}]\n{domain}",
+        quote(states),
+        quote(f),
+        quote(&g),
+        quote(h)
+    );
+    match ExprModel::parse(&text, "misuse.toml") {
+        Ok(m) => m,
+        Err(e) => panic!("{e}\n{text}"),
+    }
+}
+
+#[test]
+fn wrong_dimensions_are_reported_with_both_numbers() {
+    let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
+    for path in [Path::Taylor, Path::Nested] {
+        for bad in [&[][..], &[0.1][..], &[0.1, 0.2, 0.3][..]] {
+            let expected = LieError::DimensionMismatch {
+                what: "point",
+                expected: 2,
+                found: bad.len(),
+            };
+            assert_eq!(lie_derivatives(&m, bad, 2, path), Err(expected.clone()));
+            assert_eq!(
+                mixed_lie_derivatives(&m, bad, 2, path),
+                Err(expected.clone())
+            );
+            assert_eq!(ad_sequence(&m, bad, 2, path), Err(expected));
+        }
+    }
+    // A domain with the wrong number of sides, and lower/upper corners of different lengths.
+    assert!(matches!(
+        Signature::new(
+            "s",
+            &["x", "y"],
+            &[],
+            &[],
+            Domain::cube(3, 1.0).unwrap_or_else(|e| panic!("{e}"))
+        ),
+        Err(LieError::DimensionMismatch {
+            what: "domain",
+            expected: 2,
+            found: 3
+        })
+    ));
+    assert!(matches!(
+        Domain::new(vec![0.0, 0.0], vec![1.0]),
+        Err(LieError::DimensionMismatch {
+            expected: 2,
+            found: 1,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn empty_systems_build_and_give_empty_answers() -> TestResult {
+    // n = 0, m = 0, p = 0: a signature can be built, and every table is empty.
+    let empty = Signature::new("empty", &[], &[], &[], Domain::cube(0, 1.0)?)?;
+    assert_eq!((empty.n(), empty.m(), empty.p()), (0, 0, 0));
+    // What Signature::new refuses is not emptiness but duplicates and a mismatched box.
+    assert_eq!(
+        Signature::new("dup", &["x", "x"], &[], &[], Domain::cube(2, 1.0)?),
+        Err(LieError::DuplicateName {
+            what: "state",
+            name: "x".into()
+        })
+    );
+    // The same through a model file with no inputs and no outputs.
+    let text = "name = \"e\"\nstates = [\"x\"]\ninputs = []\nf = [\"-x\"]\ng = []\n";
+    let m = ExprModel::parse(text, "e.toml")?;
+    assert_eq!(
+        lie_derivatives(&m, &[0.5], 3, Path::Taylor)?.shape(),
+        (4, 0)
+    );
+    assert_eq!(ad_sequence(&m, &[0.5], 3, Path::Taylor)?[3].shape(), (1, 0));
+    let config = AnalysisConfig::default();
+    let degrees = relative_degree(&m, &config)?;
+    assert!(degrees.outputs.is_empty());
+    assert_eq!(degrees.vector, Some(vec![]));
+    // Zero states: accessibility of an empty algebra is rank 0 = n.
+    let zero = "name = \"z\"\nstates = []\ninputs = []\nf = []\ng = []\n";
+    let z = ExprModel::parse(zero, "z.toml")?;
+    let report = accessibility(
+        &z,
+        Algebra::WithDrift,
+        config.sampling(),
+        config.rank_policy(),
+    )?;
+    assert_eq!((report.n, report.rank, report.accessible), (0, 0, true));
+    Ok(())
+}
+
+#[test]
+fn orders_and_depths_beyond_the_maximum_are_refused() -> TestResult {
+    let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
+    let x = [0.1, 0.2];
+    for (path, max, name) in [
+        (Path::Nested, NESTED_MAX_ORDER, "nested"),
+        (Path::Taylor, TAYLOR_MAX_ORDER, "taylor"),
+    ] {
+        assert_eq!(lie_derivatives(&m, &x, max, path)?.nrows(), max + 1);
+        let too_high = LieError::OrderTooHigh {
+            order: max + 1,
+            max,
+            path: name,
+        };
+        assert_eq!(
+            lie_derivatives(&m, &x, max + 1, path),
+            Err(too_high.clone())
+        );
+        assert_eq!(ad_sequence(&m, &x, max + 1, path), Err(too_high));
+    }
+    // A Lie word one level deeper than the engine evaluates.
+    let mut word = LieWord::Generator(1);
+    for _ in 0..=MAX_BRACKET_DEPTH {
+        word = LieWord::bracket(LieWord::Generator(0), word);
+    }
+    assert_eq!(word.depth(), MAX_BRACKET_DEPTH + 1);
+    assert_eq!(
+        word.eval_at(&SystemFields(&m), &x),
+        Err(LieError::DepthTooHigh {
+            depth: MAX_BRACKET_DEPTH + 1,
+            max: MAX_BRACKET_DEPTH
+        })
+    );
+    Ok(())
+}
+
+#[test]
+fn tolerances_and_sample_counts_are_validated() {
+    for bad in [
+        0.0,
+        -1e-9,
+        1.0,
+        2.0,
+        f64::NAN,
+        f64::INFINITY,
+        -f64::INFINITY,
+    ] {
+        assert!(matches!(
+            RankPolicy::new(bad),
+            Err(LieError::InvalidTolerance { what: "rank tolerance", value }) if value.to_bits() == bad.to_bits()
+        ));
+        assert!(matches!(
+            RankPolicy::default().with_zero_rtol(bad),
+            Err(LieError::InvalidTolerance {
+                what: "zero-test tolerance",
+                ..
+            })
+        ));
+        assert!(matches!(
+            AnalysisConfig::new(64, 1, bad, 1e-10),
+            Err(AnalysisError::Engine(LieError::InvalidTolerance { .. }))
+        ));
+        assert!(matches!(
+            AnalysisConfig::new(64, 1, 1e-9, bad),
+            Err(AnalysisError::Engine(LieError::InvalidTolerance { .. }))
+        ));
+    }
+    // Sample counts are `usize`: a negative count cannot be written; zero is refused.
+    assert_eq!(
+        Sampling::new(0, 1),
+        Err(LieError::EmptyCount {
+            what: "sample count"
+        })
+    );
+    assert!(matches!(
+        AnalysisConfig::new(0, 1, 1e-9, 1e-10),
+        Err(AnalysisError::Engine(LieError::EmptyCount { .. }))
+    ));
+    assert!(AnalysisConfig::default().with_samples(0).is_err());
+    // Domains: inverted, NaN or infinite sides.
+    for (lo, hi) in [(1.0, -1.0), (f64::NAN, 1.0), (0.0, f64::INFINITY)] {
+        assert!(matches!(
+            Domain::new(vec![lo], vec![hi]),
+            Err(LieError::InvalidDomain { state: 0, .. })
+        ));
+    }
+}
+
+#[test]
+fn non_finite_points_are_refused_before_the_model_runs() {
+    let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
+    for (bad, index) in [
+        ([f64::NAN, 0.0], 0),
+        ([0.0, f64::INFINITY], 1),
+        ([f64::NEG_INFINITY, 1.0], 0),
+    ] {
+        for path in [Path::Taylor, Path::Nested] {
+            assert!(matches!(
+                lie_derivatives(&m, &bad, 2, path),
+                Err(LieError::NonFinitePoint { index: i, .. }) if i == index
+            ));
+            assert!(matches!(
+                ad_sequence(&m, &bad, 2, path),
+                Err(LieError::NonFinitePoint { .. })
+            ));
+        }
+    }
+}
+
+#[test]
+fn models_that_produce_nan_or_inf_give_an_error_naming_the_point_and_the_expression() -> TestResult
+{
+    // 1/x at x = 0, log of a negative number, and exp(1000) overflowing.
+    let cases = [
+        (["1/x", "y"], [0.0, 1.0], "1/x"),
+        (["log(y)", "0"], [0.5, -1.0], "log(y)"),
+        (["exp(1000*x)", "0"], [1.0, 0.0], "exp(1000*x)"),
+    ];
+    for (f, x, expression) in cases {
+        let m = model(&["x", "y"], &f, &["x + y"], "");
+        for path in [Path::Taylor, Path::Nested] {
+            match lie_derivatives(&m, &x, 2, path) {
+                Err(LieError::NonFinite { point, .. }) => assert_eq!(point, x.to_vec()),
+                other => panic!("{f:?} at {x:?}: expected NonFinite, got {other:?}"),
+            }
+            let ad = ad_sequence(&m, &x, 2, path);
+            assert!(
+                matches!(ad, Err(LieError::NonFinite { .. })),
+                "{f:?} {path:?} {ad:?}"
+            );
+        }
+        let diagnosis = m.diagnose(&x).ok_or("no diagnosis")?;
+        assert!(diagnosis.to_string().contains(expression), "{diagnosis}");
+    }
+    // Overflow only in a high-order jet: exp(x) is finite, its 31st Lie derivative along
+    // ẋ = 1e12 is (1e12)^31 e^x = ∞.
+    let m = model(&["x", "y"], &["1e12", "0"], &["exp(x)"], "");
+    assert!(lie_derivatives(&m, &[0.0, 0.0], 2, Path::Taylor).is_ok());
+    assert!(matches!(
+        lie_derivatives(&m, &[0.0, 0.0], TAYLOR_MAX_ORDER, Path::Taylor),
+        Err(LieError::NonFinite { .. })
+    ));
+    Ok(())
+}
+
+#[test]
+fn sampling_analyses_skip_non_finite_samples_and_count_them() -> TestResult {
+    // 1/x is infinite at the probes that put x at the centre of its side (x = 0).
+    let m = model(&["x", "y"], &["y", "1/x"], &["y"], "");
+    let config = AnalysisConfig::new(32, 7, 1e-9, 1e-10)?;
+    let degrees = relative_degree(&m, &config)?;
+    assert!(degrees.skipped >= 1, "{degrees:?}");
+    assert!(degrees.skipped < degrees.samples);
+    assert_eq!(degrees.vector, Some(vec![2]));
+    let (_, matrix) = decoupling(&m, &config)?;
+    assert_eq!(matrix.skipped, degrees.skipped);
+    Ok(())
+}
+
+#[test]
+fn too_few_finite_samples_refuse_a_verdict() -> TestResult {
+    // log(x) is NaN on the half x < 0 of the box and at x = 0: fewer than half are usable.
+    let m = model(
+        &["x", "y"],
+        &["log(x)", "0"],
+        &["x"],
+        "domain = { x = [-3.0, 1.0] }\n",
+    );
+    let config = AnalysisConfig::new(32, 7, 1e-9, 1e-10)?;
+    match relative_degree(&m, &config) {
+        Err(AnalysisError::TooFewSamples {
+            good,
+            total,
+            needed,
+        }) => {
+            assert!(good < needed && needed <= total, "{good} {needed} {total}");
+        }
+        other => panic!("expected TooFewSamples, got {other:?}"),
+    }
+    assert!(matches!(
+        decoupling(&m, &config),
+        Err(AnalysisError::TooFewSamples { .. })
+    ));
+    Ok(())
+}
+
+/// Accessibility (core) does not skip samples yet: one non-finite sample — here the probe at
+/// the centre of the box, x = 0 — refuses the whole verdict with a typed error naming the
+/// point (no panic, no silent answer). Skipping and counting as the analyses do is left to do.
+#[test]
+fn accessibility_refuses_a_verdict_at_a_non_finite_sample() -> TestResult {
+    let m = model(&["x", "y"], &["y", "1/x"], &["y"], "");
+    let config = AnalysisConfig::new(32, 7, 1e-9, 1e-10)?;
+    let report = accessibility(
+        &m,
+        Algebra::WithDrift,
+        config.sampling(),
+        config.rank_policy(),
+    );
+    match report {
+        Err(LieError::NonFinite { point, .. }) => assert_eq!(point, vec![0.0, 0.0]),
+        other => panic!("expected NonFinite at the centre, got {other:?}"),
+    }
+    Ok(())
+}
+
+/// A test of an error's kind.
+type KindCheck = fn(&ErrorKind) -> bool;
+
+#[test]
+fn model_file_errors_are_typed_and_positioned() {
+    let base = "name = \"m\"\nstates = [\"x\"]\ninputs = []\nf = [\"x\"]\ng = []\n";
+    let cases: [(String, KindCheck); 4] = [
+        (base.replace("\"x\"]\ng", "\"sin(x, x)\"]\ng"), |k| {
+            matches!(k, ErrorKind::WrongArity { .. })
+        }),
+        (base.replace("f = [\"x\"]", "f = [\"x\", \"x\"]"), |k| {
+            matches!(k, ErrorKind::WrongCount { .. })
+        }),
+        (format!("{base}params = {{ K = nan }}\n"), |k| {
+            matches!(k, ErrorKind::InvalidNumber { .. })
+        }),
+        (format!("{base}domain = {{ x = [1.0, -1.0] }}\n"), |k| {
+            matches!(k, ErrorKind::InvalidNumber { .. })
+        }),
+    ];
+    for (text, expected) in cases {
+        match ExprModel::parse(&text, "m.toml") {
+            Err(e) => {
+                assert!(expected(&e.kind), "{e}");
+                assert!(e.location.is_some(), "{e}");
+            }
+            Ok(_) => panic!("accepted:\n{text}"),
+        }
+    }
+    // A parameter override that is not finite.
+    let with_param = format!("{base}params = {{ K = 1.0 }}\n");
+    assert!(matches!(
+        ExprModel::parse_with(&with_param, "m.toml", &[("K".into(), f64::NAN)]),
+        Err(e) if matches!(e.kind, ErrorKind::InvalidNumber { .. })
+    ));
+}
+
+#[test]
+fn a_finite_derivative_of_a_non_finite_value_is_not_an_answer() -> TestResult {
+    use lieflow::core::{Drift, InputField, bracket_with_terms, jacobian};
+    // log(x) at x = −1: the value is NaN, the derivative 1/x = −1 is finite.
+    let map = lieflow_expr::ExprMap::new(&["x"], &["log(x)"])?;
+    assert!(matches!(
+        jacobian(&map, &[-1.0]),
+        Err(LieError::NonFinite { .. })
+    ));
+    // [f, g] with a constant g sees only ∂f/∂x, finite where f is NaN.
+    let m = model(&["x", "y"], &["log(y)", "0"], &["x"], "");
+    let g = InputField::new(&m, 0)?;
+    assert!(matches!(
+        bracket_with_terms(&Drift(&m), &g, &[0.5, -1.0], &[1.0, 1.0]),
+        Err(LieError::NonFinite { .. })
+    ));
+    // L_f h of an h that does not depend on y, with f NaN through y.
+    let m = model(&["x", "y"], &["0", "log(y)"], &["x"], "");
+    assert!(matches!(
+        lie_derivatives(&m, &[0.5, -1.0], 1, Path::Taylor),
+        Err(LieError::NonFinite {
+            quantity: "drift",
+            ..
+        })
+    ));
+    Ok(())
+}
+
+/// Model files are shared across threads like the Rust models (tests/thread_safety.rs).
+#[test]
+fn compiled_model_files_are_send_and_sync() {
+    const fn shareable<T: Send + Sync>() {}
+    shareable::<ExprModel>();
+    shareable::<lieflow_expr::ExprMap>();
+    shareable::<lieflow_expr::ModelError>();
+}
