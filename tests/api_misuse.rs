@@ -399,3 +399,81 @@ fn compiled_model_files_are_send_and_sync() {
     shareable::<lieflow_expr::ExprMap>();
     shareable::<lieflow_expr::ModelError>();
 }
+
+/// ẋ = x²: from x(0) = 1 the solution 1/(1 − t) blows up at t = 1.
+struct BlowUp;
+
+impl lieflow_sim::Dynamics for BlowUp {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn state_names(&self) -> Vec<String> {
+        vec!["x".into()]
+    }
+    fn rate<S: lieflow::core::Scalar>(
+        &self,
+        _t: S,
+        x: &[S],
+        dx: &mut [S],
+    ) -> Result<(), lieflow_sim::Singularity> {
+        dx[0] = x[0] * x[0];
+        Ok(())
+    }
+}
+
+#[test]
+fn simulate_refuses_bad_settings_and_stops_cleanly_at_a_blow_up() -> TestResult {
+    use lieflow_sim::{LinearOde, Method, Settings, SimError, Termination, simulate};
+    let ode = LinearOde::new(2, vec![0.0, 1.0, -1.0, 0.0])?;
+    let settings = Settings::dopri5(1e-8, 1e-10)?;
+    assert!(matches!(
+        LinearOde::new(2, vec![0.0; 3]),
+        Err(SimError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        simulate(&ode, &[1.0], 0.0, 1.0, &settings, &[]),
+        Err(SimError::DimensionMismatch {
+            expected: 2,
+            found: 1,
+            ..
+        })
+    ));
+    assert!(matches!(
+        simulate(&ode, &[f64::NAN, 0.0], 0.0, 1.0, &settings, &[]),
+        Err(SimError::NonFiniteInitialState { index: 0, .. })
+    ));
+    for t_end in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            simulate(&ode, &[1.0, 0.0], 0.0, t_end, &settings, &[]),
+            Err(SimError::InvalidSetting { .. })
+        ));
+    }
+    for bad in [0.0, -1e-8, f64::NAN] {
+        assert!(matches!(
+            Settings::dopri5(bad, 1e-10),
+            Err(SimError::InvalidSetting { .. })
+        ));
+        assert!(matches!(
+            Settings::fixed(Method::Rk4, bad),
+            Err(SimError::InvalidSetting { .. })
+        ));
+    }
+    assert!(matches!(
+        Settings::adaptive(Method::Rk4, 1e-6, 1e-9),
+        Err(SimError::NotAdaptive { .. })
+    ));
+    // Past the blow-up the run stops with the reason; the trajectory holds no NaN.
+    let sim = simulate(&BlowUp, &[1.0], 0.0, 2.0, &settings, &[])?;
+    assert!(
+        !matches!(sim.report.termination, Termination::Completed),
+        "{:?}",
+        sim.report.termination
+    );
+    let (t, x) = sim.trajectory.last().ok_or("empty trajectory")?;
+    assert!(t < 1.0 && x.iter().all(|v| v.is_finite()), "{t} {x:?}");
+    for k in 0..sim.trajectory.len() {
+        let state = sim.trajectory.state(k).ok_or("missing sample")?;
+        assert!(state.iter().all(|v| v.is_finite()));
+    }
+    Ok(())
+}
