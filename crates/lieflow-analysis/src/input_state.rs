@@ -116,7 +116,9 @@ fn steps_at<Sys: ControlAffine>(
         )?;
         ranks.push(span.rank);
         margins.push(span.margin);
-        if span.rank == n || j == n {
+        // A distribution of full rank is involutive; Dₙ is tested like the others (it does
+        // not enter the verdict, but the report must not call it involutive when it is not).
+        if span.rank == n {
             involutive.push(true);
             continue;
         }

@@ -71,6 +71,17 @@ pub(crate) fn errata(internal: Option<&InternalMotionErrata>) -> Vec<Erratum> {
             evidence: "notation only: (2)–(3) use θ₁ for the wheel at +b",
             computed: vec![],
         },
+        Erratum {
+            number: 8,
+            equation: "(19)–(20), the coupling term of the θ-equations",
+            printed: "±m_c d (ẍ₂ cos φ − ẍ₁ sin φ)",
+            correct: "±m_c d c (ẍ₂ cos φ − ẍ₁ sin φ)",
+            evidence: "the missing c of #1 and #2 again: ∂/∂θ̇ of the cross term brings out c; \
+                       tests/reference/mech.json (eq19_as_printed_matches = false, \
+                       eq19_with_c_matches = true), and the Lagrangian pipeline \
+                       (crates/lieflow-models/tests/mech_robot.rs)",
+            computed: vec![],
+        },
     ];
     if let Some(internal) = internal {
         list[3].computed = vec![

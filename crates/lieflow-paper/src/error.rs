@@ -29,6 +29,9 @@ pub enum PaperError {
     /// An analysis failed.
     #[error(transparent)]
     Analysis(#[from] lieflow_analysis::AnalysisError),
+    /// The Lagrangian pipeline failed.
+    #[error(transparent)]
+    Mechanics(#[from] lieflow_mech::MechError),
     /// A simulation could not be set up or its output not written.
     #[error(transparent)]
     Simulation(#[from] lieflow_sim::SimError),

@@ -25,6 +25,7 @@
 //! | id | section | what is computed |
 //! |---|---|---|
 //! | `constraints` | 2.1 | rank A(q), dim Δ*, the brackets s₃, s₄, the holonomic constraint (9) |
+//! | `dynamics` | 2.2–2.3 | M, V, f, g by the Lagrangian pipeline against the printed (21) and the hand-written (28) |
 //! | `theorem-1`, `corollary-1` | 3 | dim Dⱼ and their involutivity for (30) and (28) |
 //! | `centre-point` | 4.1 | the decoupling matrix against the printed S₁ and Ṡ₁η of (32) |
 //! | `dynamic-feedback` | 4.2 | the dynamic extension, y⁽³⁾ = v, the compensator's singular set |
@@ -76,6 +77,7 @@ fn reproduce_with(params: &RobotParams, config: &AnalysisConfig, simulate: bool)
     let look_ahead_verdict = look_ahead.verdict;
     let mut list = vec![
         claims::constraints(params, config.sampling())?,
+        claims::dynamics(params, config)?,
         claims::theorem_1(params, config)?,
         claims::corollary_1(params, config)?,
         claims::center_point(params, config)?,

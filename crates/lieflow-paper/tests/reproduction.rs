@@ -52,9 +52,9 @@ fn default_robot_reproduces_the_five_results_of_the_abstract() -> lieflow_paper:
     let backward = figure(&paper, "internal-motion", "backward dφ̇/dφ at φ = 0 (1/s)");
     assert!((forward.as_f64().unwrap_or(f64::NAN) + 1.0).abs() < 1e-7);
     assert!((backward.as_f64().unwrap_or(f64::NAN) - 1.0).abs() < 1e-7);
-    // Every erratum of docs/paper-errata.md is listed, numbered 1 to 7.
+    // Every erratum of docs/paper-errata.md is listed, numbered 1 to 8.
     let numbers: Vec<usize> = paper.errata.iter().map(|e| e.number).collect();
-    assert_eq!(numbers, [1, 2, 3, 4, 5, 6, 7]);
+    assert_eq!(numbers, [1, 2, 3, 4, 5, 6, 7, 8]);
     Ok(())
 }
 
@@ -143,7 +143,7 @@ fn paper_json_holds_every_claim_with_its_statement_figures_and_verdict()
     };
     std::fs::remove_dir_all(&dir)?;
     let claims = json["claims"].as_array().ok_or("claims is not an array")?;
-    assert_eq!(claims.len(), 8);
+    assert_eq!(claims.len(), 9);
     for claim in claims {
         for key in [
             "id",
