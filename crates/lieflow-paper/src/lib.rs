@@ -35,6 +35,7 @@
 
 mod claim;
 mod claims;
+mod closed_loop;
 mod deviation;
 mod errata;
 mod erratum;

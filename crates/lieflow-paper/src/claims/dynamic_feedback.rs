@@ -4,6 +4,7 @@ use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, decoupling_matrix, dyna
 use lieflow_core::ControlAffine;
 use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 
+use crate::closed_loop::{ClosedLoopCheck, check_closed_loop};
 use crate::deviation::{AGREES, relative_deviation};
 use crate::{Claim, Figure, Result, Verdict};
 
@@ -43,24 +44,17 @@ pub(crate) fn dynamic_feedback(params: &RobotParams, config: &AnalysisConfig) ->
     if decoupled {
         let closed = extension.closed_loop()?;
         let points = config.sampling().points(closed.signature().domain())?;
-        let (mut a_pairs, mut b_pairs, mut checked) = (Vec::new(), Vec::new(), 0usize);
-        let mut largest_term = 0.0f64;
-        for z in points.iter().take(CLOSED_LOOP_SAMPLES) {
-            // Samples on the singular set have no closed loop: they are counted, not used.
-            let Ok(at) = decoupling_matrix(&closed, &report.relative_degree, z) else {
-                continue;
-            };
-            checked += 1;
-            largest_term = largest_term.max(at.terms.amax());
-            for i in 0..2 {
-                for j in 0..2 {
-                    a_pairs.push((at.a[(i, j)], if i == j { 1.0 } else { 0.0 }));
-                }
-                b_pairs.push((at.b[i], 0.0));
-            }
-        }
-        let a_gap = relative_deviation(a_pairs);
-        let b_gap = relative_deviation(b_pairs);
+        let check = check_closed_loop(
+            &closed,
+            &report.relative_degree,
+            &points[..points.len().min(CLOSED_LOOP_SAMPLES)],
+        );
+        let ClosedLoopCheck {
+            identity_gap: a_gap,
+            drift_gap: b_gap,
+            largest_term,
+            checked,
+        } = check;
         // The singular set: det of the extended system's decoupling matrix against the
         // printed Q₄ = 2c²b(η₁ + η₂)/cos φ of (40); a constant ratio means the compensator is
         // singular exactly where η₁ + η₂ = 0 and unbounded where cos φ = 0.

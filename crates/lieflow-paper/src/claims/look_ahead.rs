@@ -4,6 +4,7 @@ use lieflow_analysis::{AnalysisConfig, StaticDecoupling, decoupling, decoupling_
 use lieflow_core::ControlAffine;
 use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 
+use crate::closed_loop::check_closed_loop;
 use crate::deviation::{AGREES, relative_deviation};
 use crate::{Claim, Figure, Result, Verdict};
 
@@ -98,25 +99,17 @@ pub(crate) fn look_ahead(params: &RobotParams, config: &AnalysisConfig) -> Resul
     }
     // The closed loop (47): its own decoupling matrix is I and its drift terms vanish.
     let closed = StaticDecoupling::new(&robot, &report.relative_degree)?;
-    let (mut i_pairs, mut b_pairs) = (Vec::new(), Vec::new());
-    for x in &points {
-        let at = decoupling_matrix(&closed, &report.relative_degree, x)?;
-        for i in 0..2 {
-            for j in 0..2 {
-                i_pairs.push((at.a[(i, j)], if i == j { 1.0 } else { 0.0 }));
-            }
-            b_pairs.push((at.b[i], 0.0));
-        }
-    }
-    let i_gap = relative_deviation(i_pairs);
-    let b_gap = relative_deviation(b_pairs);
+    let check = check_closed_loop(&closed, &report.relative_degree, &points);
+    let (i_gap, b_gap) = (check.identity_gap, check.drift_gap);
     computed.extend([
         Figure::new("closed loop (47): max |A(x) − I|", i_gap),
         Figure::new("closed loop (47): max |b(x)|", b_gap),
     ]);
     // A determinant and an inverse lose accuracy in proportion to the condition number.
     let tolerance = AGREES * condition;
+    // The look-ahead feedback is regular everywhere: the closed loop must exist at every sample.
     let reproduced = degrees_ok
+        && check.checked == points.len()
         && a_gap < AGREES
         && det_gap < tolerance
         && i_gap < tolerance
