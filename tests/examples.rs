@@ -49,3 +49,18 @@ fn robot_analysis_output() {
 fn paper_output() {
     insta::assert_snapshot!(run_example("paper"));
 }
+
+#[test]
+fn unicycle_extension_output() {
+    insta::assert_snapshot!(run_example("unicycle_extension"));
+}
+
+#[test]
+fn flexible_joint_output() {
+    insta::assert_snapshot!(run_example("flexible_joint"));
+}
+
+#[test]
+fn model_file_output() {
+    insta::assert_snapshot!(run_example("model_file"));
+}
