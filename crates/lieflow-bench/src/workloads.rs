@@ -91,7 +91,7 @@ pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
     })
 }
 
-/// W3: the decoupling matrix A[i][j] = L_gj L_f h_i (row-major) and det A (5 values).
+/// W3: the decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major) and det A (5 values).
 pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
     Box::new(move |x, out| {
         let tables = mixed_lie_derivatives(robot, x, 1, path)?;
@@ -106,7 +106,7 @@ pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
 }
 
 /// The Lie words of W4 in the family (f, g1, g2): v = (g1, g2, ad_f g1, ad_f g2) and the
-/// brackets [v1,v2], [v1,v3], [v1,v4], [v2,v3], [v2,v4], [v3,v4].
+/// brackets \[v1,v2\], \[v1,v3\], \[v1,v4\], \[v2,v3\], \[v2,v4\], \[v3,v4\].
 fn w4_words() -> ([LieWord; 4], [LieWord; 6]) {
     let v = [
         LieWord::Generator(1),
@@ -119,7 +119,7 @@ fn w4_words() -> ([LieWord; 4], [LieWord; 6]) {
     (v, brackets)
 }
 
-/// [a, b](x) as a lieflow [`LieBracket`] of two maps.
+/// \[a, b\](x) as a lieflow [`LieBracket`] of two maps.
 fn bracket_at(a: &impl SmoothMap, b: &impl SmoothMap, x: &[f64]) -> lieflow_core::Result<Vec<f64>> {
     eval_at(&LieBracket::new(a, b)?, x)
 }
