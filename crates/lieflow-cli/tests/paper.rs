@@ -1,13 +1,8 @@
 //! `lieflow paper`: the report, its output folder, `--param`, and its exit codes.
 
-use std::process::{Command, Output};
+mod common;
 
-fn lieflow(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lieflow"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run lieflow: {e}"))
-}
+use common::{close, json, lieflow};
 
 fn out_dir(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("lieflow-cli-paper-{name}-{}", std::process::id()))
@@ -16,25 +11,23 @@ fn out_dir(name: &str) -> std::path::PathBuf {
 #[test]
 fn the_report_and_its_files() -> Result<(), Box<dyn std::error::Error>> {
     let dir = out_dir("default");
-    let out = lieflow(&[
+    let run = lieflow(&[
         "paper",
         "--samples",
         "8",
         "--out",
         dir.to_str().ok_or("path")?,
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        run.stdout.contains("The five results of the abstract"),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        run.stdout
     );
-    let text = String::from_utf8(out.stdout)?;
-    assert!(text.contains("The five results of the abstract"), "{text}");
-    assert!(!text.contains("NOT REPRODUCED"), "{text}");
+    assert!(!run.stdout.contains("NOT REPRODUCED"), "{}", run.stdout);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("paper.json"))?)?;
-    assert_eq!(json["parameters"]["L"], 0.5);
+    close(&json["parameters"]["L"], &0.5.into(), 0.0)?;
     assert!(dir.join("look-ahead-forward_internal.svg").exists());
     std::fs::remove_dir_all(&dir)?;
     Ok(())
@@ -43,7 +36,8 @@ fn the_report_and_its_files() -> Result<(), Box<dyn std::error::Error>> {
 #[test]
 fn look_ahead_zero_is_reported_degenerate_not_a_crash() -> Result<(), Box<dyn std::error::Error>> {
     let dir = out_dir("l0");
-    let out = lieflow(&[
+    let path = dir.to_str().ok_or("path")?;
+    let report = json(&[
         "paper",
         "--samples",
         "8",
@@ -51,17 +45,10 @@ fn look_ahead_zero_is_reported_degenerate_not_a_crash() -> Result<(), Box<dyn st
         "L=0",
         "--json",
         "--out",
-        dir.to_str().ok_or("path")?,
+        path,
     ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout)?;
-    assert_eq!(json["parameters"]["L"], 0.0);
-    assert_eq!(json["abstract_results"][3]["verdict"], "degenerate");
+    close(&report["parameters"]["L"], &0.0.into(), 0.0)?;
+    assert_eq!(report["abstract_results"][3]["verdict"], "degenerate");
     std::fs::remove_dir_all(&dir)?;
     Ok(())
 }
@@ -69,7 +56,7 @@ fn look_ahead_zero_is_reported_degenerate_not_a_crash() -> Result<(), Box<dyn st
 #[test]
 fn a_bad_parameter_is_a_usage_error() {
     for setting in ["L=abc", "wheelbase=1", "b=-1", "L"] {
-        let out = lieflow(&["paper", "--param", setting, "--out", "/nonexistent/never"]);
-        assert_eq!(out.status.code(), Some(2), "--param {setting}");
+        let run = lieflow(&["paper", "--param", setting, "--out", "/nonexistent/never"]);
+        assert_eq!(run.code, 2, "--param {setting}");
     }
 }
