@@ -15,7 +15,12 @@ use crate::relative_degree::{RelativeDegreeReport, input_reach, relative_degree}
 use crate::samples::{SingularSample, over_samples};
 use crate::{AnalysisConfig, AnalysisError, Result};
 
-/// The decoupling matrix at a point: y_i^(rᵢ) = bᵢ(x) + Σⱼ Aᵢⱼ(x) uⱼ.
+/// The decoupling matrix at a point:
+///
+/// ```math
+/// y_i^{(r_i)} = b_i(x) + \sum_{j=1}^{m} A_{ij}(x)\, u_j, \qquad
+/// A_{ij} = L_{g_j} L_f^{r_i-1} h_i, \quad b_i = L_f^{r_i} h_i .
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecouplingAt {
     /// A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ(x)], p × m.

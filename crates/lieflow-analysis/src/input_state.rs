@@ -153,7 +153,15 @@ fn steps_at<Sys: ControlAffine>(
     })
 }
 
-/// The input-state linearizability test over the samples of `system`'s domain.
+/// The input-state linearizability test over the samples of `system`'s domain (Isidori 1995,
+/// Thm. 5.2.3; Jakubczyk–Respondek, Hunt–Su–Meyer): with
+/// $D_j = \operatorname{span}\lbrace \operatorname{ad}_f^k g_i : 0 \le k \lt j,\ 1 \le i \le m \rbrace$,
+/// the system is linearizable by static state feedback and a change of coordinates near generic
+/// points iff
+///
+/// ```math
+/// \dim D_n = n \quad\text{and}\quad D_1, \dots, D_{n-1} \text{ are involutive and of constant rank.}
+/// ```
 pub fn input_state_linearizability<Sys: ControlAffine>(
     system: &Sys,
     config: &AnalysisConfig,

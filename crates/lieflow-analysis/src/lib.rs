@@ -27,17 +27,27 @@
 //! # }
 //! ```
 //!
-//! - [`relative_degree`]: rᵢ = first k with L_g L_f^(k−1) hᵢ ≢ 0, and where it is not defined.
-//! - [`decoupling`]: A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ], its generic rank and singular set.
-//! - [`input_state_linearizability`]: Dⱼ = span{ad_f^k g : k < j}, involutivity, the verdict
-//!   and the controllability indices.
+//! - [`relative_degree`]: $r_i$ is the first $k$ with $L_g L_f^{k-1} h_i \not\equiv 0$, and the
+//!   samples where it is not defined.
+//! - [`decoupling`]: the decoupling matrix $A(x)$ with entries $A_{ij} = L_{g_j} L_f^{r_i-1} h_i$, its
+//!   generic rank and singular set.
+//! - [`input_state_linearizability`]: $D_j = \operatorname{span}\lbrace \operatorname{ad}_f^k g :
+//!   0 \le k \lt j \rbrace$, their involutivity, the verdict and the controllability indices.
 //! - [`NormalCoordinates`], [`normal_form_report`], [`automatic_normal_coordinates`] and
 //!   [`InternalDynamics`]: the normal form, its internal and zero dynamics.
 //! - [`ComputedTorque`]: the preliminary feedback that makes chosen states integrators, as
 //!   (29) turns the robot's dynamics (28) into (30).
 //! - [`dynamic_extension`]: integrators and static feedback until the decoupling matrix is
 //!   nonsingular, generically (the paper's section 4.2).
-//! - [`StaticDecoupling`]: the closed loop under u = A⁻¹(v − b), a system again.
+//! - [`StaticDecoupling`]: the closed loop under $u = A(x)^{-1} \big(v - b(x)\big)$ with
+//!   $b_i = L_f^{r_i} h_i$, a system again.
+//!
+//! The closed loop of [`StaticDecoupling`] is, output by output,
+//!
+//! ```math
+//! y_i^{(r_i)} = L_f^{r_i} h_i(x) + \sum_{j=1}^{m} L_{g_j} L_f^{r_i-1} h_i(x)\, u_j = v_i,
+//! \qquad i = 1, \dots, m .
+//! ```
 
 mod computed_torque;
 mod config;

@@ -109,9 +109,14 @@ pub struct RelativeDegreeReport {
     pub config: AnalysisConfig,
 }
 
-/// The relative degree of every output of `system` (Isidori 1995, §1.2 and §5.1): rᵢ is the
-/// first k ≥ 1 with L_g L_f^(k−1) hᵢ not identically zero, decided with the zero test of
-/// [`AnalysisConfig`] at every sample; orders up to n are examined.
+/// The relative degree of every output of `system` (Isidori 1995, §1.2 and §5.1):
+///
+/// ```math
+/// r_i = \min \lbrace k \ge 1 : L_{g_j} L_f^{k-1} h_i \not\equiv 0 \text{ for some } j \rbrace,
+/// ```
+///
+/// decided with the zero test of [`AnalysisConfig`] at every sample; orders up to $n$ are
+/// examined.
 pub fn relative_degree<Sys: ControlAffine>(
     system: &Sys,
     config: &AnalysisConfig,

@@ -39,7 +39,16 @@ pub struct AccessibilityReport {
     pub closure: ClosureReport,
 }
 
-/// The Lie algebra rank condition for `system` over `sampling` points of its domain.
+/// The Lie algebra rank condition for `system` over `sampling` points of its domain:
+///
+/// ```math
+/// \operatorname{rank} \mathcal{C}(x) = n, \qquad
+/// \mathcal{C} = \operatorname{Lie}\lbrace f, g_1, \dots, g_m \rbrace
+/// ```
+///
+/// (or the strong algebra $\mathcal{C}_0$, or $\operatorname{Lie}\lbrace g_1, \dots, g_m \rbrace$,
+/// as `algebra` says), the algebra built bracket by bracket up to depth
+/// [`MAX_BRACKET_DEPTH`] and its rank decided over the samples by `policy`.
 pub fn accessibility<Sys: ControlAffine>(
     system: &Sys,
     algebra: Algebra,

@@ -2,18 +2,19 @@
 //!
 //! The engine of [lieflow](https://github.com/lieflow/lieflow). A control-affine system
 //!
-//! ```text
-//! ẋ = f(x) + Σⱼ gⱼ(x) uⱼ,     y = h(x)
+//! ```math
+//! \dot x = f(x) + \sum_{j=1}^{m} g_j(x)\, u_j, \qquad y = h(x)
 //! ```
 //!
 //! is written once, generically over a [`Scalar`] (any num-dual number or a Taylor [`Jet`]),
-//! and the engine returns its Lie derivatives L_f^k h, mixed derivatives L_g L_f^k h, Lie
-//! brackets ad_f^k g and the ranks of the distributions they span — exactly, by automatic
+//! and the engine returns its Lie derivatives $L_f^k h$, mixed derivatives $L_g L_f^k h$, Lie
+//! brackets $\operatorname{ad}_f^k g$ and the ranks of the distributions they span — exactly, by automatic
 //! differentiation, at orders chosen at run time.
 //!
 //! ## A first system
 //!
-//! The kinematic unicycle ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω with output (x, y):
+//! The kinematic unicycle $\dot x = v \cos\theta$, $\dot y = v \sin\theta$, $\dot\theta = \omega$ with
+//! output $(x, y)$:
 //!
 //! ```
 //! use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
@@ -53,13 +54,14 @@
 //! ## The concepts, in the order you meet them
 //!
 //! - [`Scalar`]: `DualNum<Primitive = f64> + Copy`. Models are generic over it.
-//! - [`SmoothMap`]: a map ℝⁿ → ℝᵖ with a generic `eval`; vector fields are square ones.
+//! - [`SmoothMap`]: a map $\mathbb{R}^n \to \mathbb{R}^p$ with a generic `eval`; vector fields are square ones.
 //!   [`ControlAffine`] systems expose theirs as [`Drift`], [`InputField`] and [`Output`].
-//! - [`LieDerivative`] (L_X h = ∂h/∂x · X) and [`LieBracket`]
-//!   ([X, Y] = ∂Y/∂x · X − ∂X/∂x · Y, the convention of Isidori and of Yun & Yamamoto) are
+//! - [`LieDerivative`] ($L_X h = \frac{\partial h}{\partial x} X$) and [`LieBracket`]
+//!   ($[X, Y] = \frac{\partial Y}{\partial x} X - \frac{\partial X}{\partial x} Y$, the convention of
+//!   Isidori and of Yun & Yamamoto) are
 //!   `SmoothMap`s again, so they nest.
 //! - Runtime orders: [`taylor`] (Taylor jets of the flow, cost polynomial in the order, up to
-//!   order 31) and [`nested`] (one dual level per order, cost ~2ᵏ, up to order 8). Both are
+//!   order 31) and [`nested`] (one dual level per order, cost $\sim 2^k$, up to order 8). Both are
 //!   exact; they agree to round-off. [`lie_derivatives`], [`mixed_lie_derivatives`] and
 //!   [`ad_sequence`] give a system's tables on either [`Path`].
 //! - [`FieldFamily`] and [`LieWord`]: iterated brackets of runtime shape, for distributions.

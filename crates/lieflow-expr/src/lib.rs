@@ -1,6 +1,6 @@
 //! # lieflow-expr: model files
 //!
-//! A control-affine system ẋ = f(x) + Σⱼ gⱼ(x) uⱼ, y = h(x) written as a TOML file
+//! A control-affine system $\dot x = f(x) + \sum_j g_j(x) u_j$, $y = h(x)$ written as a TOML file
 //! (the format is documented in `docs/model-format.md`), compiled once to flat tapes and
 //! evaluated generically over the engine's [`Scalar`](lieflow_core::Scalar)s — so the Lie
 //! derivatives of a model file are as exact as those of a model written in Rust.

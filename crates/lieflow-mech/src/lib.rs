@@ -1,25 +1,29 @@
 //! # lieflow-mech: constrained Lagrangian mechanics by automatic differentiation
 //!
-//! State a mechanical system once — coordinates q ∈ ℝⁿ, a kinetic energy K(q, q̇), optionally
-//! a potential P(q) and generalized forces Q(q, q̇), an input matrix E(q) and Pfaffian
-//! constraints A(q) q̇ = 0 — as Rust functions generic over the [`Scalar`](lieflow_core::Scalar)
-//! ([`MechanicalSystem`]). The pipeline derives, exactly and without a computer-algebra
-//! system:
+//! State a mechanical system once — coordinates $q \in \mathbb{R}^n$, a kinetic energy
+//! $K(q, \dot q)$, optionally a potential $P(q)$ and generalized forces $Q(q, \dot q)$, an input
+//! matrix $E(q)$ and Pfaffian constraints $A(q) \dot q = 0$ — as Rust functions generic over the
+//! [`Scalar`](lieflow_core::Scalar) ([`MechanicalSystem`]). The pipeline derives, exactly and
+//! without a computer-algebra system:
 //!
-//! 1. M(q) = ∂²K/∂q̇² by hyper-dual numbers ([`mass_matrix`]) and
-//!    V(q, q̇) = ∂²K/∂q̇∂q · q̇ − ∂K/∂q + ∂P/∂q − Q ([`bias_forces`]), so that the Lagrange
-//!    equations read M q̈ + V = E τ − Aᵀ λ;
-//! 2. a basis S(q) of the null space of A(q) ([`ConstraintNullSpace`], smooth wherever the
+//! 1. $M(q) = \partial^2 K / \partial \dot q^2$ by hyper-dual numbers ([`mass_matrix`]) and
+//!    $V(q, \dot q) = \frac{\partial^2 K}{\partial \dot q \partial q} \dot q - \frac{\partial K}{\partial q} + \frac{\partial P}{\partial q} - Q$
+//!    ([`bias_forces`]), so that the Lagrange equations read
+//!    $M \ddot q + V = E \tau - A^\top \lambda$;
+//! 2. a basis $S(q)$ of the null space of $A(q)$ ([`ConstraintNullSpace`], smooth wherever the
 //!    block of the dependent velocities is regular; [`basis_report`] lists where it fails), or
 //!    the user's own ([`NullSpaceBasis`]);
-//! 3. the classification of the constraints by the involutive closure of span S
-//!    ([`classify_constraints`]: k_h = n − dim Δ* holonomic, which combination of the rows,
-//!    and whether linear), and the elimination of linear holonomic ones ([`HolonomicLeaf`]);
-//! 4. the reduced dynamics SᵀMS η̇ + SᵀMṠη + SᵀV = SᵀEτ and the state-space form
-//!    ẋ = f(x) + g(x) τ, x = (q, η) ([`ConstrainedDynamics`], a
-//!    [`ControlAffine`](lieflow_core::ControlAffine) system the engine differentiates);
-//! 5. the computed-torque feedback τ = (SᵀE)⁻¹(SᵀMṠη + SᵀV + SᵀMS μ) and its closed loop
-//!    ẋ = (Sη, μ) ([`ComputedTorque`]);
+//! 3. the classification of the constraints by the involutive closure $\Delta^\ast$ of
+//!    $\operatorname{span} S$ ([`classify_constraints`]: $k_h = n - \dim \Delta^\ast$ are holonomic,
+//!    with the combination of the rows and whether it is linear), and the elimination of linear
+//!    holonomic ones ([`HolonomicLeaf`]);
+//! 4. the reduced dynamics $S^\top M S \dot\eta + S^\top M \dot S \eta + S^\top V = S^\top E \tau$ and
+//!    the state-space form $\dot x = f(x) + g(x) \tau$ with $x = (q, \eta)$
+//!    ([`ConstrainedDynamics`], a [`ControlAffine`](lieflow_core::ControlAffine) system the
+//!    engine differentiates);
+//! 5. the computed-torque feedback
+//!    $\tau = (S^\top E)^{-1} (S^\top M \dot S \eta + S^\top V + S^\top M S \mu)$ and its closed loop
+//!    $\dot x = (S \eta, \mu)$ ([`ComputedTorque`]);
 //! 6. the Lagrange multipliers on demand ([`constraint_forces`]).
 //!
 //! ```

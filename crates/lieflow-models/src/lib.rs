@@ -20,9 +20,9 @@
 //! | [`Unicycle`] | 3, 2, 2 | drift-free, accessible, singular decoupling; one integrator fixes it |
 //! | [`KinematicCar`] | 4, 2, 2 | drift-free, singular decoupling; two integrators on v fix it |
 //! | [`BrockettIntegrator`] | 3, 2, 2 | drift-free, accessible, not involutive |
-//! | [`Pvtol`] | 6, 2, 2 | ε = 0: needs two integrators; ε ≠ 0: non-minimum phase |
-//! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics ẋ₁ = x₁ |
-//! | [`LinearSystem`] | n, m, p | ẋ = Ax + Bu, y = Cx; [`LinearSystem::controllable_chain`], [`LinearSystem::uncontrollable`] |
+//! | [`Pvtol`] | 6, 2, 2 | $\varepsilon = 0$: needs two integrators; $\varepsilon \ne 0$: non-minimum phase |
+//! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics $\dot x_1 = x_1$ |
+//! | [`LinearSystem`] | n, m, p | $\dot x = Ax + Bu$, $y = Cx$; [`LinearSystem::controllable_chain`], [`LinearSystem::uncontrollable`] |
 //!
 //! ```
 //! use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};

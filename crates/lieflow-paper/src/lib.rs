@@ -24,14 +24,14 @@
 //!
 //! | id | section | what is computed |
 //! |---|---|---|
-//! | `constraints` | 2.1 | rank A(q), dim Δ*, the brackets s₃, s₄, the holonomic constraint (9) |
-//! | `dynamics` | 2.2–2.3 | M, V, f, g by the Lagrangian pipeline against the printed (21) and the hand-written (28) |
-//! | `theorem-1`, `corollary-1` | 3 | dim Dⱼ and their involutivity for (30) and (28) |
-//! | `centre-point` | 4.1 | the decoupling matrix against the printed S₁ and Ṡ₁η of (32) |
-//! | `dynamic-feedback` | 4.2 | the dynamic extension, y⁽³⁾ = v, the compensator's singular set |
-//! | `look-ahead` | 4.3 | A(x) against Φ(x), det Φ = −2c²bL, ÿ = u under (47) |
-//! | `normal-form` | 4.4 | rank and determinant of ∂T/∂x, w(z) of (52), the zero dynamics (54) |
-//! | `internal-motion` | 4.4 | φ̇ = ∓(ε/L) sin φ forward and backward, V̇, (55)–(56) |
+//! | `constraints` | 2.1 | $\operatorname{rank} A(q)$, $\dim \Delta^\ast$, the brackets $s_3$, $s_4$, the holonomic constraint (9) |
+//! | `dynamics` | 2.2–2.3 | $M$, $V$, $f$, $g$ by the Lagrangian pipeline against the printed (21) and the hand-written (28) |
+//! | `theorem-1`, `corollary-1` | 3 | $\dim D_j$ and their involutivity for (30) and (28) |
+//! | `centre-point` | 4.1 | the decoupling matrix against the printed $S_1$ and $\dot S_1 \eta$ of (32) |
+//! | `dynamic-feedback` | 4.2 | the dynamic extension, $y^{(3)} = v$, the compensator's singular set |
+//! | `look-ahead` | 4.3 | $A(x)$ against $\Phi(x)$, $\det \Phi = -2c^2 bL$, $\ddot y = u$ under (47) |
+//! | `normal-form` | 4.4 | rank and determinant of $\partial T / \partial x$, $w(z)$ of (52), the zero dynamics (54) |
+//! | `internal-motion` | 4.4 | $\dot\phi = \mp (\varepsilon / L) \sin\phi$ forward and backward, $\dot V$, (55)–(56) |
 
 mod claim;
 mod claims;

@@ -1,6 +1,6 @@
 //! # lieflow-sim: closed loops in time
 //!
-//! Integrators for ẋ = F(t, x), the closed loops of lieflow's feedback laws, reference
+//! Integrators for $\dot x = F(t, x)$, the closed loops of lieflow's feedback laws, reference
 //! trajectories with exact derivatives, clean stops with typed reports, CSV and SVG output
 //! and parallel sweeps. The paper's simulations (Yun & Yamamoto 1992, section 4.4 and the
 //! compensator of section 4.2) are one call each.
@@ -23,8 +23,8 @@
 //!
 //! ## The concepts, in the order you meet them
 //!
-//! - [`Dynamics`]: ẋ = F(t, x), generic over the [`Scalar`](lieflow_core::Scalar) type so
-//!   that the implicit method takes ∂F/∂(x, t) exactly by dual numbers; F may report a
+//! - [`Dynamics`]: $\dot x = F(t, x)$, generic over the [`Scalar`](lieflow_core::Scalar) type so
+//!   that the implicit method takes $\partial F / \partial (x, t)$ exactly by dual numbers; F may report a
 //!   [`Singularity`] of the controller instead of a value.
 //! - [`Settings`] and [`Method`]: Dormand–Prince 5(4) with error control and dense output
 //!   of order 4, the classical RK4 with fixed steps, and the Rosenbrock pair 2(3) of
@@ -34,15 +34,15 @@
 //!   why — completed, a [`Guard`] tripped (located by bisection on the dense output), the
 //!   controller is singular, the state became non-finite, the step-size floor or the step
 //!   limit — with the time and the state. A trajectory never holds a NaN.
-//! - [`Reference`]: y_d(t) written generically; [`reference_derivatives`] evaluates it on a
-//!   Taylor [`Jet`](lieflow_core::Jet) for y_d^(k) exactly. [`StraightLine`], [`Circle`],
+//! - [`Reference`]: $y_d(t)$ written generically; [`reference_derivatives`] evaluates it on a
+//!   Taylor [`Jet`](lieflow_core::Jet) for $y_d^{(k)}$ exactly. [`StraightLine`], [`Circle`],
 //!   [`FigureEight`], [`Cosines`], [`Constant`].
 //! - [`Tracking`]: a plant under lieflow-analysis's
-//!   [`StaticDecoupling`](lieflow_analysis::StaticDecoupling) u = A⁻¹(v − b), or the
+//!   [`StaticDecoupling`](lieflow_analysis::StaticDecoupling) $u = A^{-1}(v - b)$, or the
 //!   dynamic compensator of a [`DynamicExtension`](lieflow_analysis::DynamicExtension)
 //!   ([`Tracking::with_compensator`]), with the outer loop
-//!   vᵢ = y_d,i^(rᵢ) + Σ_k k_{i,k} (y_d,i^(k) − yᵢ^(k)) whose gains are the coefficients of
-//!   Πⱼ (s − pⱼ) ([`gains_from_poles`]).
+//!   $v_i = y_{d,i}^{(r_i)} + \sum_{k \lt r_i} k_{i,k} \big(y_{d,i}^{(k)} - y_i^{(k)}\big)$ whose gains are
+//!   the coefficients of $\prod_j (s - p_j)$ ([`gains_from_poles`]).
 //! - The paper: [`look_ahead_run`] ((28) + (29) + (47), the reference point moving
 //!   [`Direction::Forward`] or [`Direction::Backward`]) with the closed-form internal motion
 //!   [`look_ahead_internal_motion`]; [`center_point_run`] (the compensator (36)–(43) on a
