@@ -8,8 +8,9 @@ use lieflow::analysis::{AnalysisConfig, AnalysisError, decoupling, relative_degr
 use lieflow::core::nested::NESTED_MAX_ORDER;
 use lieflow::core::taylor::TAYLOR_MAX_ORDER;
 use lieflow::core::{
-    Algebra, Domain, LieError, LieWord, MAX_BRACKET_DEPTH, Path, RankPolicy, Sampling, Signature,
-    SystemFields, accessibility, ad_sequence, lie_derivatives, mixed_lie_derivatives,
+    Algebra, ControlAffine, Domain, LieError, LieWord, MAX_BRACKET_DEPTH, Path, RankPolicy,
+    Sampling, Signature, SystemFields, accessibility, ad_sequence, lie_derivatives,
+    mixed_lie_derivatives,
 };
 use lieflow_expr::{ErrorKind, ExprModel};
 
@@ -290,39 +291,65 @@ fn too_few_finite_samples_refuse_a_verdict() -> TestResult {
     );
     let config = AnalysisConfig::new(32, 7, 1e-9, 1e-10)?;
     match relative_degree(&m, &config) {
-        Err(AnalysisError::TooFewSamples {
+        Err(AnalysisError::Engine(LieError::TooFewSamples {
             good,
             total,
             needed,
-        }) => {
+        })) => {
             assert!(good < needed && needed <= total, "{good} {needed} {total}");
         }
         other => panic!("expected TooFewSamples, got {other:?}"),
     }
     assert!(matches!(
         decoupling(&m, &config),
-        Err(AnalysisError::TooFewSamples { .. })
+        Err(AnalysisError::Engine(LieError::TooFewSamples { .. }))
+    ));
+    // Accessibility refuses a verdict on the same grounds.
+    assert!(matches!(
+        accessibility(
+            &m,
+            Algebra::WithDrift,
+            config.sampling(),
+            config.rank_policy()
+        ),
+        Err(LieError::TooFewSamples { .. })
     ));
     Ok(())
 }
 
-/// Accessibility (core) does not skip samples yet: one non-finite sample — here the probe at
-/// the centre of the box, x = 0 — refuses the whole verdict with a typed error naming the
-/// point (no panic, no silent answer). Skipping and counting as the analyses do is left to do.
+/// Accessibility skips the samples where a field or a bracket is not finite and counts them:
+/// ẋ = y + u, ẏ = 1/x is not finite on the line x = 0, which the sampling probes (the
+/// coordinate hyperplanes through the centre of the box). Elsewhere f, g and
+/// [f, g] = (0, 1/x²) span the plane, so the verdict is "accessible" with exactly the samples on
+/// x = 0 skipped.
 #[test]
-fn accessibility_refuses_a_verdict_at_a_non_finite_sample() -> TestResult {
+fn accessibility_skips_and_counts_non_finite_samples() -> TestResult {
     let m = model(&["x", "y"], &["y", "1/x"], &["y"], "");
     let config = AnalysisConfig::new(32, 7, 1e-9, 1e-10)?;
+    let points = config.sampling().points(m.signature().domain())?;
+    let on_the_line: Vec<usize> = (0..points.len()).filter(|&i| points[i][0] == 0.0).collect();
+    assert!(!on_the_line.is_empty(), "the probes include x = 0");
     let report = accessibility(
         &m,
         Algebra::WithDrift,
         config.sampling(),
         config.rank_policy(),
-    );
-    match report {
-        Err(LieError::NonFinite { point, .. }) => assert_eq!(point, vec![0.0, 0.0]),
-        other => panic!("expected NonFinite at the centre, got {other:?}"),
+    )?;
+    assert_eq!(report.closure.skipped, on_the_line);
+    assert!(report.accessible && report.rank == 2, "{report}");
+    for (i, rank) in report.closure.ranks.iter().enumerate() {
+        assert_eq!(
+            rank.is_none(),
+            on_the_line.contains(&i),
+            "sample {i}: {rank:?}"
+        );
     }
+    assert!(
+        report
+            .to_string()
+            .contains(&format!("{} skipped", on_the_line.len())),
+        "{report}"
+    );
     Ok(())
 }
 

@@ -3,7 +3,7 @@
 use lieflow_core::{RankPolicy, Sampling};
 use serde::Serialize;
 
-use crate::{AnalysisError, Result};
+use crate::Result;
 
 /// How generic answers are decided: the samples, the rank policy, the zero test.
 ///
@@ -25,9 +25,6 @@ pub struct AnalysisConfig {
 }
 
 impl AnalysisConfig {
-    /// At least this fraction of the samples must be usable (finite) for a verdict.
-    pub const MIN_GOOD_FRACTION: f64 = 0.5;
-
     /// A validated configuration: `samples >= 1`, tolerances finite and in (0, 1).
     pub fn new(samples: usize, seed: u64, rank_rtol: f64, zero_rtol: f64) -> Result<Self> {
         Ok(Self {
@@ -66,20 +63,6 @@ impl AnalysisConfig {
     /// [`RankPolicy::DEFAULT_ZERO_RTOL`]: far above AD round-off, far below genuine values).
     pub fn zero_rtol(&self) -> f64 {
         self.rank.zero_rtol()
-    }
-
-    /// Whether `good` usable samples of `total` suffice for a verdict.
-    pub fn enough(&self, good: usize, total: usize) -> Result<()> {
-        let needed = ((total as f64 * Self::MIN_GOOD_FRACTION).ceil() as usize).max(1);
-        if good >= needed {
-            Ok(())
-        } else {
-            Err(AnalysisError::TooFewSamples {
-                good,
-                total,
-                needed,
-            })
-        }
     }
 
     /// Whether Σₗ aₗ bₗ = `value` vanishes relative to the terms Σₗ |aₗ| |bₗ| = `terms`.

@@ -8,18 +8,6 @@ pub enum AnalysisError {
     /// An error of the engine (dimensions, orders, non-finite model values, …).
     #[error(transparent)]
     Engine(#[from] LieError),
-    /// Too many samples had to be skipped (the model was not finite there) for a verdict.
-    #[error(
-        "only {good} of {total} samples are usable (at least {needed} needed): the model is not finite on most of its domain"
-    )]
-    TooFewSamples {
-        /// Samples where every quantity was finite.
-        good: usize,
-        /// Samples drawn.
-        total: usize,
-        /// The minimum for a verdict.
-        needed: usize,
-    },
     /// An analysis that needs as many outputs as inputs was given a non-square system.
     #[error("the system is not square: {outputs} outputs, {inputs} inputs")]
     NotSquare {

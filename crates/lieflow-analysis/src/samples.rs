@@ -1,7 +1,7 @@
 //! Evaluating a quantity over the seeded samples of a system's domain, skipping the samples
 //! where the model is not finite.
 
-use lieflow_core::{ControlAffine, LieError};
+use lieflow_core::{ControlAffine, LieError, enough_samples};
 use serde::Serialize;
 
 use crate::{AnalysisConfig, Result};
@@ -29,7 +29,7 @@ pub(crate) struct Evaluated<T> {
 
 /// Evaluates `quantity` at every sample of the system's domain. Samples where the model gives
 /// a non-finite value are skipped and counted; other errors are returned; too many skips are
-/// an error ([`AnalysisConfig::enough`]).
+/// an error ([`lieflow_core::enough_samples`]: [`LieError::TooFewSamples`]).
 pub(crate) fn over_samples<Sys: ControlAffine, T>(
     system: &Sys,
     config: &AnalysisConfig,
@@ -46,7 +46,7 @@ pub(crate) fn over_samples<Sys: ControlAffine, T>(
         }
     }
     let skipped = total - values.len();
-    config.enough(values.len(), total)?;
+    enough_samples(values.len(), total)?;
     Ok(Evaluated {
         values,
         total,

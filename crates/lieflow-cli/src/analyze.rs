@@ -80,6 +80,9 @@ pub struct AnalyzeReport {
     pub samples: usize,
     /// Their seed.
     pub seed: u64,
+    /// Samples skipped because the model (or a bracket of its fields) is not finite there:
+    /// the most that any of the analyses skipped.
+    pub skipped_samples: usize,
     /// Generic rank of the accessibility algebra Lie{f, g₁, …, g_m}.
     pub accessibility_rank: usize,
     /// Whether D₁ ⊂ … ⊂ Dₙ are involutive and of constant rank, Dₙ of dimension n.
@@ -160,6 +163,12 @@ pub fn analyze(model: &Model, config: &AnalysisConfig) -> Result<AnalyzeReport, 
         p,
         samples: config.sampling().count(),
         seed: config.sampling().seed(),
+        skipped_samples: access
+            .closure
+            .skipped
+            .len()
+            .max(input_state.skipped)
+            .max(degrees.skipped),
         accessibility_rank: access.rank,
         input_state_linearizable: input_state.linearizable,
         distributions: input_state
@@ -217,6 +226,13 @@ fn text(r: &AnalyzeReport) -> String {
         "{} (n = {}, m = {}, p = {}; {} samples, seed {})",
         r.model, r.n, r.m, r.p, r.samples, r.seed
     );
+    if r.skipped_samples > 0 {
+        let _ = writeln!(
+            out,
+            "skipped {} samples where the model is not finite",
+            r.skipped_samples
+        );
+    }
     let _ = writeln!(
         out,
         "accessibility rank: {} of {} ({})",

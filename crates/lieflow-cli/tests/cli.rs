@@ -237,6 +237,40 @@ fn exit_code_4_for_numerical_failures_naming_the_expression() {
 }
 
 #[test]
+fn analyze_skips_and_counts_samples_where_the_model_is_not_finite() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-skip-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.join("pole.toml");
+    // 1/x is infinite on the line x = 0, where the sampling's probes lie; elsewhere the model
+    // is the double integrator ẋ = y, ẏ = 1/x + u from x: accessible, relative degree 2.
+    std::fs::write(
+        &file,
+        "name = \"pole\"\nstates = [\"x\", \"y\"]\ninputs = [\"u\"]\nf = [\"y\", \"1/x\"]\ng = [[\"0\", \"1\"]]\nh = [\"x\"]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let path = file.display().to_string();
+    let report = json(&["analyze", &path, "--samples", "16", "--json"]);
+    let skipped = report["skipped_samples"].as_u64().unwrap_or(0);
+    assert!((1..=8).contains(&skipped), "{report}");
+    assert_eq!(report["accessibility_rank"], 2, "{report}");
+    assert_eq!(
+        report["relative_degree"],
+        serde_json::json!([2]),
+        "{report}"
+    );
+    let run = lieflow(&["analyze", &path, "--samples", "16"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        run.stdout.contains(&format!(
+            "skipped {skipped} samples where the model is not finite"
+        )),
+        "{}",
+        run.stdout
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn simulate_tracks_and_writes_csv_and_svg() {
     let dir = std::env::temp_dir().join(format!("lieflow-cli-sim-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));

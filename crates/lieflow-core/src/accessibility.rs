@@ -131,10 +131,11 @@ impl fmt::Display for AccessibilityReport {
         )?;
         writeln!(
             f,
-            "  rank below {} at {} of {} samples; smallest margin {:.2e}",
+            "  rank below {} at {} of {} samples ({} skipped: not finite); smallest margin {:.2e}",
             self.rank,
             self.closure.singular_samples.len(),
             self.closure.ranks.len(),
+            self.closure.skipped.len(),
             self.closure.min_margin
         )
     }

@@ -83,15 +83,18 @@ pub fn involutivity_at<F: FieldFamily>(
 /// The involutive closure Δ* of a distribution, decided over sample points.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ClosureReport {
-    /// dim Δ* at generic points (the rank reached at most samples).
+    /// dim Δ* at generic points (the rank reached at most usable samples).
     pub dim: usize,
     /// A basis of Δ* made of Lie words: the generators that are independent, then the brackets
     /// that raised the rank, in the order they were found.
     pub basis: Vec<LieWord>,
-    /// The rank of the basis at each sample point.
-    pub ranks: Vec<usize>,
-    /// The samples where the rank is below `dim` (the singular set found).
+    /// The rank of the basis at each sample point; `None` where the point was skipped.
+    pub ranks: Vec<Option<usize>>,
+    /// The usable samples where the rank is below `dim` (the singular set found).
     pub singular_samples: Vec<usize>,
+    /// The samples skipped because a field or a bracket was not finite there (NaN or ±∞); they
+    /// take no part in any vote.
+    pub skipped: Vec<usize>,
     /// The smallest rank-decision margin ([`RankReport::margin`]) over the generic samples.
     pub min_margin: f64,
     /// False if the search stopped at the depth limit with brackets still unexamined.
@@ -105,8 +108,13 @@ pub struct ClosureReport {
 /// [`numerical_rank_with_terms`], so brackets that vanish identically do not count). The
 /// search ends when every bracket of basis words lies in the span (Δ* found: the span is
 /// involutive), when the rank is n at enough points that no word can raise it further, or
-/// when words would exceed `max_depth` (`complete = false`). For a regular distribution span{all iterated brackets} is Δ*, and
-/// brackets of the basis words suffice by bilinearity and the Jacobi identity.
+/// when words would exceed `max_depth` (`complete = false`). For a regular distribution
+/// span{all iterated brackets} is Δ*, and brackets of the basis words suffice by bilinearity and
+/// the Jacobi identity.
+///
+/// A point where a word is not finite ([`LieError::NonFinite`]) is skipped from then on and
+/// listed in [`ClosureReport::skipped`]; the votes are taken over the usable points, and fewer
+/// than [`MIN_GOOD_FRACTION`] of them usable is [`LieError::TooFewSamples`].
 pub fn involutive_closure<F: FieldFamily>(
     family: &F,
     generators: &[LieWord],
@@ -146,14 +154,16 @@ pub fn ideal_closure<F: FieldFamily>(
     let mut basis: Vec<LieWord> = Vec::new();
     let empty = (DMatrix::zeros(n, 0), DMatrix::zeros(n, 0));
     let mut spans: Vec<(DMatrix<f64>, DMatrix<f64>)> = vec![empty; points.len()];
-    let mut ranks = vec![0usize; points.len()];
+    let mut ranks: Vec<Option<usize>> = vec![Some(0); points.len()];
     let mut queue: Vec<LieWord> = generators.to_vec();
     let mut complete = true;
     // Examine the shallowest waiting word first (ties in the order found).
     while let Some(next) = (0..queue.len()).min_by_key(|&i| queue[i].depth()) {
+        enough_usable(&ranks)?;
         // A word can only raise the rank where it is below n: once those points are no
-        // majority, no word can win the vote.
-        if 2 * ranks.iter().filter(|&&r| r < n).count() <= points.len() {
+        // majority of the usable ones, no word can win the vote.
+        let usable = ranks.iter().flatten().count();
+        if 2 * ranks.iter().flatten().filter(|&&r| r < n).count() <= usable {
             break;
         }
         let candidate = queue.remove(next);
@@ -161,34 +171,65 @@ pub fn ideal_closure<F: FieldFamily>(
             complete = false;
             continue;
         }
-        let mut raised = Vec::with_capacity(points.len());
-        let mut grown = Vec::with_capacity(points.len());
-        for (x, span) in points.iter().zip(&spans) {
-            let (v, t) = candidate.eval_with_terms(family, x, scales)?;
-            let s = (with_column(&span.0, &v), with_column(&span.1, &t));
-            raised.push(numerical_rank_with_terms(&s.0, &s.1, scales, policy)?.rank);
-            grown.push(s);
+        let mut raised = ranks.clone();
+        let mut grown = spans.clone();
+        for (i, x) in points.iter().enumerate() {
+            if ranks[i].is_none() {
+                continue;
+            }
+            let (v, t) = match candidate.eval_with_terms(family, x, scales) {
+                Ok(value) => value,
+                Err(LieError::NonFinite { .. }) => {
+                    raised[i] = None;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            let s = (with_column(&spans[i].0, &v), with_column(&spans[i].1, &t));
+            raised[i] = Some(numerical_rank_with_terms(&s.0, &s.1, scales, policy)?.rank);
+            grown[i] = s;
         }
-        let votes = raised.iter().zip(&ranks).filter(|(r, old)| r > old).count();
-        if 2 * votes > points.len() {
+        let usable = raised.iter().flatten().count();
+        let votes = raised
+            .iter()
+            .zip(&ranks)
+            .filter(|(r, old)| matches!((r, old), (Some(r), Some(old)) if r > old))
+            .count();
+        if 2 * votes > usable {
             for w in basis.iter().chain(ambient) {
                 queue.push(LieWord::bracket(w.clone(), candidate.clone()));
             }
             basis.push(candidate);
             spans = grown;
             ranks = raised;
+        } else {
+            // The word is not kept, but a point where it is not finite is skipped all the same:
+            // the closure's verdict must not rest on points where part of the algebra is undefined.
+            for (rank, new) in ranks.iter_mut().zip(&raised) {
+                if new.is_none() {
+                    *rank = None;
+                }
+            }
         }
     }
-    let dim = majority(&ranks);
+    enough_usable(&ranks)?;
+    let usable: Vec<usize> = ranks.iter().flatten().copied().collect();
+    let dim = majority(&usable);
     let singular_samples = ranks
         .iter()
         .enumerate()
-        .filter(|(_, r)| **r < dim)
+        .filter(|(_, r)| matches!(r, Some(r) if *r < dim))
+        .map(|(i, _)| i)
+        .collect();
+    let skipped = ranks
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.is_none())
         .map(|(i, _)| i)
         .collect();
     let mut min_margin = f64::INFINITY;
-    for (span, &r) in spans.iter().zip(&ranks) {
-        if r == dim {
+    for (span, r) in spans.iter().zip(&ranks) {
+        if *r == Some(dim) {
             min_margin =
                 min_margin.min(numerical_rank_with_terms(&span.0, &span.1, scales, policy)?.margin);
         }
@@ -198,9 +239,32 @@ pub fn ideal_closure<F: FieldFamily>(
         basis,
         ranks,
         singular_samples,
+        skipped,
         min_margin,
         complete,
     })
+}
+
+/// At least this fraction of the sample points must be usable (finite) for a sampled verdict.
+pub const MIN_GOOD_FRACTION: f64 = 0.5;
+
+/// Whether enough of the points (`None`: skipped) remain for a verdict: at least
+/// ⌈[`MIN_GOOD_FRACTION`] · total⌉, and at least one.
+pub fn enough_samples(good: usize, total: usize) -> Result<()> {
+    let needed = ((total as f64 * MIN_GOOD_FRACTION).ceil() as usize).max(1);
+    if good >= needed {
+        Ok(())
+    } else {
+        Err(LieError::TooFewSamples {
+            good,
+            total,
+            needed,
+        })
+    }
+}
+
+fn enough_usable(ranks: &[Option<usize>]) -> Result<()> {
+    enough_samples(ranks.iter().flatten().count(), ranks.len())
 }
 
 /// `m` with `v` appended as its last column.

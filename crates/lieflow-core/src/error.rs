@@ -106,6 +106,19 @@ pub enum LieError {
         /// Upper bound.
         hi: f64,
     },
+    /// Too many sample points had to be skipped, the model being non-finite there, for a
+    /// verdict: fewer than [`MIN_GOOD_FRACTION`](crate::MIN_GOOD_FRACTION) of them are usable.
+    #[error(
+        "only {good} of {total} sample points are usable (at least {needed} needed): the model is not finite on most of its domain"
+    )]
+    TooFewSamples {
+        /// Points where every quantity was finite.
+        good: usize,
+        /// Points drawn.
+        total: usize,
+        /// The minimum for a verdict.
+        needed: usize,
+    },
     /// A count that must be positive (samples, points) is zero.
     #[error("{what} must be at least 1")]
     EmptyCount {

@@ -95,8 +95,8 @@ pub mod taylor;
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
 pub use bracket::{LieBracket, bracket_with_terms};
 pub use closure::{
-    ClosureReport, InvolutivityReport, ideal_closure, involutive_closure, involutivity_at,
-    majority, span_at, span_with_terms_at,
+    ClosureReport, InvolutivityReport, MIN_GOOD_FRACTION, enough_samples, ideal_closure,
+    involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
 pub use derivatives::{Path, ad_sequence, lie_derivatives, mixed_lie_derivatives};
 pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_with_terms};

@@ -78,7 +78,7 @@ where
     let holonomic = n - closure.dim;
     let constraints = n - basis.columns(system);
     let generic: Vec<usize> = (0..points.len())
-        .filter(|i| closure.ranks[*i] == closure.dim)
+        .filter(|i| closure.ranks[*i] == Some(closure.dim))
         .collect();
     let Some(&first) = generic.first() else {
         return Err(MechError::Lie(lieflow_core::LieError::EmptyCount {
