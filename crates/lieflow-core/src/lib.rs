@@ -89,8 +89,10 @@ pub mod nested;
 mod orthogonal;
 mod rescaled;
 mod scalar;
+mod sweep;
 mod system;
 pub mod taylor;
+mod trace;
 
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
 pub use bracket::{LieBracket, bracket_with_terms};

@@ -242,7 +242,18 @@ fn check_order(order: usize) -> Result<()> {
     map::check_order(order, TAYLOR_MAX_ORDER, "taylor")
 }
 
-/// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x).
+/// The lowest order at which [`lie_derivatives`] records the model and sweeps the
+/// coefficients one order at a time instead of running the Picard passes: recording costs
+/// about two evaluations on jets, which the O(K³) → O(K²) saving repays from order 3 on (on
+/// the benchmark's models at orders 1 and 2 the Picard passes were 10–40 % faster).
+const SWEEP_MIN_ORDER: usize = 3;
+
+/// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x) = k! [h(x(t))]ₖ.
+///
+/// From order 3 on (`SWEEP_MIN_ORDER`), f and h are recorded once at x and the flow's
+/// coefficients are swept one order at a time (O(K²) per operation of the model, see
+/// `sweep.rs`); lower orders, and models using a function without a tape rule (the spherical
+/// Bessel functions), take the Picard passes of [`lie_series`].
 pub fn lie_derivatives(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
@@ -251,7 +262,12 @@ pub fn lie_derivatives(
 ) -> Result<DMatrix<f64>> {
     check_drift_on(f, h, x)?;
     check_order(order)?;
-    let values = lie_series(f, h, x, order);
+    let swept = if order >= SWEEP_MIN_ORDER {
+        crate::sweep::lie_series_swept(f, h, x, order)
+    } else {
+        None
+    };
+    let values = swept.unwrap_or_else(|| lie_series(f, h, x, order));
     check_finite(&values, "Lie derivative (Taylor path)", x)?;
     Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
 }

@@ -1,0 +1,881 @@
+//! A recording scalar: model code run once on [`Trace`] values writes its operations to a tape
+//! of elementary Taylor operations, which [`crate::sweep`] then propagates coefficient by
+//! coefficient.
+//!
+//! A `Trace` carries the primal value v (an `f64`) and the index of the tape node that
+//! computed it; constants have no node. Every operation appends one node whose rule gives its
+//! Taylor coefficients v_k, k ≥ 1, from the coefficients of its operands; the primal value
+//! v_0 is the one computed while recording (with the `f64` functions, so it is bit for bit the
+//! value every other path computes). Comparisons, `abs` and `signum` look at the primal value,
+//! as on jets and duals, so the tape is the branch the model takes at the recorded point.
+//!
+//! Functions without a rule here (the spherical Bessel functions) mark the tape unusable; the
+//! caller then falls back to the Picard path. The tape lives in a thread-local recorder that
+//! one recording at a time owns (see [`record`]).
+
+use num_dual::{DualNum, DualStruct, Mappable};
+use num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
+use std::cell::{Cell, RefCell};
+use std::cmp::Ordering;
+use std::f64::consts::LN_2;
+use std::fmt;
+use std::iter::{Product, Sum};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
+
+use crate::taylor::TAYLOR_MAX_ORDER;
+
+/// The node index of a constant (no node).
+const CONST: u32 = u32::MAX;
+
+/// One tape operation: the rule for the Taylor coefficients v_k, k ≥ 1, of its node from
+/// those of earlier nodes (operands are node indices). Coefficient 0 is the recorded value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Op {
+    /// The state xᵢ: its coefficients come from the flow, x_{k} = f_{k−1}/k.
+    Var(usize),
+    /// v_k = a_k (a ± constant, or a with a corrected primal value).
+    Copy(u32),
+    /// v_k = c·a_k.
+    Scale(u32, f64),
+    /// v_k = a_k / c.
+    Quot(u32, f64),
+    /// v_k = a_k + b_k.
+    Add(u32, u32),
+    /// v_k = a_k − b_k.
+    Sub(u32, u32),
+    /// v_k = Σ_{j=0}^{k} a_j b_{k−j}.
+    Mul(u32, u32),
+    /// v_k = (a_k − Σ_{j=1}^{k} b_j v_{k−j}) / b_0.
+    Div(u32, u32),
+    /// v_k = −(Σ_{j=1}^{k} b_j v_{k−j}) / b_0.
+    Recip(u32),
+    /// v_k = (u_k − Σ_{j=1}^{k−1} v_j v_{k−j}) / (2 v_0).
+    Sqrt(u32),
+    /// v = u^a: v_k = (1/(k u_0)) Σ_{j=0}^{k−1} (a(k−j) − j) u_{k−j} v_j.
+    PowF(u32, f64),
+    /// v = ln u: v_k = (u_k − (1/k) Σ_{j=1}^{k−1} j v_j u_{k−j}) / u_0.
+    Ln(u32),
+    /// v' = s·u'·q: v_k = (s/k) Σ_{j=1}^{k} j u_j q_{k−j}. The node q may come later on the
+    /// tape (q = v itself for exp, q = the partner for sin/cos): only q_0..q_{k−1} are read.
+    Integral {
+        /// The argument u.
+        u: u32,
+        /// The derivative factor q = f'(u)/s.
+        q: u32,
+        /// The constant factor s.
+        s: f64,
+    },
+}
+
+/// The operations of one recording and their primal values, node by node.
+#[derive(Debug, Default)]
+pub(crate) struct Tape {
+    /// The rule of each node and its primal value (coefficient 0).
+    pub(crate) nodes: Vec<(Op, f64)>,
+    /// Whether an operation without a rule was recorded.
+    pub(crate) unsupported: bool,
+}
+
+thread_local! {
+    /// The tape being recorded on this thread.
+    static TAPE: RefCell<Tape> = const {
+        RefCell::new(Tape { nodes: Vec::new(), unsupported: false })
+    };
+    /// Whether a recording is in progress on this thread.
+    static RECORDING: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Resets [`RECORDING`] when a recording ends, also if the model panics.
+struct RecordingGuard;
+
+impl Drop for RecordingGuard {
+    fn drop(&mut self) {
+        RECORDING.with(|r| r.set(false));
+    }
+}
+
+/// Records `body` on fresh traces of the states `x` (nodes 0..n are the states, [`Op::Var`])
+/// and returns the tape with the body's result. `tape` is a cleared tape whose buffers are
+/// reused. Returns `None` (and gives `tape` back untouched) if a recording is already in
+/// progress on this thread — a model that calls the engine on `f64` inside its own `eval` —
+/// or if the body used an operation without a rule.
+pub(crate) fn record<R>(
+    mut tape: Tape,
+    x: &[f64],
+    body: impl FnOnce(&[Trace]) -> R,
+) -> std::result::Result<(Tape, R), Tape> {
+    if RECORDING.with(|r| r.replace(true)) {
+        return Err(tape);
+    }
+    let _guard = RecordingGuard;
+    tape.nodes.clear();
+    tape.unsupported = false;
+    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut tape));
+    let states: Vec<Trace> = x
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Trace::push(Op::Var(i), v))
+        .collect();
+    let result = body(&states);
+    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut tape));
+    if tape.unsupported {
+        Err(tape)
+    } else {
+        Ok((tape, result))
+    }
+}
+
+/// A recorded number: its primal value and the tape node that computed it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Trace {
+    val: f64,
+    node: u32,
+}
+
+/// What the sweep needs of a traced result: a tape node, or a constant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Traced {
+    /// Computed by this node.
+    Node(u32),
+    /// A constant (all coefficients above the first are zero).
+    Const(f64),
+}
+
+impl Trace {
+    /// A constant: no node.
+    #[inline]
+    const fn constant(val: f64) -> Self {
+        Self { val, node: CONST }
+    }
+
+    /// Appends `op` with primal value `val` to the tape.
+    #[inline]
+    fn push(op: Op, val: f64) -> Self {
+        Self::push_with(|_| op, val)
+    }
+
+    /// Appends the operation `make(index of the new node)` with primal value `val`.
+    #[inline]
+    fn push_with(make: impl FnOnce(u32) -> Op, val: f64) -> Self {
+        TAPE.with_borrow_mut(|t| {
+            let node = Self::next_node(t, 0);
+            t.nodes.push((make(node), val));
+            Self { val, node }
+        })
+    }
+
+    /// The index the node `offset` places after the end of the tape will have, or [`CONST`]
+    /// (and the tape marked unusable) if it does not fit in a `u32`.
+    #[inline]
+    fn next_node(t: &mut Tape, offset: usize) -> u32 {
+        match u32::try_from(t.nodes.len() + offset) {
+            Ok(node) if node != CONST => node,
+            _ => {
+                t.unsupported = true;
+                CONST
+            }
+        }
+    }
+
+    /// Marks the tape unusable and returns the constant `val`.
+    fn unsupported(val: f64) -> Self {
+        TAPE.with_borrow_mut(|t| t.unsupported = true);
+        Self::constant(val)
+    }
+
+    /// Whether this value is a constant.
+    #[inline]
+    fn is_const(self) -> bool {
+        self.node == CONST
+    }
+
+    /// The node or constant this value is.
+    pub(crate) fn traced(self) -> Traced {
+        if self.is_const() {
+            Traced::Const(self.val)
+        } else {
+            Traced::Node(self.node)
+        }
+    }
+
+    /// The same coefficients k ≥ 1 with the primal value `val`.
+    #[inline]
+    fn with_val(self, val: f64) -> Self {
+        if self.is_const() {
+            Self::constant(val)
+        } else {
+            Self::push(Op::Copy(self.node), val)
+        }
+    }
+
+    /// c·a, primal value `val`.
+    #[inline]
+    fn scaled(self, c: f64, val: f64) -> Self {
+        if self.is_const() {
+            Self::constant(val)
+        } else {
+            Self::push(Op::Scale(self.node, c), val)
+        }
+    }
+
+    /// v = f(u) with v' = s·u'·q(u): `q` builds the derivative factor from u, recorded before
+    /// v (so it only needs u). Constants give the constant `v0`.
+    fn through(self, v0: f64, s: f64, q: impl FnOnce(Self) -> Self) -> Self {
+        if self.is_const() {
+            return Self::constant(v0);
+        }
+        let q = q(self);
+        if q.is_const() {
+            // v' = s q u' with a constant q: v_k = s q u_k.
+            return self.scaled(s * q.val, v0);
+        }
+        Self::push(
+            Op::Integral {
+                u: self.node,
+                q: q.node,
+                s,
+            },
+            v0,
+        )
+    }
+
+    /// v with v' = s·u'·v (exp-like: q = v itself), primal value `v0`.
+    fn self_integral(self, v0: f64, s: f64) -> Self {
+        if self.is_const() {
+            return Self::constant(v0);
+        }
+        let u = self.node;
+        Self::push_with(|q| Op::Integral { u, q, s }, v0)
+    }
+
+    /// The pair (p, r) with p' = u'·r and r' = sign·u'·p, primal values (p0, r0): sin/cos
+    /// (sign −1) or sinh/cosh (sign +1). The two nodes are adjacent.
+    fn pair(self, p0: f64, r0: f64, sign: f64) -> (Self, Self) {
+        if self.is_const() {
+            return (Self::constant(p0), Self::constant(r0));
+        }
+        let u = self.node;
+        TAPE.with_borrow_mut(|t| {
+            let (p, r) = (Self::next_node(t, 0), Self::next_node(t, 1));
+            t.nodes.push((Op::Integral { u, q: r, s: 1.0 }, p0));
+            t.nodes.push((Op::Integral { u, q: p, s: sign }, r0));
+            (Self { val: p0, node: p }, Self { val: r0, node: r })
+        })
+    }
+
+    /// v = tan u (sign +1, w = 1 + v²) or tanh u (sign −1, w = 1 − v²), with v' = u'·w; w is
+    /// recorded right after v (tan: the node v·v with primal value 1 + v_0²; tanh: −(v·v)
+    /// with primal value 1 − v_0², one node later).
+    fn tan_like(self, v0: f64, sign: f64) -> Self {
+        if self.is_const() {
+            return Self::constant(v0);
+        }
+        let offset = if sign > 0.0 { 1 } else { 2 };
+        let u = self.node;
+        let v = TAPE.with_borrow_mut(|t| {
+            let (node, q) = (Self::next_node(t, 0), Self::next_node(t, offset));
+            t.nodes.push((Op::Integral { u, q, s: 1.0 }, v0));
+            Self { val: v0, node }
+        });
+        let w0 = 1.0 + sign * v0 * v0;
+        if sign > 0.0 {
+            Self::push(Op::Mul(v.node, v.node), w0);
+        } else {
+            let square = Self::push(Op::Mul(v.node, v.node), v0 * v0);
+            square.scaled(-1.0, w0);
+        }
+        v
+    }
+}
+
+/// Implements a binary operator on traces (owned and borrowed right-hand sides, and `f64`),
+/// plus the assignment forms.
+macro_rules! impl_trace_op {
+    ($Op:ident, $op:ident, $OpAssign:ident, $op_assign:ident, $inner:ident, $inner_f:ident) => {
+        impl $Op for Trace {
+            type Output = Self;
+            #[inline]
+            fn $op(self, rhs: Self) -> Self {
+                self.$inner(rhs)
+            }
+        }
+
+        impl<'a> $Op<&'a Trace> for Trace {
+            type Output = Self;
+            #[inline]
+            fn $op(self, rhs: &'a Self) -> Self {
+                self.$inner(*rhs)
+            }
+        }
+
+        impl $Op<f64> for Trace {
+            type Output = Self;
+            #[inline]
+            fn $op(self, rhs: f64) -> Self {
+                self.$inner_f(rhs)
+            }
+        }
+
+        impl $OpAssign for Trace {
+            #[inline]
+            fn $op_assign(&mut self, rhs: Self) {
+                *self = self.$inner(rhs);
+            }
+        }
+
+        impl $OpAssign<f64> for Trace {
+            #[inline]
+            fn $op_assign(&mut self, rhs: f64) {
+                *self = self.$inner_f(rhs);
+            }
+        }
+    };
+}
+
+impl Trace {
+    /// a + b.
+    #[inline]
+    fn add_t(self, b: Self) -> Self {
+        let val = self.val + b.val;
+        match (self.is_const(), b.is_const()) {
+            (true, true) => Self::constant(val),
+            (true, false) => b.with_val(val),
+            (false, true) => self.with_val(val),
+            (false, false) => Self::push(Op::Add(self.node, b.node), val),
+        }
+    }
+
+    /// a − b.
+    #[inline]
+    fn sub_t(self, b: Self) -> Self {
+        let val = self.val - b.val;
+        match (self.is_const(), b.is_const()) {
+            (true, true) => Self::constant(val),
+            (true, false) => b.scaled(-1.0, val),
+            (false, true) => self.with_val(val),
+            (false, false) => Self::push(Op::Sub(self.node, b.node), val),
+        }
+    }
+
+    /// a·b.
+    #[inline]
+    fn mul_t(self, b: Self) -> Self {
+        let val = self.val * b.val;
+        match (self.is_const(), b.is_const()) {
+            (true, true) => Self::constant(val),
+            (true, false) => b.scaled(self.val, val),
+            (false, true) => self.scaled(b.val, val),
+            (false, false) => Self::push(Op::Mul(self.node, b.node), val),
+        }
+    }
+
+    /// a/b.
+    #[inline]
+    fn div_t(self, b: Self) -> Self {
+        let val = self.val / b.val;
+        match (self.is_const(), b.is_const()) {
+            (true, true) => Self::constant(val),
+            (true, false) => {
+                let r = Self::push(Op::Recip(b.node), b.val.recip());
+                r.scaled(self.val, val)
+            }
+            (false, true) => self.quot_f(b.val),
+            (false, false) => Self::push(Op::Div(self.node, b.node), val),
+        }
+    }
+
+    /// a % b = a − trunc(a_0/b_0)·b, with the primal value a_0 % b_0.
+    fn rem_t(self, b: Self) -> Self {
+        let q = (self.val / b.val).trunc();
+        let val = self.val % b.val;
+        self.sub_t(b.mul_f(q)).with_val(val)
+    }
+
+    /// a + s.
+    #[inline]
+    fn add_f(self, s: f64) -> Self {
+        self.with_val(self.val + s)
+    }
+
+    /// a − s.
+    #[inline]
+    fn sub_f(self, s: f64) -> Self {
+        self.with_val(self.val - s)
+    }
+
+    /// a·s.
+    #[inline]
+    fn mul_f(self, s: f64) -> Self {
+        self.scaled(s, self.val * s)
+    }
+
+    /// a/s.
+    #[inline]
+    fn quot_f(self, s: f64) -> Self {
+        let val = self.val / s;
+        if self.is_const() {
+            Self::constant(val)
+        } else {
+            Self::push(Op::Quot(self.node, s), val)
+        }
+    }
+
+    /// a % s: only the primal value changes, to a_0 % s.
+    #[inline]
+    fn rem_f(self, s: f64) -> Self {
+        self.with_val(self.val % s)
+    }
+
+    /// 1 − u² (a node with the coefficients of −u² and the primal value 1 − u_0²).
+    fn one_minus_square(self) -> Self {
+        self.mul_t(self).scaled(-1.0, 1.0 - self.val * self.val)
+    }
+}
+
+impl_trace_op!(Add, add, AddAssign, add_assign, add_t, add_f);
+impl_trace_op!(Sub, sub, SubAssign, sub_assign, sub_t, sub_f);
+impl_trace_op!(Mul, mul, MulAssign, mul_assign, mul_t, mul_f);
+impl_trace_op!(Div, div, DivAssign, div_assign, div_t, quot_f);
+impl_trace_op!(Rem, rem, RemAssign, rem_assign, rem_t, rem_f);
+
+impl Neg for Trace {
+    type Output = Self;
+    /// −a.
+    #[inline]
+    fn neg(self) -> Self {
+        self.scaled(-1.0, -self.val)
+    }
+}
+
+impl Zero for Trace {
+    /// The constant 0.
+    #[inline]
+    fn zero() -> Self {
+        Self::constant(0.0)
+    }
+
+    /// Whether the primal value is zero.
+    #[inline]
+    fn is_zero(&self) -> bool {
+        self.val == 0.0
+    }
+}
+
+impl One for Trace {
+    /// The constant 1.
+    #[inline]
+    fn one() -> Self {
+        Self::constant(1.0)
+    }
+
+    /// Whether the primal value is one.
+    #[inline]
+    fn is_one(&self) -> bool {
+        self.val == 1.0
+    }
+}
+
+impl Num for Trace {
+    type FromStrRadixErr = <f64 as Num>::FromStrRadixErr;
+
+    /// Parses an `f64` (radices outside `2..=36` are an error) and returns the constant.
+    fn from_str_radix(src: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
+        let (src, radix) = if (2..=36).contains(&radix) {
+            (src, radix)
+        } else {
+            ("unsupported radix", 10)
+        };
+        <f64 as Num>::from_str_radix(src, radix).map(Self::constant)
+    }
+}
+
+impl Signed for Trace {
+    /// |a| = a if a_0 ≥ 0, otherwise −a (decided on the primal value).
+    #[inline]
+    fn abs(&self) -> Self {
+        if self.val >= 0.0 { *self } else { -*self }
+    }
+
+    /// a − b if a_0 > b_0, otherwise zero.
+    #[inline]
+    fn abs_sub(&self, other: &Self) -> Self {
+        if self.val > other.val {
+            *self - *other
+        } else {
+            Self::zero()
+        }
+    }
+
+    /// The constant sign(a_0).
+    #[inline]
+    fn signum(&self) -> Self {
+        Self::constant(Signed::signum(&self.val))
+    }
+
+    /// Whether a_0 is positive.
+    #[inline]
+    fn is_positive(&self) -> bool {
+        Signed::is_positive(&self.val)
+    }
+
+    /// Whether a_0 is negative.
+    #[inline]
+    fn is_negative(&self) -> bool {
+        Signed::is_negative(&self.val)
+    }
+}
+
+impl Inv for Trace {
+    type Output = Self;
+    /// 1/a.
+    #[inline]
+    fn inv(self) -> Self {
+        self.recip()
+    }
+}
+
+impl Sum for Trace {
+    /// Σ of the values, left to right from 0.
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::zero(), |acc, x| acc + x)
+    }
+}
+
+impl Product for Trace {
+    /// Π of the values, left to right from 1.
+    fn product<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::one(), |acc, x| acc * x)
+    }
+}
+
+/// Conversions go through `f64` and give constants.
+impl FromPrimitive for Trace {
+    #[inline]
+    fn from_i64(n: i64) -> Option<Self> {
+        f64::from_i64(n).map(Self::constant)
+    }
+
+    #[inline]
+    fn from_u64(n: u64) -> Option<Self> {
+        f64::from_u64(n).map(Self::constant)
+    }
+
+    #[inline]
+    fn from_f64(n: f64) -> Option<Self> {
+        Some(Self::constant(n))
+    }
+}
+
+impl From<f64> for Trace {
+    /// The constant `v`.
+    #[inline]
+    fn from(v: f64) -> Self {
+        Self::constant(v)
+    }
+}
+
+impl DualStruct for Trace {
+    type Real = f64;
+    type Inner = f64;
+
+    /// The primal value.
+    #[inline]
+    fn re(&self) -> f64 {
+        self.val
+    }
+
+    /// The constant `inner`.
+    #[inline]
+    fn from_inner(inner: &f64) -> Self {
+        Self::constant(*inner)
+    }
+}
+
+impl Mappable<Self> for Trace {
+    type Output<O> = O;
+
+    /// Applies `f` to the value itself.
+    #[inline]
+    fn map_dual<M: Fn(Self) -> O, O>(self, f: M) -> O {
+        f(self)
+    }
+}
+
+impl PartialEq for Trace {
+    /// Compares the primal values.
+    #[inline]
+    fn eq(&self, other: &Self) -> bool {
+        self.val == other.val
+    }
+}
+
+impl PartialEq<f64> for Trace {
+    /// Compares the primal value with `other`.
+    #[inline]
+    fn eq(&self, other: &f64) -> bool {
+        self.val == *other
+    }
+}
+
+impl PartialOrd for Trace {
+    /// Orders by the primal values.
+    #[inline]
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        self.val.partial_cmp(&other.val)
+    }
+}
+
+impl PartialOrd<f64> for Trace {
+    /// Orders the primal value against `other`.
+    #[inline]
+    fn partial_cmp(&self, other: &f64) -> Option<Ordering> {
+        self.val.partial_cmp(other)
+    }
+}
+
+impl fmt::Display for Trace {
+    /// The primal value.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.val)
+    }
+}
+
+impl DualNum for Trace {
+    type Primitive = f64;
+
+    /// A trace stands for a Taylor series of any order the sweep is asked for.
+    const NDERIV: usize = TAYLOR_MAX_ORDER;
+
+    type InnerDual = f64;
+
+    /// The constant `re`.
+    #[inline]
+    fn from_re(re: f64) -> Self {
+        Self::constant(re)
+    }
+
+    /// a·factor.
+    #[inline]
+    fn scale(self, factor: &f64) -> Self {
+        self.mul_f(*factor)
+    }
+
+    /// 1/b: [`Op::Recip`].
+    #[inline]
+    fn recip(&self) -> Self {
+        if self.is_const() {
+            Self::constant(self.val.recip())
+        } else {
+            Self::push(Op::Recip(self.node), self.val.recip())
+        }
+    }
+
+    /// uⁿ by binary exponentiation of products (exact at u_0 = 0, like the jets);
+    /// recip(u^|n|) for n < 0; the constant 1 for n = 0.
+    fn powi(&self, n: i32) -> Self {
+        if self.is_const() {
+            return Self::constant(self.val.powi(n));
+        }
+        let mut m = n.unsigned_abs();
+        let mut acc: Option<Self> = None;
+        let mut base = *self;
+        while m > 0 {
+            if m & 1 == 1 {
+                acc = Some(match acc {
+                    Some(a) => a * base,
+                    None => base,
+                });
+            }
+            m >>= 1;
+            if m > 0 {
+                base = base * base;
+            }
+        }
+        let p = acc.unwrap_or_else(Self::one);
+        if n < 0 { p.recip() } else { p }
+    }
+
+    /// uᵃ: [`DualNum::powi`] for integer a (within `i32`), otherwise [`Op::PowF`] with
+    /// v_0 = u_0ᵃ.
+    fn powf(&self, a: f64) -> Self {
+        if a.fract() == 0.0 && a.abs() <= f64::from(i32::MAX) {
+            return self.powi(a as i32);
+        }
+        let v0 = self.val.powf(a);
+        if self.is_const() {
+            Self::constant(v0)
+        } else {
+            Self::push(Op::PowF(self.node, a), v0)
+        }
+    }
+
+    /// √u: [`Op::Sqrt`].
+    fn sqrt(&self) -> Self {
+        let v0 = self.val.sqrt();
+        if self.is_const() {
+            Self::constant(v0)
+        } else {
+            Self::push(Op::Sqrt(self.node), v0)
+        }
+    }
+
+    /// ∛u: [`Op::PowF`] with a = 1/3 and v_0 = u_0.cbrt().
+    fn cbrt(&self) -> Self {
+        let v0 = self.val.cbrt();
+        if self.is_const() {
+            Self::constant(v0)
+        } else {
+            Self::push(Op::PowF(self.node, 1.0 / 3.0), v0)
+        }
+    }
+
+    /// exp u: v' = u'·v.
+    fn exp(&self) -> Self {
+        self.self_integral(self.val.exp(), 1.0)
+    }
+
+    /// 2ᵘ: v' = ln 2·u'·v.
+    fn exp2(&self) -> Self {
+        self.self_integral(self.val.exp2(), LN_2)
+    }
+
+    /// exp u − 1: the coefficients of exp u with v_0 = exp_m1 u_0.
+    fn exp_m1(&self) -> Self {
+        self.exp().with_val(self.val.exp_m1())
+    }
+
+    /// ln u: [`Op::Ln`].
+    fn ln(&self) -> Self {
+        let v0 = self.val.ln();
+        if self.is_const() {
+            Self::constant(v0)
+        } else {
+            Self::push(Op::Ln(self.node), v0)
+        }
+    }
+
+    /// log_b u = ln u / ln b, with v_0 = log_b u_0.
+    fn log(&self, base: f64) -> Self {
+        self.ln().quot_f(base.ln()).with_val(self.val.log(base))
+    }
+
+    /// log₂ u = ln u / ln 2, with v_0 = log₂ u_0.
+    fn log2(&self) -> Self {
+        self.ln().quot_f(LN_2).with_val(self.val.log2())
+    }
+
+    /// log₁₀ u = ln u / ln 10, with v_0 = log₁₀ u_0.
+    fn log10(&self) -> Self {
+        self.ln()
+            .quot_f(std::f64::consts::LN_10)
+            .with_val(self.val.log10())
+    }
+
+    /// ln(1 + u): [`Op::Ln`] of 1 + u, with v_0 = ln_1p u_0.
+    fn ln_1p(&self) -> Self {
+        self.add_f(1.0).ln().with_val(self.val.ln_1p())
+    }
+
+    /// sin u, from [`DualNum::sin_cos`].
+    fn sin(&self) -> Self {
+        self.sin_cos().0
+    }
+
+    /// cos u, from [`DualNum::sin_cos`].
+    fn cos(&self) -> Self {
+        self.sin_cos().1
+    }
+
+    /// tan u: v' = u'·(1 + v²).
+    fn tan(&self) -> Self {
+        self.tan_like(self.val.tan(), 1.0)
+    }
+
+    /// (sin u, cos u): s' = u' c, c' = −u' s.
+    fn sin_cos(&self) -> (Self, Self) {
+        let (s0, c0) = self.val.sin_cos();
+        self.pair(s0, c0, -1.0)
+    }
+
+    /// asin u: v' = u'·(1 − u²)^(−1/2).
+    fn asin(&self) -> Self {
+        self.through(self.val.asin(), 1.0, |u| u.one_minus_square().powf(-0.5))
+    }
+
+    /// acos u: v' = −u'·(1 − u²)^(−1/2).
+    fn acos(&self) -> Self {
+        self.through(self.val.acos(), -1.0, |u| u.one_minus_square().powf(-0.5))
+    }
+
+    /// atan u: v' = u'/(1 + u²).
+    fn atan(&self) -> Self {
+        self.through(self.val.atan(), 1.0, |u| (u * u + 1.0).recip())
+    }
+
+    /// atan2(y, x) with y = `self`, v_0 = atan2(y_0, x_0): locally v = atan(y/x) + const
+    /// (v' = r'/(1 + r²), r = y/x) where |x_0| ≥ |y_0|, and v = −atan(x/y) + const
+    /// (v' = −r'/(1 + r²), r = x/y) otherwise, so that r stays bounded.
+    fn atan2(&self, other: Self) -> Self {
+        let v0 = self.val.atan2(other.val);
+        if self.is_const() && other.is_const() {
+            return Self::constant(v0);
+        }
+        let (r, s) = if other.val.abs() >= self.val.abs() {
+            (*self / other, 1.0)
+        } else {
+            (other / *self, -1.0)
+        };
+        r.through(v0, s, |r| (r * r + 1.0).recip())
+    }
+
+    /// sinh u, from the pair s' = u' c, c' = u' s.
+    fn sinh(&self) -> Self {
+        self.pair(self.val.sinh(), self.val.cosh(), 1.0).0
+    }
+
+    /// cosh u, from the pair s' = u' c, c' = u' s.
+    fn cosh(&self) -> Self {
+        self.pair(self.val.sinh(), self.val.cosh(), 1.0).1
+    }
+
+    /// tanh u: v' = u'·(1 − v²).
+    fn tanh(&self) -> Self {
+        self.tan_like(self.val.tanh(), -1.0)
+    }
+
+    /// asinh u: v' = u'·(u² + 1)^(−1/2).
+    fn asinh(&self) -> Self {
+        self.through(self.val.asinh(), 1.0, |u| {
+            (u * u).with_val(u.val * u.val + 1.0).powf(-0.5)
+        })
+    }
+
+    /// acosh u: v' = u'·(u² − 1)^(−1/2).
+    fn acosh(&self) -> Self {
+        self.through(self.val.acosh(), 1.0, |u| {
+            (u * u).with_val(u.val * u.val - 1.0).powf(-0.5)
+        })
+    }
+
+    /// atanh u: v' = u'/(1 − u²).
+    fn atanh(&self) -> Self {
+        self.through(self.val.atanh(), 1.0, |u| u.one_minus_square().recip())
+    }
+
+    /// j₀ has no tape rule: the tape is marked unusable (the Picard path is used).
+    fn sph_j0(&self) -> Self {
+        Self::unsupported(self.val.sph_j0())
+    }
+
+    /// j₁ has no tape rule: the tape is marked unusable (the Picard path is used).
+    fn sph_j1(&self) -> Self {
+        Self::unsupported(self.val.sph_j1())
+    }
+
+    /// j₂ has no tape rule: the tape is marked unusable (the Picard path is used).
+    fn sph_j2(&self) -> Self {
+        Self::unsupported(self.val.sph_j2())
+    }
+}

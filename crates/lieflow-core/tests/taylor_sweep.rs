@@ -1,0 +1,244 @@
+//! The coefficient-at-a-time sweep behind `taylor::lie_derivatives` (orders ≥ 3) against
+//! closed forms and against the Picard passes of `taylor::lie_series`.
+
+use lieflow_core::taylor::{lie_derivatives, lie_series};
+use lieflow_core::{Scalar, SmoothMap};
+
+/// A map given by a generic function.
+struct Map<F> {
+    n_in: usize,
+    n_out: usize,
+    f: F,
+}
+
+/// Stands for a generic `fn eval<S: Scalar>(x, out)`: one impl per concrete map below.
+trait Eval {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]);
+}
+
+impl<F: Eval> SmoothMap for Map<F> {
+    fn dim_in(&self) -> usize {
+        self.n_in
+    }
+    fn dim_out(&self) -> usize {
+        self.n_out
+    }
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        self.f.eval(x, out);
+    }
+}
+
+/// ẋ = x²: x(t) = x₀/(1 − x₀t), so L_f^k x = k! x₀^{k+1}.
+struct Square;
+impl Eval for Square {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0] * x[0];
+    }
+}
+
+/// h(x) = x.
+struct Identity;
+impl Eval for Identity {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out.copy_from_slice(x);
+    }
+}
+
+/// ẋ₁ = x₂, ẋ₂ = −x₁ with h = exp(x₁): not closed, but every operation of the tape is used by
+/// [`Everything`]; here the rotation gives L_f^k x₁ = x₁, x₂, −x₁, −x₂, … .
+struct Rotation;
+impl Eval for Rotation {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[1];
+        out[1] = -x[0];
+    }
+}
+
+/// A drift on ℝ³ using every elementary function with a tape rule, constants on either side,
+/// a branch on the primal value, and constant components.
+struct Everything;
+impl Eval for Everything {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        let (a, b, c) = (x[0], x[1], x[2]);
+        let s = (a * 0.7).sin() + b.cos() * a.tan() - (c * 0.3).tanh() + b.sinh() * 0.1;
+        let e = (a - b).exp() * 0.2 + c.exp2() * 0.1 - (b * 0.5).exp_m1();
+        let l = (c * c + 1.5).ln() + (a * a + 2.0).log(3.0) + (b * b + 1.0).log2()
+            - (c * c + 1.0).log10()
+            + (a * 0.5).ln_1p();
+        let r = (a * a + 1.0).sqrt() + (b * b + 2.0).cbrt() + (c * c + 1.0).powf(-1.5)
+            - (a * 0.5).powi(3)
+            + (b * b + 1.0).powi(-2);
+        let t = (a * 0.4).asin() + (b * 0.3).acos() + c.atan() + a.atan2(b + 3.0)
+            - b.atan2(a * 0.1)
+            + c.asinh()
+            + (c * c + 2.0).acosh()
+            + (a * 0.3).atanh()
+            + b.cosh();
+        let branch = if a > b { a - b } else { (b - a) * 2.0 };
+        out[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() + branch.abs() % 1.7;
+        out[1] = l * 0.3 - r * 0.1 + (a * b).recip() * 0.01 + S::from(2.0) - a % b;
+        out[2] = t * 0.2 - c + S::from(0.5);
+    }
+}
+
+/// A two-output function of ℝ³ for [`Everything`].
+struct Outputs;
+impl Eval for Outputs {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0] * x[1].sin() + x[2];
+        out[1] = S::from(1.25);
+    }
+}
+
+/// A drift that calls a spherical Bessel function, which has no tape rule.
+struct Bessel;
+impl Eval for Bessel {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0].sph_j0() + x[1];
+        out[1] = -x[0];
+    }
+}
+
+/// A drift whose evaluation calls the engine on `f64` (a nested call during a recording).
+struct Nested;
+impl Eval for Nested {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        let inner = Map {
+            n_in: 1,
+            n_out: 1,
+            f: Square,
+        };
+        let h = Map {
+            n_in: 1,
+            n_out: 1,
+            f: Identity,
+        };
+        let l3 = lie_derivatives(&inner, &h, &[0.5], 3).map_or(f64::NAN, |t| t[(3, 0)]);
+        out[0] = x[1] * l3;
+        out[1] = -x[0].sin();
+    }
+}
+
+fn map<F: Eval>(n_in: usize, n_out: usize, f: F) -> Map<F> {
+    Map { n_in, n_out, f }
+}
+
+fn factorial(k: usize) -> f64 {
+    (1..=k).map(|i| i as f64).product()
+}
+
+#[test]
+fn square_matches_the_closed_form() {
+    let (f, h) = (map(1, 1, Square), map(1, 1, Identity));
+    for &x0 in &[0.3, -0.7, 1.1] {
+        for order in [3, 8, 16, 31] {
+            let table = lie_derivatives(&f, &h, &[x0], order).unwrap();
+            for k in 0..=order {
+                let want = factorial(k) * x0.powi(k as i32 + 1);
+                let got = table[(k, 0)];
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs().max(1.0),
+                    "x0 = {x0}, k = {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn rotation_cycles() {
+    let (f, h) = (map(2, 2, Rotation), map(2, 2, Identity));
+    let x = [0.4, -1.3];
+    let table = lie_derivatives(&f, &h, &x, 12).unwrap();
+    let cycle = [[x[0], x[1]], [x[1], -x[0]], [-x[0], -x[1]], [-x[1], x[0]]];
+    for k in 0..=12 {
+        for i in 0..2 {
+            let (got, want) = (table[(k, i)], cycle[k % 4][i]);
+            assert!((got - want).abs() <= 1e-14, "k = {k}: {got} vs {want}");
+        }
+    }
+}
+
+#[test]
+fn every_operation_agrees_with_the_picard_passes() {
+    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
+    for x in [[0.3, -0.2, 0.5], [-0.6, 0.4, -1.1], [0.1, 0.8, 0.05]] {
+        for order in [3, 6, 11, 15] {
+            let swept = lie_derivatives(&f, &h, &x, order).unwrap();
+            let picard = lie_series(&f, &h, &x, order);
+            for k in 0..=order {
+                for i in 0..2 {
+                    let (a, b) = (swept[(k, i)], picard[k * 2 + i]);
+                    let scale = picard[k * 2..k * 2 + 2]
+                        .iter()
+                        .fold(1.0f64, |m, v| m.max(v.abs()));
+                    assert!(
+                        (a - b).abs() <= 1e-12 * scale,
+                        "x = {x:?}, order {order}, k = {k}, i = {i}: {a} vs {b}"
+                    );
+                }
+            }
+            // the constant output: h at k = 0, zero above
+            assert_eq!(swept[(0, 1)], 1.25);
+            assert!((1..=order).all(|k| swept[(k, 1)] == 0.0));
+        }
+    }
+}
+
+#[test]
+fn functions_without_a_tape_rule_use_the_picard_passes() {
+    let (f, h) = (map(2, 2, Bessel), map(2, 2, Identity));
+    let x = [0.7, -0.4];
+    let table = lie_derivatives(&f, &h, &x, 6).unwrap();
+    let picard = lie_series(&f, &h, &x, 6);
+    for k in 0..=6 {
+        for i in 0..2 {
+            assert_eq!(
+                table[(k, i)].to_bits(),
+                picard[k * 2 + i].to_bits(),
+                "k = {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_engine_call_inside_a_recording_is_answered() {
+    let (f, h) = (map(2, 2, Nested), map(2, 2, Identity));
+    let x = [0.2, 0.9];
+    let table = lie_derivatives(&f, &h, &x, 5).unwrap();
+    let picard = lie_series(&f, &h, &x, 5);
+    // L_f^3 x at 0.5 for ẋ = x² is 3!·0.5⁴.
+    assert_eq!(table[(1, 0)], x[1] * 6.0 * 0.5f64.powi(4));
+    for k in 0..=5 {
+        for i in 0..2 {
+            let (a, b) = (table[(k, i)], picard[k * 2 + i]);
+            assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "k = {k}");
+        }
+    }
+}
+
+#[test]
+fn low_orders_and_threads_agree() {
+    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
+    let x = [0.3, -0.2, 0.5];
+    let serial = lie_derivatives(&f, &h, &x, 9).unwrap();
+    let threaded = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..2)
+            .map(|_| s.spawn(|| lie_derivatives(&f, &h, &x, 9).unwrap()))
+            .collect();
+        handles
+            .into_iter()
+            .map(|t| t.join().unwrap())
+            .collect::<Vec<_>>()
+    });
+    for t in threaded {
+        assert_eq!(t, serial);
+    }
+    for order in 0..3 {
+        let low = lie_derivatives(&f, &h, &x, order).unwrap();
+        for k in 0..=order {
+            assert!((low[(k, 0)] - serial[(k, 0)]).abs() <= 1e-12 * serial[(k, 0)].abs().max(1.0));
+        }
+    }
+}
