@@ -25,8 +25,12 @@ pub fn median(mut times: Vec<f64>) -> f64 {
     }
 }
 
+/// Points per task of a parallel batch (a multiple of the engine's four sweep lanes).
+const CHUNK: usize = 64;
+
 /// One batch call: computes the quantity at every point into a fresh output array
-/// (`width` values per point), serially or on the pool's threads.
+/// (`width` values per point), serially (one call with all points) or on the pool's threads
+/// (one call per chunk of [`CHUNK`] points).
 pub fn batch(
     work: &PointFn<'_>,
     points: &PointSet,
@@ -35,14 +39,10 @@ pub fn batch(
 ) -> lieflow_core::Result<Vec<f64>> {
     let mut out = vec![0.0; points.len() * width];
     match pool {
-        None => {
-            for (x, o) in points.data.chunks(points.n).zip(out.chunks_mut(width)) {
-                work(x, o)?;
-            }
-        }
+        None => work(&points.data, &mut out)?,
         Some(pool) => pool.install(|| {
-            out.par_chunks_mut(width)
-                .zip(points.data.par_chunks(points.n))
+            out.par_chunks_mut(width * CHUNK)
+                .zip(points.data.par_chunks(points.n * CHUNK))
                 .try_for_each(|(o, x)| work(x, o))
         })?,
     }

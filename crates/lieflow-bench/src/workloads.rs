@@ -7,7 +7,7 @@
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
     ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
-    ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+    ad_sequence, eval_at, lie_derivatives_batch, mixed_lie_derivatives,
 };
 use nalgebra::DMatrix;
 
@@ -30,9 +30,44 @@ pub const W1K_ORDERS: [usize; 6] = [1, 2, 4, 8, 16, 24];
 /// The per-point width of W4's output: sv_d2 (4), sv_aug (6), rank_d2, rank_aug.
 pub const W4_WIDTH: usize = 12;
 
-/// A per-point computation: the point, then the slice its results go to.
+/// A computation over a run of points: the points (n values each, one after the other), then
+/// the slice their results go to (the workload's width per point, point by point).
 pub type PointFn<'a> =
     Box<dyn Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a>;
+
+/// A [`PointFn`] that computes one point at a time with `f` (n values in, `width` out).
+fn per_point<'a>(
+    n: usize,
+    width: usize,
+    f: impl Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a,
+) -> PointFn<'a> {
+    Box::new(move |xs, out| {
+        for (x, o) in xs.chunks(n).zip(out.chunks_mut(width)) {
+            f(x, o)?;
+        }
+        Ok(())
+    })
+}
+
+/// A [`PointFn`] computing L_f^0..order h of `system` at all its points with one
+/// [`lie_derivatives_batch`] call, and keeping of each point's table the entries `select`
+/// copies into that point's `width` results.
+fn lie_batch<'a, Sys: ControlAffine + Sync>(
+    system: &'a Sys,
+    order: usize,
+    path: Path,
+    width: usize,
+    select: impl Fn(&[f64], &mut [f64]) + Sync + Send + 'a,
+) -> PointFn<'a> {
+    let table = (order + 1) * system.signature().p();
+    Box::new(move |xs, out| {
+        let all = lie_derivatives_batch(system, xs, order, path)?;
+        for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
+            select(t, o);
+        }
+        Ok(())
+    })
+}
 
 /// The lowercase name of an engine path, as in the records.
 pub fn path_key(path: Path) -> &'static str {
@@ -43,22 +78,18 @@ pub fn path_key(path: Path) -> &'static str {
 }
 
 /// W1: L_f^k h_i for k = 1..8, layout `[k-1][i]` (16 values), of the robot or of the same
-/// model read from a model file.
+/// model read from a model file; the points of a call go through one
+/// [`lie_derivatives_batch`].
 pub fn w1<Sys: ControlAffine + Sync>(robot: &Sys, path: Path) -> PointFn<'_> {
-    Box::new(move |x, out| {
-        let table = lie_derivatives(robot, x, W1_ORDER, path)?;
-        for k in 1..=W1_ORDER {
-            for i in 0..2 {
-                out[(k - 1) * 2 + i] = table[(k, i)];
-            }
-        }
-        Ok(())
+    // Rows 1..=8 of the table [k][i] are the layout [k-1][i].
+    lie_batch(robot, W1_ORDER, path, 2 * W1_ORDER, |t, o| {
+        o.copy_from_slice(&t[2..])
     })
 }
 
 /// f(x) and h(x) on `f64`, the unit of the order-cost target: 8 values (f, then h).
 pub fn f_and_h(robot: &Robot) -> PointFn<'_> {
-    Box::new(move |x, out| {
+    per_point(6, 8, move |x, out| {
         let (f, h) = out.split_at_mut(6);
         robot.drift(x, f);
         robot.output(x, h);
@@ -66,19 +97,16 @@ pub fn f_and_h(robot: &Robot) -> PointFn<'_> {
     })
 }
 
-/// W1_k: L_f^k h_i for one k, layout `[i]` (2 values).
+/// W1_k: L_f^k h_i for one k, layout `[i]` (2 values), through [`lie_derivatives_batch`].
 pub fn w1_k(robot: &Robot, k: usize, path: Path) -> PointFn<'_> {
-    Box::new(move |x, out| {
-        let table = lie_derivatives(robot, x, k, path)?;
-        out[0] = table[(k, 0)];
-        out[1] = table[(k, 1)];
-        Ok(())
+    lie_batch(robot, k, path, 2, move |t, o| {
+        o.copy_from_slice(&t[2 * k..2 * k + 2])
     })
 }
 
 /// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values).
 pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
-    Box::new(move |x, out| {
+    per_point(6, 48, move |x, out| {
         let tables = ad_sequence(robot, x, W2_ORDER, path)?;
         for (k, table) in tables.iter().enumerate().skip(1) {
             for j in 0..2 {
@@ -93,7 +121,7 @@ pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
 
 /// W3: the decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major) and det A (5 values).
 pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
-    Box::new(move |x, out| {
+    per_point(6, 5, move |x, out| {
         let tables = mixed_lie_derivatives(robot, x, 1, path)?;
         let a = &tables[1];
         out[0] = a[(0, 0)];
@@ -147,7 +175,7 @@ pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
     let g2 = InputField::new(robot, 1)?;
     let ad1 = IteratedBracket::new(Drift(robot), InputField::new(robot, 0)?, 1)?;
     let ad2 = IteratedBracket::new(Drift(robot), InputField::new(robot, 1)?, 1)?;
-    Ok(Box::new(move |x, out| {
+    Ok(per_point(6, W4_WIDTH, move |x, out| {
         let mut columns: Vec<Vec<f64>> = Vec::with_capacity(10);
         match path {
             Path::Nested => {
@@ -179,12 +207,10 @@ pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
     }))
 }
 
-/// W5: L_f^k h of the family member, for one k (1 value).
+/// W5: L_f^k h of the family member, for one k (1 value), through
+/// [`lie_derivatives_batch`].
 pub fn w5(family: &Family, k: usize, path: Path) -> PointFn<'_> {
-    Box::new(move |x, out| {
-        out[0] = lie_derivatives(family, x, k, path)?[(k, 0)];
-        Ok(())
-    })
+    lie_batch(family, k, path, 1, move |t, o| o[0] = t[k])
 }
 
 /// The key of a robot workload in `lieflow_arrays.json`, e.g. `W1/kin`.

@@ -31,6 +31,39 @@ pub fn lie_derivatives<Sys: ControlAffine>(
     }
 }
 
+/// L_f^k h at many points: `points` holds N states one after the other (length N·n), and
+/// block j of the result (length (order+1)·p, row-major `[k][i]`) is L_f^k hᵢ at state j for
+/// k = 0..=order, the entries of [`lie_derivatives`] there. On the Taylor path groups of points
+/// share one sweep ([`taylor::lie_derivatives_batch`]); on the nested path the points go one
+/// by one.
+pub fn lie_derivatives_batch<Sys: ControlAffine>(
+    system: &Sys,
+    points: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<Vec<f64>> {
+    let (f, h) = (Drift(system), Output(system));
+    match path {
+        Path::Taylor => taylor::lie_derivatives_batch(&f, &h, points, order),
+        Path::Nested => {
+            let n = system.signature().n();
+            if n == 0 || !points.len().is_multiple_of(n) {
+                return Err(crate::LieError::DimensionMismatch {
+                    what: "batch of points",
+                    expected: n,
+                    found: points.len(),
+                });
+            }
+            let mut out = Vec::with_capacity(points.len() / n * (order + 1) * h.dim_out());
+            for x in points.chunks(n) {
+                let table = nested::lie_derivatives_nested(&f, &h, x, order)?;
+                out.extend_from_slice(table.transpose().as_slice());
+            }
+            Ok(out)
+        }
+    }
+}
+
 /// L_gⱼ L_f^k hᵢ(x) for k = 0..=order: entry k of the result is the p × m matrix
 /// `[L_gⱼ L_f^k hᵢ]` — at k = rᵢ − 1 row i of the decoupling matrix.
 pub fn mixed_lie_derivatives<Sys: ControlAffine>(

@@ -100,7 +100,9 @@ pub use closure::{
     ClosureReport, InvolutivityReport, MIN_GOOD_FRACTION, enough_samples, ideal_closure,
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
-pub use derivatives::{Path, ad_sequence, lie_derivatives, mixed_lie_derivatives};
+pub use derivatives::{
+    Path, ad_sequence, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+};
 pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_with_terms};
 pub use domain::{Domain, Sampling, SplitMix64};
 pub use error::{LieError, Result};

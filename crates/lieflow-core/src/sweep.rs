@@ -22,10 +22,16 @@ use num_traits::Zero;
 use crate::SmoothMap;
 use crate::trace::{Op, Tape, Trace, Traced, record};
 
-/// The buffers of one sweep, kept per thread so that a call allocates nothing once warm.
+/// Points swept together by [`lie_series_swept_batch`]: every coefficient rule runs on this
+/// many lanes at once, which the compiler vectorizes.
+pub(crate) const LANES: usize = 4;
+
+/// The buffers of the sweeps, kept per thread so that a call allocates little once warm.
 #[derive(Debug, Default)]
 struct Buffers {
-    tape: Tape,
+    /// One tape per lane.
+    tapes: Vec<Tape>,
+    /// The coefficients, `[node][k][lane]`.
     coeffs: Vec<f64>,
 }
 
@@ -33,88 +39,298 @@ thread_local! {
     static BUFFERS: RefCell<Buffers> = RefCell::new(Buffers::default());
 }
 
-/// Σ_{j=lo}^{hi} a_j b_{k−j} in increasing j, starting from the first term (the order of the
-/// jets' `conv`); 0 for an empty range.
+/// One point's recording: the tape, and what f and h returned on it.
+struct Recording {
+    tape: Tape,
+    fx: Vec<Traced>,
+    hx: Vec<Traced>,
+}
+
+/// Records f and h at `x` on `tape` (see [`record`]); gives the tape back on failure.
+fn record_point(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    tape: Tape,
+) -> Result<Recording, Tape> {
+    let (n, p) = (x.len(), h.dim_out());
+    let (tape, (fx, hx)) = record(tape, x, |x| {
+        let mut fx = vec![Trace::zero(); n];
+        f.eval(x, &mut fx);
+        let mut hx = vec![Trace::zero(); p];
+        h.eval(x, &mut hx);
+        let traced = |v: Vec<Trace>| v.into_iter().map(Trace::traced).collect::<Vec<_>>();
+        (traced(fx), traced(hx))
+    })?;
+    Ok(Recording { tape, fx, hx })
+}
+
+/// Whether two traced results are the same node, or both constants (of any value).
+fn same_kind(a: &[Traced], b: &[Traced]) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| match (x, y) {
+            (Traced::Node(i), Traced::Node(j)) => i == j,
+            (Traced::Const(_), Traced::Const(_)) => true,
+            _ => false,
+        })
+}
+
+/// Whether two recordings have the same operations (their primal values may differ), so that
+/// one sweep serves both.
+fn same_shape(a: &Recording, b: &Recording) -> bool {
+    a.tape.nodes.len() == b.tape.nodes.len()
+        && a.tape
+            .nodes
+            .iter()
+            .zip(&b.tape.nodes)
+            .all(|((x, _), (y, _))| x == y)
+        && same_kind(&a.fx, &b.fx)
+        && same_kind(&a.hx, &b.hx)
+}
+
+/// The per-lane values of a traced result: coefficient k of its node, or of the constant
+/// `value(lane)` (which has only coefficient 0).
 #[inline(always)]
-fn conv(a: &[f64], b: &[f64], k: usize, lo: usize, hi: usize) -> f64 {
-    if lo > hi {
-        return 0.0;
-    }
-    let mut terms = a[lo..=hi].iter().zip(b[k - hi..=k - lo].iter().rev());
-    match terms.next() {
-        Some((x, y)) => terms.fold(x * y, |acc, (x, y)| acc + x * y),
-        None => 0.0,
+fn lanes_of<const L: usize>(
+    t: Traced,
+    c: &[[f64; L]],
+    at: usize,
+    k: usize,
+    value: impl Fn(usize) -> f64,
+) -> [f64; L] {
+    match t {
+        Traced::Node(m) => c[m as usize * at + k],
+        Traced::Const(_) if k == 0 => std::array::from_fn(value),
+        Traced::Const(_) => [0.0; L],
     }
 }
 
-/// Σ_{j=lo}^{hi} j·a_j b_{k−j} in increasing j, starting from the first term (the order of
-/// the jets' `conv_weighted`); 0 for an empty range.
+/// Σ_{j=lo}^{hi} a_j b_{k−j} per lane, in increasing j starting from the first term (the order
+/// of the jets' `conv`); 0 for an empty range.
 #[inline(always)]
-fn conv_weighted(a: &[f64], b: &[f64], k: usize, lo: usize, hi: usize) -> f64 {
+fn conv<const L: usize>(
+    a: &[[f64; L]],
+    b: &[[f64; L]],
+    k: usize,
+    lo: usize,
+    hi: usize,
+) -> [f64; L] {
     if lo > hi {
-        return 0.0;
+        return [0.0; L];
+    }
+    let mut terms = a[lo..=hi].iter().zip(b[k - hi..=k - lo].iter().rev());
+    let Some((x, y)) = terms.next() else {
+        return [0.0; L];
+    };
+    let mut acc: [f64; L] = std::array::from_fn(|l| x[l] * y[l]);
+    for (x, y) in terms {
+        for l in 0..L {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    acc
+}
+
+/// Σ_{j=lo}^{hi} j·a_j b_{k−j} per lane, in increasing j starting from the first term (the
+/// order of the jets' `conv_weighted`); 0 for an empty range.
+#[inline(always)]
+fn conv_weighted<const L: usize>(
+    a: &[[f64; L]],
+    b: &[[f64; L]],
+    k: usize,
+    lo: usize,
+    hi: usize,
+) -> [f64; L] {
+    if lo > hi {
+        return [0.0; L];
     }
     let mut terms = a[lo..=hi]
         .iter()
         .zip(b[k - hi..=k - lo].iter().rev())
-        .zip(lo..)
-        .map(|((x, y), j)| x * y * j as f64);
-    match terms.next() {
-        Some(t) => terms.fold(t, |acc, t| acc + t),
-        None => 0.0,
+        .zip(lo..);
+    let Some(((x, y), j)) = terms.next() else {
+        return [0.0; L];
+    };
+    let mut acc: [f64; L] = std::array::from_fn(|l| x[l] * y[l] * j as f64);
+    for ((x, y), j) in terms {
+        for l in 0..L {
+            acc[l] += x[l] * y[l] * j as f64;
+        }
     }
+    acc
 }
 
-/// Coefficient k ≥ 1 of node `i` with rule `op`, from the coefficients before it. `c` holds
-/// `stride` coefficients per node, node-major; `flow` gives x_k for the states.
+/// The lanes g(0), …, g(L − 1).
+#[inline(always)]
+fn each<const L: usize>(g: impl Fn(usize) -> f64) -> [f64; L] {
+    std::array::from_fn(g)
+}
+
+/// Coefficient k ≥ 1 of node `i` with rule `op` on every lane, from the coefficients before
+/// it. `c` holds `stride` coefficients per node, node-major; `flow` gives x_k for the states.
 #[inline]
-fn coefficient(
+fn coefficient<const L: usize>(
     op: Op,
     i: usize,
     k: usize,
-    c: &[f64],
+    c: &[[f64; L]],
     stride: usize,
-    flow: impl Fn(usize) -> f64,
-) -> f64 {
-    // Coefficients 0..=k of node n.
+    flow: impl Fn(usize) -> [f64; L],
+) -> [f64; L] {
+    // Coefficients 0..=k of node n, and coefficient k alone.
     let row = |n: u32| {
         let at = n as usize * stride;
         &c[at..=at + k]
     };
+    let top = |n: u32| c[n as usize * stride + k];
     let own = &c[i * stride..=i * stride + k];
     match op {
         Op::Var(s) => flow(s),
-        Op::Copy(a) => c[a as usize * stride + k],
-        Op::Scale(a, s) => c[a as usize * stride + k] * s,
-        Op::Quot(a, s) => c[a as usize * stride + k] / s,
-        Op::Add(a, b) => c[a as usize * stride + k] + c[b as usize * stride + k],
-        Op::Sub(a, b) => c[a as usize * stride + k] - c[b as usize * stride + k],
+        Op::Copy(a) => top(a),
+        Op::Scale(a, s) => {
+            let a = top(a);
+            each(|l| a[l] * s)
+        }
+        Op::Quot(a, s) => {
+            let a = top(a);
+            each(|l| a[l] / s)
+        }
+        Op::Add(a, b) => {
+            let (a, b) = (top(a), top(b));
+            each(|l| a[l] + b[l])
+        }
+        Op::Sub(a, b) => {
+            let (a, b) = (top(a), top(b));
+            each(|l| a[l] - b[l])
+        }
         Op::Mul(a, b) => conv(row(a), row(b), k, 0, k),
         Op::Div(a, b) => {
-            let b = row(b);
-            (c[a as usize * stride + k] - conv(b, own, k, 1, k)) / b[0]
+            let (ak, b) = (top(a), row(b));
+            let s = conv(b, own, k, 1, k);
+            each(|l| (ak[l] - s[l]) / b[0][l])
         }
         Op::Recip(b) => {
             let b = row(b);
-            -conv(b, own, k, 1, k) / b[0]
+            let s = conv(b, own, k, 1, k);
+            each(|l| -s[l] / b[0][l])
         }
-        Op::Sqrt(u) => (c[u as usize * stride + k] - conv(own, own, k, 1, k - 1)) / (own[0] * 2.0),
+        Op::Sqrt(u) => {
+            let uk = top(u);
+            let s = conv(own, own, k, 1, k - 1);
+            each(|l| (uk[l] - s[l]) / (own[0][l] * 2.0))
+        }
         Op::PowF(u, a) => {
             let u = row(u);
-            let mut terms = (0..k).map(|j| u[k - j] * own[j] * (a * (k - j) as f64 - j as f64));
-            let s = match terms.next() {
-                Some(t) => terms.fold(t, |acc, t| acc + t),
-                None => 0.0,
-            };
-            s / (u[0] * k as f64)
+            let mut s = [0.0; L];
+            for j in 0..k {
+                let w = a * (k - j) as f64 - j as f64;
+                for l in 0..L {
+                    let t = u[k - j][l] * own[j][l] * w;
+                    s[l] = if j == 0 { t } else { s[l] + t };
+                }
+            }
+            each(|l| s[l] / (u[0][l] * k as f64))
         }
         Op::Ln(u) => {
             let u = row(u);
-            let s = conv_weighted(own, u, k, 1, k - 1) / k as f64;
-            (u[k] - s) / u[0]
+            let s = conv_weighted(own, u, k, 1, k - 1);
+            each(|l| (u[k][l] - s[l] / k as f64) / u[0][l])
         }
-        Op::Integral { u, q, s } => conv_weighted(row(u), row(q), k, 1, k) * s / k as f64,
+        Op::Integral { u, q, s } => {
+            let t = conv_weighted(row(u), row(q), k, 1, k);
+            each(|l| t[l] * s / k as f64)
+        }
     }
+}
+
+/// Sweeps the `L` recordings (which share their shape) to `order` and writes each one's
+/// L_f^k h, row-major `[k][i]`, to its block of `out` (`(order + 1)·p` values per lane).
+fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>, out: &mut [f64]) {
+    let nodes = recs[0].tape.nodes.len();
+    let stride = order + 1;
+    coeffs.clear();
+    coeffs.resize(nodes * stride * L, 0.0);
+    let (c, _) = coeffs.as_chunks_mut::<L>();
+    for (l, rec) in recs.iter().enumerate() {
+        for (i, &(_, v)) in rec.tape.nodes.iter().enumerate() {
+            c[i * stride][l] = v;
+        }
+    }
+    let (fx, hx) = (&recs[0].fx, &recs[0].hx);
+    let fconst = |s: usize, l: usize| match recs[l].fx[s] {
+        Traced::Const(v) => v,
+        Traced::Node(_) => 0.0,
+    };
+    for k in 1..=order {
+        for (i, &(op, _)) in recs[0].tape.nodes.iter().enumerate() {
+            // x_k = f_{k−1}/k.
+            let flow = |s: usize| {
+                let fk = lanes_of(fx[s], c, stride, k - 1, |l| fconst(s, l));
+                std::array::from_fn(|l| fk[l] / k as f64)
+            };
+            let v = coefficient(op, i, k, c, stride, flow);
+            c[i * stride + k] = v;
+        }
+    }
+    let p = hx.len();
+    let width = stride * p;
+    let mut kf = 1.0;
+    for k in 0..=order {
+        if k > 0 {
+            kf *= k as f64;
+        }
+        for (i, &y) in hx.iter().enumerate() {
+            let hk = lanes_of(y, c, stride, k, |l| match recs[l].hx[i] {
+                Traced::Const(v) => v,
+                Traced::Node(_) => 0.0,
+            });
+            for (l, v) in hk.iter().enumerate() {
+                out[l * width + k * p + i] = v * kf;
+            }
+        }
+    }
+}
+
+/// Records the `L` points `xs` and sweeps them together; `false` (and nothing written) when a
+/// recording fails or the tapes differ (the model branched differently).
+fn sweep_points<const L: usize>(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    xs: [&[f64]; L],
+    order: usize,
+    out: &mut [f64],
+) -> bool {
+    let Some(mut buffers) =
+        BUFFERS.with(|b| b.try_borrow_mut().ok().map(|mut b| std::mem::take(&mut *b)))
+    else {
+        return false;
+    };
+    let mut recs: Vec<Recording> = Vec::with_capacity(L);
+    let mut ok = true;
+    for x in xs {
+        let tape = buffers.tapes.pop().unwrap_or_default();
+        match record_point(f, h, x, tape) {
+            Ok(rec) => {
+                if recs.first().is_some_and(|first| !same_shape(first, &rec)) {
+                    ok = false;
+                }
+                recs.push(rec);
+            }
+            Err(tape) => {
+                buffers.tapes.push(tape);
+                ok = false;
+            }
+        }
+        if !ok {
+            break;
+        }
+    }
+    if ok {
+        sweep::<L>(&recs, order, &mut buffers.coeffs, out);
+    }
+    buffers.tapes.extend(recs.into_iter().map(|r| r.tape));
+    BUFFERS.with(|b| *b.borrow_mut() = buffers);
+    ok
 }
 
 /// L_f^k h(x₀) for k = 0..=order, row-major `[k][i]` (length (order+1)·p), by one Taylor
@@ -130,53 +346,21 @@ pub(crate) fn lie_series_swept(
     x0: &[f64],
     order: usize,
 ) -> Option<Vec<f64>> {
-    let buffers = BUFFERS.with(|b| b.try_borrow_mut().ok().map(|mut b| std::mem::take(&mut *b)));
-    let Buffers { tape, mut coeffs } = buffers?;
-    let (n, p) = (x0.len(), h.dim_out());
-    let recorded = record(tape, x0, |x| {
-        let mut fx = vec![Trace::zero(); n];
-        f.eval(x, &mut fx);
-        let mut hx = vec![Trace::zero(); p];
-        h.eval(x, &mut hx);
-        let traced = |v: Vec<Trace>| v.into_iter().map(Trace::traced).collect::<Vec<_>>();
-        (traced(fx), traced(hx))
-    });
-    let (tape, (fx, hx)) = match recorded {
-        Ok(r) => r,
-        Err(tape) => {
-            BUFFERS.with(|b| *b.borrow_mut() = Buffers { tape, coeffs });
-            return None;
-        }
-    };
-    let stride = order + 1;
-    coeffs.clear();
-    coeffs.resize(tape.nodes.len() * stride, 0.0);
-    for (i, &(_, v)) in tape.nodes.iter().enumerate() {
-        coeffs[i * stride] = v;
-    }
-    for k in 1..=order {
-        for (i, &(op, _)) in tape.nodes.iter().enumerate() {
-            let flow = |s: usize| match fx[s] {
-                Traced::Node(m) => coeffs[m as usize * stride + k - 1] / k as f64,
-                Traced::Const(v) if k == 1 => v,
-                Traced::Const(_) => 0.0,
-            };
-            let v = coefficient(op, i, k, &coeffs, stride, flow);
-            coeffs[i * stride + k] = v;
-        }
-    }
-    let mut out = Vec::with_capacity(stride * p);
-    let mut kf = 1.0;
-    for k in 0..=order {
-        if k > 0 {
-            kf *= k as f64;
-        }
-        out.extend(hx.iter().map(|&y| match y {
-            Traced::Node(m) => coeffs[m as usize * stride + k] * kf,
-            Traced::Const(v) if k == 0 => v,
-            Traced::Const(_) => 0.0,
-        }));
-    }
-    BUFFERS.with(|b| *b.borrow_mut() = Buffers { tape, coeffs });
-    Some(out)
+    let mut out = vec![0.0; (order + 1) * h.dim_out()];
+    sweep_points::<1>(f, h, [x0], order, &mut out).then_some(out)
+}
+
+/// [`lie_series_swept`] at [`LANES`] points at once, into `out` (`(order + 1)·p` values per
+/// point, point by point). The points are recorded one by one; if their tapes have the same
+/// operations (the model took the same branches), one sweep computes all of them, with the
+/// same operations in the same order per point as [`lie_series_swept`] (so the results are
+/// the same bit for bit). Returns `false`, with nothing written, otherwise.
+pub(crate) fn lie_series_swept_batch(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    xs: [&[f64]; LANES],
+    order: usize,
+    out: &mut [f64],
+) -> bool {
+    sweep_points::<LANES>(f, h, xs, order, out)
 }

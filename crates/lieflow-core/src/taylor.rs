@@ -272,6 +272,64 @@ pub fn lie_derivatives(
     Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
 }
 
+/// L_f^k h at many points on the Taylor path: `points` holds N points of ℝⁿ one after the
+/// other (length N·n), and block j of the result (length (order+1)·p, row-major `[k][i]`) is
+/// L_f^k hᵢ at point j, k = 0..=order — the values of [`lie_derivatives`] at that point, bit
+/// for bit.
+///
+/// From order 3 on, the points are recorded in groups of four; a group whose tapes have the
+/// same operations (the model took the same branches at its points) is swept once, with the
+/// coefficient rules running on four lanes, which amortises the per-operation cost of the
+/// sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
+/// Every point is checked as [`lie_derivatives`] checks it (length n, finite, finite drift),
+/// and so is every result.
+pub fn lie_derivatives_batch(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    points: &[f64],
+    order: usize,
+) -> Result<Vec<f64>> {
+    let n = check_field_and_map(f, h, "the drift")?;
+    check_order(order)?;
+    let width = (order + 1) * h.dim_out();
+    if n == 0 || !points.len().is_multiple_of(n) {
+        return Err(LieError::DimensionMismatch {
+            what: "batch of points",
+            expected: n,
+            found: points.len(),
+        });
+    }
+    let mut out = vec![0.0; points.len() / n * width];
+    for x in points.chunks(n) {
+        check_drift_on(f, h, x)?;
+    }
+    const L: usize = crate::sweep::LANES;
+    let mut groups = points.chunks_exact(n * L);
+    let mut blocks = out.chunks_exact_mut(width * L);
+    for (xs, block) in groups.by_ref().zip(blocks.by_ref()) {
+        let lanes: [&[f64]; L] = std::array::from_fn(|l| &xs[l * n..(l + 1) * n]);
+        let swept = order >= SWEEP_MIN_ORDER
+            && crate::sweep::lie_series_swept_batch(f, h, lanes, order, block);
+        if swept {
+            for (x, values) in xs.chunks(n).zip(block.chunks(width)) {
+                check_finite(values, "Lie derivative (Taylor path)", x)?;
+            }
+        } else {
+            for (x, values) in xs.chunks(n).zip(block.chunks_mut(width)) {
+                values.copy_from_slice(lie_derivatives(f, h, x, order)?.transpose().as_slice());
+            }
+        }
+    }
+    for (x, values) in groups
+        .remainder()
+        .chunks(n)
+        .zip(blocks.into_remainder().chunks_mut(width))
+    {
+        values.copy_from_slice(lie_derivatives(f, h, x, order)?.transpose().as_slice());
+    }
+    Ok(out)
+}
+
 /// L_g L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_g L_f^k hᵢ(x).
 pub fn mixed_lie_derivatives(
     f: &impl SmoothMap,

@@ -242,3 +242,44 @@ fn low_orders_and_threads_agree() {
         }
     }
 }
+
+#[test]
+fn batches_equal_single_points_bit_for_bit() {
+    use lieflow_core::taylor::lie_derivatives_batch;
+    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
+    // 9 points: two groups of four (the second mixes both sides of the model's branch a > b,
+    // so its tapes differ) and one left over.
+    let points: Vec<f64> = (0..9)
+        .flat_map(|j| {
+            let t = j as f64;
+            let b = match j {
+                0..=3 => -0.5,
+                5 => 0.9,
+                _ => 0.1,
+            };
+            [0.2 + 0.05 * t, b + 0.01 * t, 0.4 - 0.1 * t]
+        })
+        .collect();
+    for order in [0, 2, 3, 8] {
+        let batch = lie_derivatives_batch(&f, &h, &points, order).unwrap();
+        let width = (order + 1) * 2;
+        assert_eq!(batch.len(), 9 * width);
+        for (x, block) in points.chunks(3).zip(batch.chunks(width)) {
+            let single = lie_derivatives(&f, &h, x, order).unwrap();
+            for k in 0..=order {
+                for i in 0..2 {
+                    assert_eq!(
+                        block[k * 2 + i].to_bits(),
+                        single[(k, i)].to_bits(),
+                        "x = {x:?}, order {order}, k = {k}, i = {i}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(lie_derivatives_batch(&f, &h, &points[..4], 3).is_err());
+    let mut bad = points.clone();
+    bad[7] = f64::NAN;
+    assert!(lie_derivatives_batch(&f, &h, &bad, 3).is_err());
+    assert!(lie_derivatives_batch(&f, &h, &[], 3).unwrap().is_empty());
+}
