@@ -26,11 +26,11 @@ use crate::trace::{Op, Tape, Trace, Traced, record};
 /// many lanes at once, which the compiler vectorizes.
 pub(crate) const LANES: usize = 4;
 
-/// The buffers of the sweeps, kept per thread so that a call allocates little once warm.
+/// The buffers of the sweeps, kept per thread so that a call allocates nothing once warm.
 #[derive(Debug, Default)]
 struct Buffers {
-    /// One tape per lane.
-    tapes: Vec<Tape>,
+    /// Recordings to reuse, one per lane.
+    recs: Vec<Recording>,
     /// The coefficients, `[node][k][lane]`.
     coeffs: Vec<f64>,
 }
@@ -40,29 +40,42 @@ thread_local! {
 }
 
 /// One point's recording: the tape, and what f and h returned on it.
+#[derive(Debug, Default)]
 struct Recording {
     tape: Tape,
     fx: Vec<Traced>,
     hx: Vec<Traced>,
+    /// Buffers for the traces of x, f(x) and h(x).
+    states: Vec<Trace>,
+    ft: Vec<Trace>,
+    ht: Vec<Trace>,
 }
 
-/// Records f and h at `x` on `tape` (see [`record`]); gives the tape back on failure.
-fn record_point(
-    f: &impl SmoothMap,
-    h: &impl SmoothMap,
-    x: &[f64],
-    tape: Tape,
-) -> Result<Recording, Tape> {
-    let (n, p) = (x.len(), h.dim_out());
-    let (tape, (fx, hx)) = record(tape, x, |x| {
-        let mut fx = vec![Trace::zero(); n];
-        f.eval(x, &mut fx);
-        let mut hx = vec![Trace::zero(); p];
-        h.eval(x, &mut hx);
-        let traced = |v: Vec<Trace>| v.into_iter().map(Trace::traced).collect::<Vec<_>>();
-        (traced(fx), traced(hx))
-    })?;
-    Ok(Recording { tape, fx, hx })
+impl Recording {
+    /// Records f and h at `x` (see [`record`]); `false` if the recording cannot be used.
+    fn record(&mut self, f: &impl SmoothMap, h: &impl SmoothMap, x: &[f64]) -> bool {
+        let Self {
+            tape,
+            fx,
+            hx,
+            states,
+            ft,
+            ht,
+        } = self;
+        ft.clear();
+        ft.resize(x.len(), Trace::zero());
+        ht.clear();
+        ht.resize(h.dim_out(), Trace::zero());
+        let ok = record(tape, states, x, |x| {
+            f.eval(x, ft);
+            h.eval(x, ht);
+        });
+        fx.clear();
+        fx.extend(ft.iter().map(|t| t.traced()));
+        hx.clear();
+        hx.extend(ht.iter().map(|t| t.traced()));
+        ok
+    }
 }
 
 /// Whether two traced results are the same node, or both constants (of any value).
@@ -291,50 +304,53 @@ fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>
     }
 }
 
-/// Records the `L` points `xs` and sweeps them together; `false` (and nothing written) when a
-/// recording fails or the tapes differ (the model branched differently).
+/// Records the `L` points `xs` and sweeps them together, writing each point's L_f^k h to its
+/// block of `out` and its drift f(x) (the primal values of the recording, exactly the `f64`
+/// evaluation) to its block of `drift`; `false` (and nothing written) when a recording fails
+/// or the tapes differ (the model branched differently).
 fn sweep_points<const L: usize>(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
     xs: [&[f64]; L],
     order: usize,
     out: &mut [f64],
+    drift: &mut [f64],
 ) -> bool {
     let Some(mut buffers) =
         BUFFERS.with(|b| b.try_borrow_mut().ok().map(|mut b| std::mem::take(&mut *b)))
     else {
         return false;
     };
-    let mut recs: Vec<Recording> = Vec::with_capacity(L);
+    let at = buffers.recs.len().saturating_sub(L);
+    let mut recs = buffers.recs.split_off(at);
+    recs.resize_with(L, Recording::default);
     let mut ok = true;
-    for x in xs {
-        let tape = buffers.tapes.pop().unwrap_or_default();
-        match record_point(f, h, x, tape) {
-            Ok(rec) => {
-                if recs.first().is_some_and(|first| !same_shape(first, &rec)) {
-                    ok = false;
-                }
-                recs.push(rec);
-            }
-            Err(tape) => {
-                buffers.tapes.push(tape);
-                ok = false;
-            }
-        }
+    for (l, x) in xs.into_iter().enumerate() {
+        ok = recs[l].record(f, h, x) && (l == 0 || same_shape(&recs[0], &recs[l]));
         if !ok {
             break;
         }
     }
     if ok {
         sweep::<L>(&recs, order, &mut buffers.coeffs, out);
+        let n = recs[0].fx.len();
+        for (rec, d) in recs.iter().zip(drift.chunks_mut(n)) {
+            for (v, &t) in d.iter_mut().zip(&rec.fx) {
+                *v = match t {
+                    Traced::Node(m) => rec.tape.nodes[m as usize].1,
+                    Traced::Const(c) => c,
+                };
+            }
+        }
     }
-    buffers.tapes.extend(recs.into_iter().map(|r| r.tape));
+    buffers.recs.append(&mut recs);
     BUFFERS.with(|b| *b.borrow_mut() = buffers);
     ok
 }
 
 /// L_f^k h(x₀) for k = 0..=order, row-major `[k][i]` (length (order+1)·p), by one Taylor
-/// sweep over the tape of f and h recorded at x₀ (see the module notes).
+/// sweep over the tape of f and h recorded at x₀ (see the module notes); f(x₀) goes to
+/// `drift`.
 ///
 /// The caller guarantees `f: ℝⁿ → ℝⁿ`, `h: ℝⁿ → ℝᵖ` and `x0.len() == n`. Returns `None` when
 /// the tape cannot be used — the model calls a function without a tape rule (the spherical
@@ -345,13 +361,14 @@ pub(crate) fn lie_series_swept(
     h: &impl SmoothMap,
     x0: &[f64],
     order: usize,
+    drift: &mut [f64],
 ) -> Option<Vec<f64>> {
     let mut out = vec![0.0; (order + 1) * h.dim_out()];
-    sweep_points::<1>(f, h, [x0], order, &mut out).then_some(out)
+    sweep_points::<1>(f, h, [x0], order, &mut out, drift).then_some(out)
 }
 
 /// [`lie_series_swept`] at [`LANES`] points at once, into `out` (`(order + 1)·p` values per
-/// point, point by point). The points are recorded one by one; if their tapes have the same
+/// point, point by point) and `drift` (n values per point). The points are recorded one by one; if their tapes have the same
 /// operations (the model took the same branches), one sweep computes all of them, with the
 /// same operations in the same order per point as [`lie_series_swept`] (so the results are
 /// the same bit for bit). Returns `false`, with nothing written, otherwise.
@@ -361,6 +378,7 @@ pub(crate) fn lie_series_swept_batch(
     xs: [&[f64]; LANES],
     order: usize,
     out: &mut [f64],
+    drift: &mut [f64],
 ) -> bool {
-    sweep_points::<LANES>(f, h, xs, order, out)
+    sweep_points::<LANES>(f, h, xs, order, out, drift)
 }

@@ -27,7 +27,10 @@ use num_dual::Dual;
 use num_traits::Zero;
 
 use crate::bracket::seed;
-use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
+use crate::map::{
+    self, check_drift_on, check_field_and_map, check_finite, check_point, check_value_at,
+    vector_field_dim,
+};
 use crate::{Jet, LieError, Result, Scalar, SmoothMap};
 
 /// The largest order of the Taylor path (jets hold up to 32 coefficients).
@@ -260,14 +263,26 @@ pub fn lie_derivatives(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    check_drift_on(f, h, x)?;
+    let n = check_field_and_map(f, h, "the drift")?;
+    check_point(x, n)?;
     check_order(order)?;
+    let mut drift = vec![0.0; n];
     let swept = if order >= SWEEP_MIN_ORDER {
-        crate::sweep::lie_series_swept(f, h, x, order)
+        crate::sweep::lie_series_swept(f, h, x, order, &mut drift)
     } else {
         None
     };
-    let values = swept.unwrap_or_else(|| lie_series(f, h, x, order));
+    let values = match swept {
+        // The recording evaluated f at x on f64: its values are the drift's check.
+        Some(values) => {
+            check_finite(&drift, "drift", x)?;
+            values
+        }
+        None => {
+            check_value_at(f, x, "drift")?;
+            lie_series(f, h, x, order)
+        }
+    };
     check_finite(&values, "Lie derivative (Taylor path)", x)?;
     Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
 }
@@ -281,8 +296,8 @@ pub fn lie_derivatives(
 /// same operations (the model took the same branches at its points) is swept once, with the
 /// coefficient rules running on four lanes, which amortises the per-operation cost of the
 /// sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
-/// Every point is checked as [`lie_derivatives`] checks it (length n, finite, finite drift),
-/// and so is every result.
+/// Every point is checked as [`lie_derivatives`] checks it (length n and finite coordinates,
+/// all points first; then, point by point, a finite drift and finite results).
 pub fn lie_derivatives_batch(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
@@ -301,17 +316,19 @@ pub fn lie_derivatives_batch(
     }
     let mut out = vec![0.0; points.len() / n * width];
     for x in points.chunks(n) {
-        check_drift_on(f, h, x)?;
+        check_point(x, n)?;
     }
     const L: usize = crate::sweep::LANES;
+    let mut drift = [0.0; L].repeat(n);
     let mut groups = points.chunks_exact(n * L);
     let mut blocks = out.chunks_exact_mut(width * L);
     for (xs, block) in groups.by_ref().zip(blocks.by_ref()) {
         let lanes: [&[f64]; L] = std::array::from_fn(|l| &xs[l * n..(l + 1) * n]);
         let swept = order >= SWEEP_MIN_ORDER
-            && crate::sweep::lie_series_swept_batch(f, h, lanes, order, block);
+            && crate::sweep::lie_series_swept_batch(f, h, lanes, order, block, &mut drift);
         if swept {
-            for (x, values) in xs.chunks(n).zip(block.chunks(width)) {
+            for ((x, values), fx) in xs.chunks(n).zip(block.chunks(width)).zip(drift.chunks(n)) {
+                check_finite(fx, "drift", x)?;
                 check_finite(values, "Lie derivative (Taylor path)", x)?;
             }
         } else {

@@ -97,40 +97,39 @@ impl Drop for RecordingGuard {
 }
 
 /// Records `body` on fresh traces of the states `x` (nodes 0..n are the states, [`Op::Var`])
-/// and returns the tape with the body's result. `tape` is a cleared tape whose buffers are
-/// reused. Returns `None` (and gives `tape` back untouched) if a recording is already in
-/// progress on this thread — a model that calls the engine on `f64` inside its own `eval` —
-/// or if the body used an operation without a rule.
-pub(crate) fn record<R>(
-    mut tape: Tape,
+/// into `tape`, whose buffers are reused (`states` is a buffer for the traces of x). Returns
+/// `false` if a recording is already in progress on this thread — a model that calls the
+/// engine on `f64` inside its own `eval` — (then `body` is not run) or if the body used an
+/// operation without a rule.
+pub(crate) fn record(
+    tape: &mut Tape,
+    states: &mut Vec<Trace>,
     x: &[f64],
-    body: impl FnOnce(&[Trace]) -> R,
-) -> std::result::Result<(Tape, R), Tape> {
+    body: impl FnOnce(&[Trace]),
+) -> bool {
     if RECORDING.with(|r| r.replace(true)) {
-        return Err(tape);
+        return false;
     }
     let _guard = RecordingGuard;
     tape.nodes.clear();
     tape.unsupported = false;
-    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut tape));
-    let states: Vec<Trace> = x
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| Trace::push(Op::Var(i), v))
-        .collect();
-    let result = body(&states);
-    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), &mut tape));
-    if tape.unsupported {
-        Err(tape)
-    } else {
-        Ok((tape, result))
-    }
+    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
+    states.clear();
+    states.extend(
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| Trace::push(Op::Var(i), v)),
+    );
+    body(states);
+    TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
+    !tape.unsupported
 }
 
 /// A recorded number: its primal value and the tape node that computed it.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Trace {
-    val: f64,
+    /// The primal value.
+    pub(crate) val: f64,
     node: u32,
 }
 

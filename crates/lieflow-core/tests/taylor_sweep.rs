@@ -283,3 +283,34 @@ fn batches_equal_single_points_bit_for_bit() {
     assert!(lie_derivatives_batch(&f, &h, &bad, 3).is_err());
     assert!(lie_derivatives_batch(&f, &h, &[], 3).unwrap().is_empty());
 }
+
+/// ẋ = 1/x, not finite at 0.
+struct Reciprocal;
+impl Eval for Reciprocal {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[0].recip();
+    }
+}
+
+#[test]
+fn a_drift_that_is_not_finite_is_reported() {
+    use lieflow_core::LieError;
+    use lieflow_core::taylor::lie_derivatives_batch;
+    let (f, h) = (map(1, 1, Reciprocal), map(1, 1, Identity));
+    for order in [1, 3, 7] {
+        match lie_derivatives(&f, &h, &[0.0], order) {
+            Err(LieError::NonFinite { quantity, .. }) => assert_eq!(quantity, "drift"),
+            other => panic!("order {order}: {other:?}"),
+        }
+        let points = [0.5, 1.0, 0.0, 2.0, 1.5];
+        match lie_derivatives_batch(&f, &h, &points, order) {
+            Err(LieError::NonFinite { quantity, point }) => {
+                assert_eq!((quantity, point), ("drift", vec![0.0]));
+            }
+            other => panic!("order {order}: {other:?}"),
+        }
+    }
+    // ẋ = 1/x: L_f x = 1/x, L_f² x = −1/x³, L_f³ x = 3/x⁵.
+    let t = lie_derivatives(&f, &h, &[2.0], 3).unwrap();
+    assert_eq!((t[(1, 0)], t[(2, 0)], t[(3, 0)]), (0.5, -0.125, 3.0 / 32.0));
+}
