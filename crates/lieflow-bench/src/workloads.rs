@@ -7,7 +7,7 @@
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
     ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
-    ad_sequence, eval_at, lie_derivatives_batch, mixed_lie_derivatives,
+    ad_sequence, eval_at, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
 };
 use nalgebra::DMatrix;
 
@@ -50,20 +50,28 @@ fn per_point<'a>(
 }
 
 /// A [`PointFn`] computing L_f^0..order h of `system` at all its points with one
-/// [`lie_derivatives_batch`] call, and keeping of each point's table the entries `select`
-/// copies into that point's `width` results.
+/// [`lie_derivatives_batch`] call (one point, as in the latency, through the single-point
+/// [`lie_derivatives`]), and keeping of each point's table the entries `select` copies into
+/// that point's `width` results (`select` reads entry (k, i) of the table through its first
+/// argument).
 fn lie_batch<'a, Sys: ControlAffine + Sync>(
     system: &'a Sys,
     order: usize,
     path: Path,
     width: usize,
-    select: impl Fn(&[f64], &mut [f64]) + Sync + Send + 'a,
+    select: impl Fn(&dyn Fn(usize, usize) -> f64, &mut [f64]) + Sync + Send + 'a,
 ) -> PointFn<'a> {
-    let table = (order + 1) * system.signature().p();
+    let (n, p) = (system.signature().n(), system.signature().p());
+    let table = (order + 1) * p;
     Box::new(move |xs, out| {
+        if xs.len() == n {
+            let single = lie_derivatives(system, xs, order, path)?;
+            select(&|k, i| single[(k, i)], out);
+            return Ok(());
+        }
         let all = lie_derivatives_batch(system, xs, order, path)?;
         for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
-            select(t, o);
+            select(&|k, i| t[k * p + i], o);
         }
         Ok(())
     })
@@ -81,9 +89,12 @@ pub fn path_key(path: Path) -> &'static str {
 /// model read from a model file; the points of a call go through one
 /// [`lie_derivatives_batch`].
 pub fn w1<Sys: ControlAffine + Sync>(robot: &Sys, path: Path) -> PointFn<'_> {
-    // Rows 1..=8 of the table [k][i] are the layout [k-1][i].
     lie_batch(robot, W1_ORDER, path, 2 * W1_ORDER, |t, o| {
-        o.copy_from_slice(&t[2..])
+        for k in 1..=W1_ORDER {
+            for i in 0..2 {
+                o[(k - 1) * 2 + i] = t(k, i);
+            }
+        }
     })
 }
 
@@ -100,7 +111,8 @@ pub fn f_and_h(robot: &Robot) -> PointFn<'_> {
 /// W1_k: L_f^k h_i for one k, layout `[i]` (2 values), through [`lie_derivatives_batch`].
 pub fn w1_k(robot: &Robot, k: usize, path: Path) -> PointFn<'_> {
     lie_batch(robot, k, path, 2, move |t, o| {
-        o.copy_from_slice(&t[2 * k..2 * k + 2])
+        o[0] = t(k, 0);
+        o[1] = t(k, 1);
     })
 }
 
@@ -210,7 +222,7 @@ pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
 /// W5: L_f^k h of the family member, for one k (1 value), through
 /// [`lie_derivatives_batch`].
 pub fn w5(family: &Family, k: usize, path: Path) -> PointFn<'_> {
-    lie_batch(family, k, path, 1, move |t, o| o[0] = t[k])
+    lie_batch(family, k, path, 1, move |t, o| o[0] = t(k, 0))
 }
 
 /// The key of a robot workload in `lieflow_arrays.json`, e.g. `W1/kin`.

@@ -263,18 +263,29 @@ pub fn lie_derivatives(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
+    let values = checked_lie_series(f, h, x, order)?;
+    Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
+}
+
+/// The values of [`lie_derivatives`], row-major `[k][i]`, with all its checks.
+fn checked_lie_series(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    order: usize,
+) -> Result<Vec<f64>> {
     let n = check_field_and_map(f, h, "the drift")?;
     check_point(x, n)?;
     check_order(order)?;
-    let mut drift = vec![0.0; n];
     let swept = if order >= SWEEP_MIN_ORDER {
-        crate::sweep::lie_series_swept(f, h, x, order, &mut drift)
+        let mut drift = vec![0.0; n];
+        crate::sweep::lie_series_swept(f, h, x, order, &mut drift).map(|v| (v, drift))
     } else {
         None
     };
     let values = match swept {
         // The recording evaluated f at x on f64: its values are the drift's check.
-        Some(values) => {
+        Some((values, drift)) => {
             check_finite(&drift, "drift", x)?;
             values
         }
@@ -284,7 +295,7 @@ pub fn lie_derivatives(
         }
     };
     check_finite(&values, "Lie derivative (Taylor path)", x)?;
-    Ok(DMatrix::from_row_slice(order + 1, h.dim_out(), &values))
+    Ok(values)
 }
 
 /// L_f^k h at many points on the Taylor path: `points` holds N points of ℝⁿ one after the
@@ -333,7 +344,7 @@ pub fn lie_derivatives_batch(
             }
         } else {
             for (x, values) in xs.chunks(n).zip(block.chunks_mut(width)) {
-                values.copy_from_slice(lie_derivatives(f, h, x, order)?.transpose().as_slice());
+                values.copy_from_slice(&checked_lie_series(f, h, x, order)?);
             }
         }
     }
@@ -342,7 +353,7 @@ pub fn lie_derivatives_batch(
         .chunks(n)
         .zip(blocks.into_remainder().chunks_mut(width))
     {
-        values.copy_from_slice(lie_derivatives(f, h, x, order)?.transpose().as_slice());
+        values.copy_from_slice(&checked_lie_series(f, h, x, order)?);
     }
     Ok(out)
 }
