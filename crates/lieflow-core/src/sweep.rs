@@ -333,7 +333,7 @@ fn sweep_points<const L: usize>(
     }
     if ok {
         sweep::<L>(&recs, order, &mut buffers.coeffs, out);
-        let n = recs[0].fx.len();
+        let n = recs[0].fx.len().max(1);
         for (rec, d) in recs.iter().zip(drift.chunks_mut(n)) {
             for (v, &t) in d.iter_mut().zip(&rec.fx) {
                 *v = match t {

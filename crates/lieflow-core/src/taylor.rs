@@ -308,7 +308,8 @@ fn checked_lie_series(
 /// coefficient rules running on four lanes, which amortises the per-operation cost of the
 /// sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
 /// Every point is checked as [`lie_derivatives`] checks it (length n and finite coordinates,
-/// all points first; then, point by point, a finite drift and finite results).
+/// all points first; then, point by point, a finite drift and finite results). A batch needs
+/// n ≥ 1 (with n = 0 the number of points is undefined: an error).
 pub fn lie_derivatives_batch(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
@@ -328,6 +329,13 @@ pub fn lie_derivatives_batch(
     let mut out = vec![0.0; points.len() / n * width];
     for x in points.chunks(n) {
         check_point(x, n)?;
+    }
+    if width == 0 {
+        // No output: only the drift at each point is checked.
+        for x in points.chunks(n) {
+            check_value_at(f, x, "drift")?;
+        }
+        return Ok(out);
     }
     const L: usize = crate::sweep::LANES;
     let mut drift = [0.0; L].repeat(n);

@@ -314,3 +314,26 @@ fn a_drift_that_is_not_finite_is_reported() {
     let t = lie_derivatives(&f, &h, &[2.0], 3).unwrap();
     assert_eq!((t[(1, 0)], t[(2, 0)], t[(3, 0)]), (0.5, -0.125, 3.0 / 32.0));
 }
+
+/// No states: f and h on ℝ⁰.
+struct Nothing;
+impl Eval for Nothing {
+    fn eval<S: Scalar>(&self, _x: &[S], out: &mut [S]) {
+        out.fill(S::from(0.5));
+    }
+}
+
+#[test]
+fn empty_states_and_outputs() {
+    use lieflow_core::taylor::lie_derivatives_batch;
+    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 3).
+    let (f, h) = (map(0, 0, Nothing), map(0, 1, Nothing));
+    let t = lie_derivatives(&f, &h, &[], 4).unwrap();
+    assert_eq!(t.column(0).as_slice(), &[0.5, 0.0, 0.0, 0.0, 0.0]);
+    assert!(lie_derivatives_batch(&f, &h, &[], 4).is_err());
+    // no outputs
+    let (f, h) = (map(1, 1, Square), map(1, 0, Nothing));
+    assert_eq!(lie_derivatives(&f, &h, &[0.3], 5).unwrap().len(), 0);
+    let batch = lie_derivatives_batch(&f, &h, &[0.3; 9], 5).unwrap();
+    assert!(batch.is_empty());
+}
