@@ -503,9 +503,14 @@ fn run_expression(text: &str, rng: &mut SplitMix64) -> Result<Outcome, String> {
     Ok(Outcome::Compiled)
 }
 
+/// The longest input that may become a parent, libFuzzer's default `-max_len`. Without a bound
+/// the parents' lengths drift upwards over millions of generations, and mutating them (a
+/// splice into a `Vec<char>`) comes to dominate the run.
+const MAX_PARENT_BYTES: usize = 4096;
+
 /// Runs `check` on every corpus entry and on `budget` mutants, catching panics. Inputs that
-/// compile (and at times those rejected past the first reader) join the pool of parents: a
-/// poor man's coverage guidance.
+/// compile (and at times those rejected past the first reader), up to [`MAX_PARENT_BYTES`],
+/// join the pool of parents: a poor man's coverage guidance.
 /// Fails with the first offending input.
 fn fuzz(
     corpus: &[String],
@@ -537,7 +542,7 @@ fn fuzz(
                     Outcome::Deep => below(&mut rng, 4) == 0,
                     Outcome::Shallow => false,
                 };
-                if keep {
+                if keep && text.len() <= MAX_PARENT_BYTES {
                     if pool.len() < 4 * corpus.len() + 64 {
                         pool.push(text);
                     } else {
@@ -580,16 +585,18 @@ fn expressions_never_panic_and_evaluate_to_numbers_or_typed_errors() {
 #[ignore = "long fuzz run: cargo test --release -p lieflow-expr --test fuzz_bounded -- --ignored"]
 fn long_fuzz_run() {
     let files = file_corpus();
-    fuzz(&files, QUICK_FILES * LONG_FACTOR, 0x10e6_f11e, |text, _| {
+    let tally = fuzz(&files, QUICK_FILES * LONG_FACTOR, 0x10e6_f11e, |text, _| {
         run_file(text)
     });
+    eprintln!("model files: {tally:?}");
     let expressions = expression_corpus();
-    fuzz(
+    let tally = fuzz(
         &expressions,
         QUICK_EXPRESSIONS * LONG_FACTOR,
         0x10e6_e4a1,
         run_expression,
     );
+    eprintln!("expressions: {tally:?}");
 }
 
 /// Found by this run: an integer power near `i32::MIN` overflowed inside num-dual's `powi` on
