@@ -8,11 +8,11 @@ use crate::{LieError, Result, Scalar, SmoothMap};
 
 /// The Lie bracket of two vector fields on ℝⁿ,
 ///
-/// ```text
-/// [X, Y](x) = ∂Y/∂x (x) · X(x) − ∂X/∂x (x) · Y(x),
+/// ```math
+/// [X, Y](x) = \frac{\partial Y}{\partial x}(x)\, X(x) - \frac{\partial X}{\partial x}(x)\, Y(x),
 /// ```
 ///
-/// so that L\_{\[X,Y\]} h = L_X L_Y h − L_Y L_X h and ad_f g = \[f, g\].
+/// so that $L_{[X, Y]} h = L_X L_Y h - L_Y L_X h$ and $\operatorname{ad}\nolimits_f g = [f, g]$.
 ///
 /// **Sign convention.** This is the convention of Isidori (*Nonlinear Control Systems*, 1995,
 /// §1.2), Nijmeijer & van der Schaft (1990) and of Yun & Yamamoto (1992, §2.1); differential

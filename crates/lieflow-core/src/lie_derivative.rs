@@ -9,8 +9,9 @@ use crate::{Result, Scalar, SmoothMap};
 
 /// The Lie derivative of `function` (h: ℝⁿ → ℝᵖ) along `field` (X: ℝⁿ → ℝⁿ):
 ///
-/// ```text
-/// (L_X h)(x) = ∂h/∂x (x) · X(x) = d/dε h(x + ε X(x)) |_{ε=0}
+/// ```math
+/// (L_X h)(x) = \frac{\partial h}{\partial x}(x)\, X(x)
+///            = \frac{d}{d\varepsilon}\, h\big(x + \varepsilon X(x)\big) \Big|_{\varepsilon = 0}
 /// ```
 ///
 /// computed exactly with one level of [`num_dual::Dual`] on top of the caller's scalar. It is a
