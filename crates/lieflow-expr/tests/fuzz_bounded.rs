@@ -585,18 +585,16 @@ fn expressions_never_panic_and_evaluate_to_numbers_or_typed_errors() {
 #[ignore = "long fuzz run: cargo test --release -p lieflow-expr --test fuzz_bounded -- --ignored"]
 fn long_fuzz_run() {
     let files = file_corpus();
-    let tally = fuzz(&files, QUICK_FILES * LONG_FACTOR, 0x10e6_f11e, |text, _| {
+    fuzz(&files, QUICK_FILES * LONG_FACTOR, 0x10e6_f11e, |text, _| {
         run_file(text)
     });
-    eprintln!("model files: {tally:?}");
     let expressions = expression_corpus();
-    let tally = fuzz(
+    fuzz(
         &expressions,
         QUICK_EXPRESSIONS * LONG_FACTOR,
         0x10e6_e4a1,
         run_expression,
     );
-    eprintln!("expressions: {tally:?}");
 }
 
 /// Found by this run: an integer power near `i32::MIN` overflowed inside num-dual's `powi` on
