@@ -172,7 +172,7 @@ pub fn ideal_closure<F: FieldFamily>(
             continue;
         }
         let mut raised = ranks.clone();
-        let mut grown = spans.clone();
+        let mut grown = Vec::with_capacity(points.len());
         for (i, x) in points.iter().enumerate() {
             if ranks[i].is_none() {
                 continue;
@@ -187,7 +187,7 @@ pub fn ideal_closure<F: FieldFamily>(
             };
             let s = (with_column(&spans[i].0, &v), with_column(&spans[i].1, &t));
             raised[i] = Some(numerical_rank_with_terms(&s.0, &s.1, scales, policy)?.rank);
-            grown[i] = s;
+            grown.push((i, s));
         }
         let usable = raised.iter().flatten().count();
         let votes = raised
@@ -200,7 +200,9 @@ pub fn ideal_closure<F: FieldFamily>(
                 queue.push(LieWord::bracket(w.clone(), candidate.clone()));
             }
             basis.push(candidate);
-            spans = grown;
+            for (i, s) in grown {
+                spans[i] = s;
+            }
             ranks = raised;
         } else {
             // The word is not kept, but a point where it is not finite is skipped all the same:
