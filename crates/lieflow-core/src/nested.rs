@@ -61,11 +61,14 @@ impl<L: Nesting> Nesting for Up<L> {
             return h.eval(x, out);
         }
         // L_f^k h(x) = d/dε L_f^{k-1} h(x + ε f(x)).
-        let mut fx = vec![S::zero(); x.len()];
+        let n = x.len();
+        let mut fx = vec![S::zero(); n];
         f.eval(x, &mut fx);
-        let mut value = vec![Dual::<S>::zero(); out.len()];
-        L::lie(f, h, k - 1, &seed(x, &fx), &mut value);
-        for (o, v) in out.iter_mut().zip(&value) {
+        let mut duals = vec![Dual::<S>::zero(); n + out.len()];
+        let (point, value) = duals.split_at_mut(n);
+        seed_into(point, x, fx);
+        L::lie(f, h, k - 1, point, value);
+        for (o, v) in out.iter_mut().zip(value.iter()) {
             *o = v.eps;
         }
     }
@@ -76,15 +79,17 @@ impl<L: Nesting> Nesting for Up<L> {
         }
         // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g.
         // Y(x) is the real part of Y(x + ε f(x)): one recursive call per level, not two.
+        // `out` holds f(x) until the result overwrites it; one allocation holds the duals.
         let n = x.len();
-        let mut fx = vec![S::zero(); n];
-        f.eval(x, &mut fx);
-        let mut dy_f = vec![Dual::<S>::zero(); n];
-        L::ad(f, g, k - 1, &seed(x, &fx), &mut dy_f);
-        let yx: Vec<S> = dy_f.iter().map(|v| v.re).collect();
-        let mut df_y = vec![Dual::<S>::zero(); n];
-        f.eval(&seed(x, &yx), &mut df_y);
-        for ((o, a), b) in out.iter_mut().zip(&dy_f).zip(&df_y) {
+        f.eval(x, out);
+        let mut duals = vec![Dual::<S>::zero(); 3 * n];
+        let (point, rest) = duals.split_at_mut(n);
+        let (dy_f, df_y) = rest.split_at_mut(n);
+        seed_into(point, x, out.iter().copied());
+        L::ad(f, g, k - 1, point, dy_f);
+        seed_into(point, x, dy_f.iter().map(|v| v.re));
+        f.eval(point, df_y);
+        for ((o, a), b) in out.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
             *o = a.eps - b.eps;
         }
     }
@@ -95,17 +100,26 @@ impl<L: Nesting> Nesting for Up<L> {
             LieWord::Bracket(a, b) => (a, b),
         };
         // [A, B] = DB·A − DA·B; B(x) is the real part of B(x + ε A(x)).
+        // `out` holds A(x) until the result overwrites it; one allocation holds the duals.
         let n = x.len();
-        let mut av = vec![S::zero(); n];
-        L::word(family, a, x, &mut av);
-        let mut db_a = vec![Dual::<S>::zero(); n];
-        L::word(family, b, &seed(x, &av), &mut db_a);
-        let bv: Vec<S> = db_a.iter().map(|v| v.re).collect();
-        let mut da_b = vec![Dual::<S>::zero(); n];
-        L::word(family, a, &seed(x, &bv), &mut da_b);
-        for ((o, p), q) in out.iter_mut().zip(&db_a).zip(&da_b) {
+        L::word(family, a, x, out);
+        let mut duals = vec![Dual::<S>::zero(); 3 * n];
+        let (point, rest) = duals.split_at_mut(n);
+        let (db_a, da_b) = rest.split_at_mut(n);
+        seed_into(point, x, out.iter().copied());
+        L::word(family, b, point, db_a);
+        seed_into(point, x, db_a.iter().map(|v| v.re));
+        L::word(family, a, point, da_b);
+        for ((o, p), q) in out.iter_mut().zip(db_a.iter()).zip(da_b.iter()) {
             *o = p.eps - q.eps;
         }
+    }
+}
+
+/// Writes the dual point x + ε v into `point`.
+fn seed_into<S: Scalar>(point: &mut [Dual<S>], x: &[S], v: impl IntoIterator<Item = S>) {
+    for ((p, &xi), vi) in point.iter_mut().zip(x).zip(v) {
+        *p = Dual::new(xi, vi);
     }
 }
 
