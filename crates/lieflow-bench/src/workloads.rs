@@ -9,7 +9,7 @@ use lieflow_core::{
     ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
     ad_sequence, eval_at, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
 };
-use nalgebra::DMatrix;
+use nalgebra::SMatrix;
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
 
@@ -164,15 +164,19 @@ fn bracket_at(a: &impl SmoothMap, b: &impl SmoothMap, x: &[f64]) -> lieflow_core
     eval_at(&LieBracket::new(a, b)?, x)
 }
 
-/// The descending singular values of the 6 × c matrix with the given columns, and the rank
-/// of §9 (singular values `> 1e-9 · σ_max`).
-fn singular_values(columns: &[Vec<f64>], out: &mut [f64]) -> usize {
-    let matrix = DMatrix::from_fn(6, columns.len(), |i, j| columns[j][i]);
-    let mut sv: Vec<f64> = matrix.singular_values().iter().copied().collect();
-    sv.sort_by(|a, b| b.total_cmp(a));
-    out.copy_from_slice(&sv[..out.len()]);
-    let max = sv.first().copied().unwrap_or(0.0);
-    sv.iter().filter(|&&s| s > RANK_RTOL * max).count()
+/// The singular values `sv` sorted descending into `out`, and the rank of §9 (singular
+/// values `> 1e-9 · σ_max`).
+fn descending_with_rank(sv: &[f64], out: &mut [f64]) -> usize {
+    out.copy_from_slice(sv);
+    out.sort_by(|a, b| b.total_cmp(a));
+    let max = out.first().copied().unwrap_or(0.0);
+    out.iter().filter(|&&s| s > RANK_RTOL * max).count()
+}
+
+/// The 6 × C matrix with the given columns, on the stack (so that its SVD allocates
+/// nothing).
+fn stacked<const C: usize>(columns: &[Vec<f64>]) -> SMatrix<f64, 6, C> {
+    SMatrix::from_fn(|i, j| columns[j][i])
 }
 
 /// W4: D2 = [g1 g2 ad_f g1 ad_f g2] and Maug = [D2 | brackets], their singular values and
@@ -213,8 +217,10 @@ pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
         }
         let (sv, ranks) = out.split_at_mut(10);
         let (sv_d2, sv_aug) = sv.split_at_mut(4);
-        ranks[0] = singular_values(&columns[..4], sv_d2) as f64;
-        ranks[1] = singular_values(&columns, sv_aug) as f64;
+        let d2 = stacked::<4>(&columns[..4]).singular_values();
+        let aug = stacked::<10>(&columns).singular_values();
+        ranks[0] = descending_with_rank(d2.as_slice(), sv_d2) as f64;
+        ranks[1] = descending_with_rank(aug.as_slice(), sv_aug) as f64;
         Ok(())
     }))
 }
