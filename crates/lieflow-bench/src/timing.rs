@@ -25,8 +25,9 @@ pub fn median(mut times: Vec<f64>) -> f64 {
     }
 }
 
-/// Points per task of a parallel batch (a multiple of the engine's four sweep lanes).
+/// Points per task of a parallel batch (a multiple of the engine's sweep lanes).
 const CHUNK: usize = 64;
+const _: () = assert!(CHUNK.is_multiple_of(lieflow_core::taylor::BATCH_LANES));
 
 /// One batch call: computes the quantity at every point into a fresh output array
 /// (`width` values per point), serially (one call with all points) or on the pool's threads

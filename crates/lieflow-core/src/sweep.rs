@@ -24,7 +24,7 @@ use crate::trace::{Op, Tape, Trace, Traced, record};
 
 /// Points swept together by [`lie_series_swept_batch`]: every coefficient rule runs on this
 /// many lanes at once, which the compiler vectorizes.
-pub(crate) const LANES: usize = 4;
+pub(crate) const LANES: usize = 8;
 
 /// The buffers of the sweeps, kept per thread so that a call allocates nothing once warm.
 #[derive(Debug, Default)]

@@ -298,15 +298,20 @@ fn checked_lie_series(
     Ok(values)
 }
 
+/// The points [`lie_derivatives_batch`] sweeps together: every coefficient rule runs on this
+/// many lanes at once (eight: measured 10–17 % faster per point than four on the benchmark's
+/// W1 and W5, and no faster with sixteen; see `docs/performance.md`).
+pub const BATCH_LANES: usize = crate::sweep::LANES;
+
 /// L_f^k h at many points on the Taylor path: `points` holds N points of ℝⁿ one after the
 /// other (length N·n), and block j of the result (length (order+1)·p, row-major `[k][i]`) is
 /// L_f^k hᵢ at point j, k = 0..=order — the values of [`lie_derivatives`] at that point, bit
 /// for bit.
 ///
-/// From order 3 on, the points are recorded in groups of four; a group whose tapes have the
-/// same operations (the model took the same branches at its points) is swept once, with the
-/// coefficient rules running on four lanes, which amortises the per-operation cost of the
-/// sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
+/// From order 3 on, the points are recorded in groups of [`BATCH_LANES`]; a group whose tapes
+/// have the same operations (the model took the same branches at its points) is swept once,
+/// with the coefficient rules running on one lane per point, which amortises the per-operation
+/// cost of the sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
 /// Every point is checked as [`lie_derivatives`] checks it (length n and finite coordinates,
 /// all points first; then, point by point, a finite drift and finite results). A batch needs
 /// n ≥ 1 (with n = 0 the number of points is undefined: an error).
@@ -337,7 +342,7 @@ pub fn lie_derivatives_batch(
         }
         return Ok(out);
     }
-    const L: usize = crate::sweep::LANES;
+    const L: usize = BATCH_LANES;
     let mut drift = [0.0; L].repeat(n);
     let mut groups = points.chunks_exact(n * L);
     let mut blocks = out.chunks_exact_mut(width * L);

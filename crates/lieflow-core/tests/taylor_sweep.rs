@@ -245,16 +245,17 @@ fn low_orders_and_threads_agree() {
 
 #[test]
 fn batches_equal_single_points_bit_for_bit() {
-    use lieflow_core::taylor::lie_derivatives_batch;
+    use lieflow_core::taylor::{BATCH_LANES, lie_derivatives_batch};
     let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
-    // 9 points: two groups of four (the second mixes both sides of the model's branch a > b,
-    // so its tapes differ) and one left over.
-    let points: Vec<f64> = (0..9)
+    // Two groups and one point left over: the first group on one side of the model's branch
+    // a > b (one sweep), the second on both sides (its tapes differ: point by point).
+    let count = 2 * BATCH_LANES + 1;
+    let points: Vec<f64> = (0..count)
         .flat_map(|j| {
             let t = j as f64;
             let b = match j {
-                0..=3 => -0.5,
-                5 => 0.9,
+                j if j < BATCH_LANES => -0.5,
+                j if j == BATCH_LANES + 1 => 0.9,
                 _ => 0.1,
             };
             [0.2 + 0.05 * t, b + 0.01 * t, 0.4 - 0.1 * t]
@@ -263,7 +264,7 @@ fn batches_equal_single_points_bit_for_bit() {
     for order in [0, 2, 3, 8] {
         let batch = lie_derivatives_batch(&f, &h, &points, order).unwrap();
         let width = (order + 1) * 2;
-        assert_eq!(batch.len(), 9 * width);
+        assert_eq!(batch.len(), count * width);
         for (x, block) in points.chunks(3).zip(batch.chunks(width)) {
             let single = lie_derivatives(&f, &h, x, order).unwrap();
             for k in 0..=order {
