@@ -261,9 +261,14 @@ fn coefficient<const L: usize>(
 fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>, out: &mut [f64]) {
     let nodes = recs[0].tape.nodes.len();
     let stride = order + 1;
-    coeffs.clear();
-    coeffs.resize(nodes * stride * L, 0.0);
-    let (c, _) = coeffs.as_chunks_mut::<L>();
+    // No rule reads a coefficient before it is written (coefficient k of a node reads
+    // coefficients ≤ k of earlier nodes and < k of itself and of later nodes), so the buffer
+    // of the last sweep is reused without clearing it.
+    let len = nodes * stride * L;
+    if coeffs.len() < len {
+        coeffs.resize(len, 0.0);
+    }
+    let (c, _) = coeffs[..len].as_chunks_mut::<L>();
     for (l, rec) in recs.iter().enumerate() {
         for (i, &(_, v)) in rec.tape.nodes.iter().enumerate() {
             c[i * stride][l] = v;

@@ -247,13 +247,15 @@ fn check_order(order: usize) -> Result<()> {
 
 /// The lowest order at which [`lie_derivatives`] records the model and sweeps the
 /// coefficients one order at a time instead of running the Picard passes: recording costs
-/// about two evaluations on jets, which the O(K³) → O(K²) saving repays from order 3 on (on
-/// the benchmark's models at orders 1 and 2 the Picard passes were 10–40 % faster).
-const SWEEP_MIN_ORDER: usize = 3;
+/// about two evaluations on jets, which the O(K³) → O(K²) saving repays from order 2 on in a
+/// batch (on the benchmark's models, eight-lane sweeps at order 2 took 0.6–0.7× the time of
+/// the Picard passes, at order 1 0.9–1.04×; for a single point at order 2 the two are within
+/// ±12 %, at order 1 the Picard passes are 15–30 % faster).
+const SWEEP_MIN_ORDER: usize = 2;
 
 /// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x) = k! [h(x(t))]ₖ.
 ///
-/// From order 3 on (`SWEEP_MIN_ORDER`), f and h are recorded once at x and the flow's
+/// From order 2 on (`SWEEP_MIN_ORDER`), f and h are recorded once at x and the flow's
 /// coefficients are swept one order at a time (O(K²) per operation of the model, see
 /// `sweep.rs`); lower orders, and models using a function without a tape rule (the spherical
 /// Bessel functions), take the Picard passes of [`lie_series`].
@@ -308,7 +310,7 @@ pub const BATCH_LANES: usize = crate::sweep::LANES;
 /// L_f^k hᵢ at point j, k = 0..=order — the values of [`lie_derivatives`] at that point, bit
 /// for bit.
 ///
-/// From order 3 on, the points are recorded in groups of [`BATCH_LANES`]; a group whose tapes
+/// From order 2 on, the points are recorded in groups of [`BATCH_LANES`]; a group whose tapes
 /// have the same operations (the model took the same branches at its points) is swept once,
 /// with the coefficient rules running on one lane per point, which amortises the per-operation
 /// cost of the sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].

@@ -1,4 +1,4 @@
-//! The coefficient-at-a-time sweep behind `taylor::lie_derivatives` (orders ≥ 3) against
+//! The coefficient-at-a-time sweep behind `taylor::lie_derivatives` (orders ≥ 2) against
 //! closed forms and against the Picard passes of `taylor::lie_series`.
 
 use lieflow_core::taylor::{lie_derivatives, lie_series};
@@ -131,7 +131,7 @@ fn factorial(k: usize) -> f64 {
 fn square_matches_the_closed_form() {
     let (f, h) = (map(1, 1, Square), map(1, 1, Identity));
     for &x0 in &[0.3, -0.7, 1.1] {
-        for order in [3, 8, 16, 31] {
+        for order in [2, 3, 8, 16, 31] {
             let table = lie_derivatives(&f, &h, &[x0], order).unwrap();
             for k in 0..=order {
                 let want = factorial(k) * x0.powi(k as i32 + 1);
@@ -163,7 +163,7 @@ fn rotation_cycles() {
 fn every_operation_agrees_with_the_picard_passes() {
     let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
     for x in [[0.3, -0.2, 0.5], [-0.6, 0.4, -1.1], [0.1, 0.8, 0.05]] {
-        for order in [3, 6, 11, 15] {
+        for order in [2, 3, 6, 11, 15] {
             let swept = lie_derivatives(&f, &h, &x, order).unwrap();
             let picard = lie_series(&f, &h, &x, order);
             for k in 0..=order {
@@ -327,7 +327,7 @@ impl Eval for Nothing {
 #[test]
 fn empty_states_and_outputs() {
     use lieflow_core::taylor::lie_derivatives_batch;
-    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 3).
+    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 2).
     let (f, h) = (map(0, 0, Nothing), map(0, 1, Nothing));
     let t = lie_derivatives(&f, &h, &[], 4).unwrap();
     assert_eq!(t.column(0).as_slice(), &[0.5, 0.0, 0.0, 0.0, 0.0]);
