@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::map::check_point;
+use crate::map::{check_point, check_value_at};
 use crate::{ControlAffine, Drift, InputField, Output, Result, Scalar, SmoothMap};
 use crate::{nested, taylor};
 
@@ -77,13 +77,18 @@ pub fn mixed_lie_derivatives<Sys: ControlAffine>(
     check_point(x, signature.n())?;
     path.check_order(order)?;
     let (f, h) = (Drift(system), Output(system));
+    if path == Path::Nested {
+        // One check of the drift for all m input fields.
+        check_value_at(&f, x, "drift")?;
+    }
     let mut tables = vec![DMatrix::zeros(p, m); order + 1];
+    let mut column = DMatrix::zeros(order + 1, p);
     for j in 0..m {
         let g = InputField::new(system, j)?;
-        let column = match path {
-            Path::Taylor => taylor::mixed_lie_derivatives(&f, &g, &h, x, order)?,
-            Path::Nested => nested::mixed_lie_derivatives_nested(&f, &g, &h, x, order)?,
-        };
+        match path {
+            Path::Taylor => column = taylor::mixed_lie_derivatives(&f, &g, &h, x, order)?,
+            Path::Nested => nested::mixed_series_into(&f, &g, &h, x, &mut column)?,
+        }
         for (k, table) in tables.iter_mut().enumerate() {
             for i in 0..p {
                 table[(i, j)] = column[(k, i)];

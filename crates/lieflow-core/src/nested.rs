@@ -13,7 +13,6 @@ use nalgebra::DMatrix;
 use num_dual::Dual;
 use num_traits::Zero;
 
-use crate::bracket::seed;
 use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
 use crate::{FieldFamily, LieWord, Result, Scalar, SmoothMap};
 
@@ -155,23 +154,39 @@ pub fn mixed_lie_derivatives_nested(
     x: &[f64],
     order: usize,
 ) -> Result<DMatrix<f64>> {
-    let n = check_drift_on(f, h, x)?;
+    check_drift_on(f, h, x)?;
     check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
-    let p = h.dim_out();
+    let mut table = DMatrix::zeros(order + 1, h.dim_out());
+    mixed_series_into(f, g, h, x, &mut table)?;
+    Ok(table)
+}
+
+/// Fills row k of `table` ((order + 1) × p) with L_g L_f^k h(x), k = 0..=order, checking g(x)
+/// and the results. The caller has checked the dimensions, the order, x and f(x) (so a
+/// system's m input fields share one check of the drift).
+pub(crate) fn mixed_series_into(
+    f: &impl SmoothMap,
+    g: &impl SmoothMap,
+    h: &impl SmoothMap,
+    x: &[f64],
+    table: &mut DMatrix<f64>,
+) -> Result<()> {
+    let (n, p) = (x.len(), h.dim_out());
     let mut gx = vec![0.0; n];
     g.eval(x, &mut gx);
     check_finite(&gx, "input field", x)?;
-    let seeded = seed(x, &gx);
-    let mut table = DMatrix::zeros(order + 1, p);
-    let mut value = vec![Dual::<f64>::zero(); p];
-    for k in 0..=order {
-        MaxNesting::lie(f, h, k, &seeded, &mut value);
-        let row: Vec<f64> = value.iter().map(|v| v.eps).collect();
-        check_finite(&row, "mixed Lie derivative (nested path)", x)?;
-        table.row_mut(k).copy_from_slice(&row);
+    // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and one row of duals, one allocation.
+    let mut duals = vec![Dual::<f64>::zero(); n + p];
+    let (seeded, value) = duals.split_at_mut(n);
+    seed_into(seeded, x, gx);
+    for k in 0..table.nrows() {
+        MaxNesting::lie(f, h, k, seeded, value);
+        for (i, v) in value.iter().enumerate() {
+            table[(k, i)] = v.eps;
+        }
     }
-    Ok(table)
+    check_finite(table.as_slice(), "mixed Lie derivative (nested path)", x)
 }
 
 /// ad_f^k g(x) for k = 0..=order by nested duals; column k is ad_f^k g(x).
