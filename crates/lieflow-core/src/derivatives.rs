@@ -82,6 +82,7 @@ pub fn mixed_lie_derivatives<Sys: ControlAffine>(
         check_value_at(&f, x, "drift")?;
     }
     let mut tables = vec![DMatrix::zeros(p, m); order + 1];
+    // Row k, column i: L_gⱼ L_f^k hᵢ(x) of the current input j.
     let mut column = DMatrix::zeros(order + 1, p);
     for j in 0..m {
         let g = InputField::new(system, j)?;

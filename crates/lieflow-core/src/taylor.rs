@@ -313,7 +313,8 @@ pub const BATCH_LANES: usize = crate::sweep::LANES;
 /// From order 2 on, the points are recorded in groups of [`BATCH_LANES`]; a group whose tapes
 /// have the same operations (the model took the same branches at its points) is swept once,
 /// with the coefficient rules running on one lane per point, which amortises the per-operation
-/// cost of the sweep. Other groups and the remaining points go one by one through [`lie_derivatives`].
+/// cost of the sweep. Other groups and the remaining points go one by one through
+/// [`lie_derivatives`].
 /// Every point is checked as [`lie_derivatives`] checks it (length n and finite coordinates,
 /// all points first; then, point by point, a finite drift and finite results). A batch needs
 /// n ≥ 1 (with n = 0 the number of points is undefined: an error).
