@@ -21,9 +21,10 @@ pub const NESTED_MAX_ORDER: usize = 8;
 
 /// A static number of dual levels, able to evaluate derivatives of any runtime order up to it.
 pub(crate) trait Nesting {
-    /// L_f^k h(x), `k <= levels`.
+    /// L_f^j h(x) for j = 0..=k into `out` ((k + 1)·p values, row-major `[j][i]`),
+    /// `k <= levels`.
     fn lie<S: Scalar, F: SmoothMap, H: SmoothMap>(f: &F, h: &H, k: usize, x: &[S], out: &mut [S]);
-    /// ad_f^k g(x), `k <= levels`.
+    /// ad_f^j g(x) for j = 0..=k into `out` ((k + 1)·n values, `[j][i]`), `k <= levels`.
     fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(f: &F, g: &G, k: usize, x: &[S], out: &mut [S]);
     /// The value of a Lie word of depth `<= levels`.
     fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]);
@@ -59,15 +60,21 @@ impl<L: Nesting> Nesting for Up<L> {
         if k == 0 {
             return h.eval(x, out);
         }
-        // L_f^k h(x) = d/dε L_f^{k-1} h(x + ε f(x)).
-        let n = x.len();
+        // L_f^j h(x + ε f(x)) = L_f^j h(x) + ε L_f^{j+1} h(x) for j < k: the real parts of the
+        // lowest order and the dual parts of all give every order up to k in one call, at the
+        // cost of order k alone.
+        let (n, p) = (x.len(), out.len() / (k + 1));
         let mut fx = vec![S::zero(); n];
         f.eval(x, &mut fx);
-        let mut duals = vec![Dual::<S>::zero(); n + out.len()];
-        let (point, value) = duals.split_at_mut(n);
+        let mut duals = vec![Dual::<S>::zero(); n + k * p];
+        let (point, values) = duals.split_at_mut(n);
         seed_into(point, x, fx);
-        L::lie(f, h, k - 1, point, value);
-        for (o, v) in out.iter_mut().zip(value.iter()) {
+        L::lie(f, h, k - 1, point, values);
+        let (lowest, higher) = out.split_at_mut(p);
+        for (o, v) in lowest.iter_mut().zip(values.iter()) {
+            *o = v.re;
+        }
+        for (o, v) in higher.iter_mut().zip(values.iter()) {
             *o = v.eps;
         }
     }
@@ -76,19 +83,25 @@ impl<L: Nesting> Nesting for Up<L> {
         if k == 0 {
             return g.eval(x, out);
         }
-        // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g.
-        // Y(x) is the real part of Y(x + ε f(x)): one recursive call per level, not two.
-        // `out` holds f(x) until the result overwrites it; one allocation holds the duals.
+        // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g. The orders below k are the
+        // real parts of ad_f^j g(x + ε f(x)), j < k, which also give DY·f: one recursive call
+        // per level, for all orders at once. The top block of `out` holds f(x) until the
+        // result overwrites it; one allocation holds the duals.
         let n = x.len();
-        f.eval(x, out);
-        let mut duals = vec![Dual::<S>::zero(); 3 * n];
+        let (lower, top) = out.split_at_mut(k * n);
+        f.eval(x, top);
+        let mut duals = vec![Dual::<S>::zero(); (k + 2) * n];
         let (point, rest) = duals.split_at_mut(n);
-        let (dy_f, df_y) = rest.split_at_mut(n);
-        seed_into(point, x, out.iter().copied());
-        L::ad(f, g, k - 1, point, dy_f);
+        let (along_f, df_y) = rest.split_at_mut(k * n);
+        seed_into(point, x, top.iter().copied());
+        L::ad(f, g, k - 1, point, along_f);
+        for (o, v) in lower.iter_mut().zip(along_f.iter()) {
+            *o = v.re;
+        }
+        let dy_f = &along_f[(k - 1) * n..];
         seed_into(point, x, dy_f.iter().map(|v| v.re));
         f.eval(point, df_y);
-        for ((o, a), b) in out.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
+        for ((o, a), b) in top.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
             *o = a.eps - b.eps;
         }
     }
@@ -136,14 +149,10 @@ pub fn lie_derivatives_nested(
     check_drift_on(f, h, x)?;
     check_order(order)?;
     let p = h.dim_out();
-    let mut table = DMatrix::zeros(order + 1, p);
-    let mut row = vec![0.0; p];
-    for k in 0..=order {
-        MaxNesting::lie(f, h, k, x, &mut row);
-        check_finite(&row, "Lie derivative (nested path)", x)?;
-        table.row_mut(k).copy_from_slice(&row);
-    }
-    Ok(table)
+    let mut values = vec![0.0; (order + 1) * p];
+    MaxNesting::lie(f, h, order, x, &mut values);
+    check_finite(&values, "Lie derivative (nested path)", x)?;
+    Ok(DMatrix::from_row_slice(order + 1, p, &values))
 }
 
 /// L_g L_f^k h(x) for k = 0..=order by nested duals; row k, column i is L_g L_f^k hᵢ(x).
@@ -176,13 +185,15 @@ pub(crate) fn mixed_series_into(
     let mut gx = vec![0.0; n];
     g.eval(x, &mut gx);
     check_finite(&gx, "input field", x)?;
-    // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and one row of duals, one allocation.
-    let mut duals = vec![Dual::<f64>::zero(); n + p];
-    let (seeded, value) = duals.split_at_mut(n);
+    // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and the duals of every order, one
+    // allocation, one call.
+    let order = table.nrows().saturating_sub(1);
+    let mut duals = vec![Dual::<f64>::zero(); n + (order + 1) * p];
+    let (seeded, values) = duals.split_at_mut(n);
     seed_into(seeded, x, gx);
-    for k in 0..table.nrows() {
-        MaxNesting::lie(f, h, k, seeded, value);
-        for (i, v) in value.iter().enumerate() {
+    MaxNesting::lie(f, h, order, seeded, values);
+    for (k, row) in values.chunks(p.max(1)).enumerate() {
+        for (i, v) in row.iter().enumerate() {
             table[(k, i)] = v.eps;
         }
     }
@@ -199,12 +210,9 @@ pub fn ad_nested(
     let n = check_drift_on(f, g, x)?;
     vector_field_dim(g, "the bracketed field")?;
     check_order(order)?;
-    let mut table = DMatrix::zeros(n, order + 1);
-    let mut column = vec![0.0; n];
-    for k in 0..=order {
-        MaxNesting::ad(f, g, k, x, &mut column);
-        check_finite(&column, "ad_f^k g (nested path)", x)?;
-        table.column_mut(k).copy_from_slice(&column);
-    }
-    Ok(table)
+    // Column k of an n × (order + 1) matrix is block k of the series, [k][i].
+    let mut series = vec![0.0; (order + 1) * n];
+    MaxNesting::ad(f, g, order, x, &mut series);
+    check_finite(&series, "ad_f^k g (nested path)", x)?;
+    Ok(DMatrix::from_column_slice(n, order + 1, &series))
 }
