@@ -89,6 +89,7 @@ pub mod nested;
 mod orthogonal;
 mod rescaled;
 mod scalar;
+mod scratch;
 mod sweep;
 mod system;
 pub mod taylor;

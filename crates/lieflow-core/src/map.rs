@@ -1,5 +1,6 @@
 //! Smooth maps and vector fields: the objects every operation of the engine takes.
 
+use crate::scratch::with_zeros;
 use crate::{LieError, Result, Scalar};
 
 /// A smooth map φ: ℝⁿ → ℝᵖ whose evaluation is generic over the [`Scalar`] type.
@@ -83,9 +84,10 @@ pub(crate) fn check_value_at(
     x: &[f64],
     quantity: &'static str,
 ) -> Result<()> {
-    let mut value = vec![0.0; field.dim_out()];
-    field.eval(x, &mut value);
-    check_finite(&value, quantity, x)
+    with_zeros(field.dim_out(), |value: &mut [f64]| {
+        field.eval(x, value);
+        check_finite(value, quantity, x)
+    })
 }
 
 /// Checks `order <= max` for the engine path `path`.

@@ -11,9 +11,9 @@ use std::marker::PhantomData;
 
 use nalgebra::DMatrix;
 use num_dual::Dual;
-use num_traits::Zero;
 
 use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
+use crate::scratch::with_zeros;
 use crate::{FieldFamily, LieWord, Result, Scalar, SmoothMap};
 
 /// The largest order of the nested-dual path (k levels for L_f^k h and ad_f^k g).
@@ -64,19 +64,21 @@ impl<L: Nesting> Nesting for Up<L> {
         // lowest order and the dual parts of all give every order up to k in one call, at the
         // cost of order k alone.
         let (n, p) = (x.len(), out.len() / (k + 1));
-        let mut fx = vec![S::zero(); n];
-        f.eval(x, &mut fx);
-        let mut duals = vec![Dual::<S>::zero(); n + k * p];
-        let (point, values) = duals.split_at_mut(n);
-        seed_into(point, x, fx);
-        L::lie(f, h, k - 1, point, values);
-        let (lowest, higher) = out.split_at_mut(p);
-        for (o, v) in lowest.iter_mut().zip(values.iter()) {
-            *o = v.re;
-        }
-        for (o, v) in higher.iter_mut().zip(values.iter()) {
-            *o = v.eps;
-        }
+        with_zeros(n, |fx: &mut [S]| {
+            f.eval(x, fx);
+            with_zeros(n + k * p, |duals: &mut [Dual<S>]| {
+                let (point, values) = duals.split_at_mut(n);
+                seed_into(point, x, fx.iter().copied());
+                L::lie(f, h, k - 1, point, values);
+                let (lowest, higher) = out.split_at_mut(p);
+                for (o, v) in lowest.iter_mut().zip(values.iter()) {
+                    *o = v.re;
+                }
+                for (o, v) in higher.iter_mut().zip(values.iter()) {
+                    *o = v.eps;
+                }
+            });
+        });
     }
 
     fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(f: &F, g: &G, k: usize, x: &[S], out: &mut [S]) {
@@ -90,20 +92,21 @@ impl<L: Nesting> Nesting for Up<L> {
         let n = x.len();
         let (lower, top) = out.split_at_mut(k * n);
         f.eval(x, top);
-        let mut duals = vec![Dual::<S>::zero(); (k + 2) * n];
-        let (point, rest) = duals.split_at_mut(n);
-        let (along_f, df_y) = rest.split_at_mut(k * n);
-        seed_into(point, x, top.iter().copied());
-        L::ad(f, g, k - 1, point, along_f);
-        for (o, v) in lower.iter_mut().zip(along_f.iter()) {
-            *o = v.re;
-        }
-        let dy_f = &along_f[(k - 1) * n..];
-        seed_into(point, x, dy_f.iter().map(|v| v.re));
-        f.eval(point, df_y);
-        for ((o, a), b) in top.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
-            *o = a.eps - b.eps;
-        }
+        with_zeros((k + 2) * n, |duals: &mut [Dual<S>]| {
+            let (point, rest) = duals.split_at_mut(n);
+            let (along_f, df_y) = rest.split_at_mut(k * n);
+            seed_into(point, x, top.iter().copied());
+            L::ad(f, g, k - 1, point, along_f);
+            for (o, v) in lower.iter_mut().zip(along_f.iter()) {
+                *o = v.re;
+            }
+            let dy_f = &along_f[(k - 1) * n..];
+            seed_into(point, x, dy_f.iter().map(|v| v.re));
+            f.eval(point, df_y);
+            for ((o, a), b) in top.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
+                *o = a.eps - b.eps;
+            }
+        });
     }
 
     fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]) {
@@ -115,16 +118,17 @@ impl<L: Nesting> Nesting for Up<L> {
         // `out` holds A(x) until the result overwrites it; one allocation holds the duals.
         let n = x.len();
         L::word(family, a, x, out);
-        let mut duals = vec![Dual::<S>::zero(); 3 * n];
-        let (point, rest) = duals.split_at_mut(n);
-        let (db_a, da_b) = rest.split_at_mut(n);
-        seed_into(point, x, out.iter().copied());
-        L::word(family, b, point, db_a);
-        seed_into(point, x, db_a.iter().map(|v| v.re));
-        L::word(family, a, point, da_b);
-        for ((o, p), q) in out.iter_mut().zip(db_a.iter()).zip(da_b.iter()) {
-            *o = p.eps - q.eps;
-        }
+        with_zeros(3 * n, |duals: &mut [Dual<S>]| {
+            let (point, rest) = duals.split_at_mut(n);
+            let (db_a, da_b) = rest.split_at_mut(n);
+            seed_into(point, x, out.iter().copied());
+            L::word(family, b, point, db_a);
+            seed_into(point, x, db_a.iter().map(|v| v.re));
+            L::word(family, a, point, da_b);
+            for ((o, p), q) in out.iter_mut().zip(db_a.iter()).zip(da_b.iter()) {
+                *o = p.eps - q.eps;
+            }
+        });
     }
 }
 
@@ -182,22 +186,24 @@ pub(crate) fn mixed_series_into(
     table: &mut DMatrix<f64>,
 ) -> Result<()> {
     let (n, p) = (x.len(), h.dim_out());
-    let mut gx = vec![0.0; n];
-    g.eval(x, &mut gx);
-    check_finite(&gx, "input field", x)?;
-    // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and the duals of every order, one
-    // allocation, one call.
     let order = table.nrows().saturating_sub(1);
-    let mut duals = vec![Dual::<f64>::zero(); n + (order + 1) * p];
-    let (seeded, values) = duals.split_at_mut(n);
-    seed_into(seeded, x, gx);
-    MaxNesting::lie(f, h, order, seeded, values);
-    for (k, row) in values.chunks(p.max(1)).enumerate() {
-        for (i, v) in row.iter().enumerate() {
-            table[(k, i)] = v.eps;
-        }
-    }
-    check_finite(table.as_slice(), "mixed Lie derivative (nested path)", x)
+    with_zeros(n, |gx: &mut [f64]| {
+        g.eval(x, gx);
+        check_finite(gx, "input field", x)?;
+        // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and the duals of every order,
+        // one buffer, one call.
+        with_zeros(n + (order + 1) * p, |duals: &mut [Dual<f64>]| {
+            let (seeded, values) = duals.split_at_mut(n);
+            seed_into(seeded, x, gx.iter().copied());
+            MaxNesting::lie(f, h, order, seeded, values);
+            for (k, row) in values.chunks(p.max(1)).enumerate() {
+                for (i, v) in row.iter().enumerate() {
+                    table[(k, i)] = v.eps;
+                }
+            }
+        });
+        check_finite(table.as_slice(), "mixed Lie derivative (nested path)", x)
+    })
 }
 
 /// ad_f^k g(x) for k = 0..=order by nested duals; column k is ad_f^k g(x).
