@@ -250,8 +250,10 @@ fn coefficient<const L: usize>(
             each(|l| (u[k][l] - s[l] / k as f64) / u[0][l])
         }
         Op::Integral { u, q, s } => {
+            // One division per node and order, not per lane.
             let t = conv_weighted(row(u), row(q), k, 1, k);
-            each(|l| t[l] * s / k as f64)
+            let w = s / k as f64;
+            each(|l| t[l] * w)
         }
     }
 }
@@ -280,11 +282,12 @@ fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>
         Traced::Node(_) => 0.0,
     };
     for k in 1..=order {
+        let per_k = (k as f64).recip();
         for (i, &(op, _)) in recs[0].tape.nodes.iter().enumerate() {
-            // x_k = f_{k−1}/k.
+            // x_k = f_{k−1}/k, as f_{k−1}·(1/k): one division per order, not per lane.
             let flow = |s: usize| {
                 let fk = lanes_of(fx[s], c, stride, k - 1, |l| fconst(s, l));
-                std::array::from_fn(|l| fk[l] / k as f64)
+                std::array::from_fn(|l| fk[l] * per_k)
             };
             let v = coefficient(op, i, k, c, stride, flow);
             c[i * stride + k] = v;
