@@ -76,6 +76,15 @@ impl Recording {
         hx.extend(ht.iter().map(|t| t.traced()));
         ok
     }
+
+    /// This recording replayed at `x` into `other` (see [`Tape::replay_into`]): for a
+    /// replayable tape, the nodes and results that recording at `x` would give, without
+    /// running the model (`other` keeps no primal rules: it is swept, not replayed).
+    fn replay_into(&self, x: &[f64], other: &mut Recording) {
+        self.tape.replay_into(x, &mut other.tape.nodes);
+        other.fx.clone_from(&self.fx);
+        other.hx.clone_from(&self.hx);
+    }
 }
 
 /// Whether two traced results are the same node, or both constants (of any value).
@@ -316,6 +325,10 @@ fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>
 /// block of `out` and its drift f(x) (the primal values of the recording, exactly the `f64`
 /// evaluation) to its block of `drift`; `false` (and nothing written) when a recording fails
 /// or the tapes differ (the model branched differently).
+///
+/// The model runs once, at the first point, when its recording is replayable (it never looked
+/// at a value): the others are replays of it, bit for bit their own recordings. Otherwise
+/// every point is recorded, and their tapes are compared.
 fn sweep_points<const L: usize>(
     f: &impl SmoothMap,
     h: &impl SmoothMap,
@@ -332,11 +345,15 @@ fn sweep_points<const L: usize>(
     let at = buffers.recs.len().saturating_sub(L);
     let mut recs = buffers.recs.split_off(at);
     recs.resize_with(L, Recording::default);
-    let mut ok = true;
-    for (l, x) in xs.into_iter().enumerate() {
-        ok = recs[l].record(f, h, x) && (l == 0 || same_shape(&recs[0], &recs[l]));
-        if !ok {
-            break;
+    let mut ok = recs[0].record(f, h, xs[0]);
+    if ok && recs[0].tape.replayable() {
+        let (first, others) = recs.split_at_mut(1);
+        for (rec, x) in others.iter_mut().zip(&xs[1..]) {
+            first[0].replay_into(x, rec);
+        }
+    } else {
+        for (l, x) in xs.into_iter().enumerate().skip(1) {
+            ok = ok && recs[l].record(f, h, x) && same_shape(&recs[0], &recs[l]);
         }
     }
     if ok {

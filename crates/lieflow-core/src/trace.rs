@@ -9,6 +9,14 @@
 //! value every other path computes). Comparisons, `abs` and `signum` look at the primal value,
 //! as on jets and duals, so the tape is the branch the model takes at the recorded point.
 //!
+//! Every node also keeps its [`Primal`] rule, the `f64` function of earlier values that gave
+//! its primal value, so that a recording can be replayed at another point
+//! ([`Tape::replay_into`]) instead of running the model again: the replayed values are those a
+//! recording there would have, bit for bit, because the recording computes them by the same
+//! rules. A replay is only sound when the operations do not depend on the point, so a
+//! recording in which the model looked at a value — a comparison, `abs`, `re()`, … — is marked
+//! [`Tape::value_read`] and is never replayed.
+//!
 //! Functions without a rule here (the spherical Bessel functions) mark the tape unusable; the
 //! caller then falls back to the Picard path. The tape lives in a thread-local recorder that
 //! one recording at a time owns (see [`record`]).
@@ -69,19 +77,117 @@ pub(crate) enum Op {
     },
 }
 
+/// How a node's primal value v_0 follows from the point and earlier values: the `f64`
+/// function the recording evaluated, kept so that the recording can be replayed elsewhere.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Primal {
+    /// v_0 = xᵢ.
+    Var(usize),
+    /// v_0 = a_0 ∘ b_0 for one of the four arithmetic operations.
+    Arith(Arith, Traced, Traced),
+    /// v_0 = φ(a_0).
+    Unary(fn(f64) -> f64, Traced),
+    /// v_0 = φ(a_0, b_0).
+    Binary(fn(f64, f64) -> f64, Traced, Traced),
+    /// v_0 = φ(a_0).0, where the next node is [`Primal::Partner`] (sin and cos from one call).
+    Pair(fn(f64) -> (f64, f64), Traced),
+    /// v_0 = φ(a_0).1 of the [`Primal::Pair`] node just before.
+    Partner,
+}
+
+/// The four arithmetic operations, evaluated without a function call.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Arith {
+    /// a + b.
+    Add,
+    /// a − b.
+    Sub,
+    /// a·b.
+    Mul,
+    /// a/b.
+    Div,
+}
+
+impl Arith {
+    /// a ∘ b.
+    #[inline(always)]
+    fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            Arith::Add => a + b,
+            Arith::Sub => a - b,
+            Arith::Mul => a * b,
+            Arith::Div => a / b,
+        }
+    }
+}
+
+/// A primal value and the rule that computed it.
+#[derive(Debug, Clone, Copy)]
+struct Valued {
+    rule: Primal,
+    val: f64,
+}
+
 /// The operations of one recording and their primal values, node by node.
 #[derive(Debug, Default)]
 pub(crate) struct Tape {
     /// The rule of each node and its primal value (coefficient 0).
     pub(crate) nodes: Vec<(Op, f64)>,
+    /// The rule of each node's primal value.
+    primal: Vec<Primal>,
     /// Whether an operation without a rule was recorded.
     pub(crate) unsupported: bool,
+    /// Whether the model looked at a value (a comparison, `abs`, `re()`, …): its operations
+    /// may then differ at another point, and the tape is not replayed.
+    pub(crate) value_read: bool,
+}
+
+impl Tape {
+    /// Whether [`Tape::replay_into`] gives, at any point, the recording there: every node has
+    /// a rule and the operations did not depend on the values.
+    pub(crate) fn replayable(&self) -> bool {
+        !self.unsupported && !self.value_read
+    }
+
+    /// Writes into `nodes` this recording's nodes replayed at `x` (of the recorded dimension):
+    /// the same operations, with the primal values the rules give at `x`. For a
+    /// [`replayable`](Tape::replayable) tape those are the nodes of the recording at `x`, bit
+    /// for bit.
+    pub(crate) fn replay_into(&self, x: &[f64], nodes: &mut Vec<(Op, f64)>) {
+        nodes.clear();
+        // The second value of the last `Pair`, for its `Partner`.
+        let mut partner = f64::NAN;
+        for (&(op, _), &rule) in self.nodes.iter().zip(&self.primal) {
+            let value = |t: Traced| match t {
+                Traced::Node(i) => nodes[i as usize].1,
+                Traced::Const(c) => c,
+            };
+            let v = match rule {
+                Primal::Var(i) => x[i],
+                Primal::Arith(o, a, b) => o.apply(value(a), value(b)),
+                Primal::Unary(phi, a) => phi(value(a)),
+                Primal::Binary(phi, a, b) => phi(value(a), value(b)),
+                Primal::Pair(phi, a) => {
+                    let (first, second) = phi(value(a));
+                    partner = second;
+                    first
+                }
+                Primal::Partner => partner,
+            };
+            nodes.push((op, v));
+        }
+    }
 }
 
 thread_local! {
     /// The tape being recorded on this thread.
     static TAPE: RefCell<Tape> = const {
-        RefCell::new(Tape { nodes: Vec::new(), unsupported: false })
+        RefCell::new(Tape {
+            nodes: Vec::new(),
+            primal: Vec::new(),
+            unsupported: false,
+            value_read: false,
+        })
     };
     /// Whether a recording is in progress on this thread.
     static RECORDING: Cell<bool> = const { Cell::new(false) };
@@ -112,21 +218,22 @@ pub(crate) fn record(
     }
     let _guard = RecordingGuard;
     tape.nodes.clear();
+    tape.primal.clear();
     tape.unsupported = false;
+    tape.value_read = false;
     TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
     states.clear();
-    states.extend(
-        x.iter()
-            .enumerate()
-            .map(|(i, &v)| Trace::push(Op::Var(i), v)),
-    );
+    states.extend(x.iter().enumerate().map(|(i, &val)| {
+        let rule = Primal::Var(i);
+        Trace::push(Op::Var(i), Valued { rule, val })
+    }));
     body(states);
     TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
     !tape.unsupported
 }
 
 /// A recorded number: its primal value and the tape node that computed it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub(crate) struct Trace {
     /// The primal value.
     pub(crate) val: f64,
@@ -149,20 +256,61 @@ impl Trace {
         Self { val, node: CONST }
     }
 
-    /// Appends `op` with primal value `val` to the tape.
+    /// Appends `op` with the primal value `v` to the tape.
     #[inline]
-    fn push(op: Op, val: f64) -> Self {
-        Self::push_with(|_| op, val)
+    fn push(op: Op, v: Valued) -> Self {
+        Self::push_with(|_| op, v)
     }
 
-    /// Appends the operation `make(index of the new node)` with primal value `val`.
+    /// Appends the operation `make(index of the new node)` with the primal value `v`.
     #[inline]
-    fn push_with(make: impl FnOnce(u32) -> Op, val: f64) -> Self {
+    fn push_with(make: impl FnOnce(u32) -> Op, v: Valued) -> Self {
         TAPE.with_borrow_mut(|t| {
             let node = Self::next_node(t, 0);
-            t.nodes.push((make(node), val));
-            Self { val, node }
+            t.nodes.push((make(node), v.val));
+            t.primal.push(v.rule);
+            Self { val: v.val, node }
         })
+    }
+
+    /// φ(a_0) and its rule.
+    #[inline]
+    fn apply(self, phi: fn(f64) -> f64) -> Valued {
+        Valued {
+            rule: Primal::Unary(phi, self.traced()),
+            val: phi(self.val),
+        }
+    }
+
+    /// φ(a_0, b_0) and its rule.
+    #[inline]
+    fn apply2(self, phi: fn(f64, f64) -> f64, b: Self) -> Valued {
+        Valued {
+            rule: Primal::Binary(phi, self.traced(), b.traced()),
+            val: phi(self.val, b.val),
+        }
+    }
+
+    /// a_0 ∘ b_0 and its rule.
+    #[inline]
+    fn arith(self, o: Arith, b: Self) -> Valued {
+        Valued {
+            rule: Primal::Arith(o, self.traced(), b.traced()),
+            val: o.apply(self.val, b.val),
+        }
+    }
+
+    /// a_0 ∘ s and its rule.
+    #[inline]
+    fn arith_f(self, o: Arith, s: f64) -> Valued {
+        self.arith(o, Self::constant(s))
+    }
+
+    /// a_0 read by the model: the tape is marked [`Tape::value_read`].
+    #[inline]
+    fn read(self) -> f64 {
+        TAPE.with_borrow_mut(|t| t.value_read = true);
+        self.val
     }
 
     /// The index the node `offset` places after the end of the tape will have, or [`CONST`]
@@ -199,36 +347,36 @@ impl Trace {
         }
     }
 
-    /// The same coefficients k ≥ 1 with the primal value `val`.
+    /// The same coefficients k ≥ 1 with the primal value `v`.
     #[inline]
-    fn with_val(self, val: f64) -> Self {
+    fn with_val(self, v: Valued) -> Self {
         if self.is_const() {
-            Self::constant(val)
+            Self::constant(v.val)
         } else {
-            Self::push(Op::Copy(self.node), val)
+            Self::push(Op::Copy(self.node), v)
         }
     }
 
-    /// c·a, primal value `val`.
+    /// c·a, primal value `v`.
     #[inline]
-    fn scaled(self, c: f64, val: f64) -> Self {
+    fn scaled(self, c: f64, v: Valued) -> Self {
         if self.is_const() {
-            Self::constant(val)
+            Self::constant(v.val)
         } else {
-            Self::push(Op::Scale(self.node, c), val)
+            Self::push(Op::Scale(self.node, c), v)
         }
     }
 
-    /// v = f(u) with v' = s·u'·q(u): `q` builds the derivative factor from u, recorded before
-    /// v (so it only needs u). Constants give the constant `v0`.
-    fn through(self, v0: f64, s: f64, q: impl FnOnce(Self) -> Self) -> Self {
+    /// v with v' = s·u'·q(u) and the primal value `v`: `q` builds the derivative factor from
+    /// u, recorded before v (so it only needs u). Constants give the constant v_0.
+    fn through(self, v: Valued, s: f64, q: impl FnOnce(Self) -> Self) -> Self {
         if self.is_const() {
-            return Self::constant(v0);
+            return Self::constant(v.val);
         }
         let q = q(self);
         if q.is_const() {
             // v' = s q u' with a constant q: v_k = s q u_k.
-            return self.scaled(s * q.val, v0);
+            return self.scaled(s * q.val, v);
         }
         Self::push(
             Op::Integral {
@@ -236,54 +384,60 @@ impl Trace {
                 q: q.node,
                 s,
             },
-            v0,
+            v,
         )
     }
 
-    /// v with v' = s·u'·v (exp-like: q = v itself), primal value `v0`.
-    fn self_integral(self, v0: f64, s: f64) -> Self {
+    /// v = φ(u) with v' = s·u'·v (exp-like: q = v itself).
+    fn self_integral(self, phi: fn(f64) -> f64, s: f64) -> Self {
+        let v = self.apply(phi);
         if self.is_const() {
-            return Self::constant(v0);
+            return Self::constant(v.val);
         }
         let u = self.node;
-        Self::push_with(|q| Op::Integral { u, q, s }, v0)
+        Self::push_with(|q| Op::Integral { u, q, s }, v)
     }
 
-    /// The pair (p, r) with p' = u'·r and r' = sign·u'·p, primal values (p0, r0): sin/cos
-    /// (sign −1) or sinh/cosh (sign +1). The two nodes are adjacent.
-    fn pair(self, p0: f64, r0: f64, sign: f64) -> (Self, Self) {
+    /// The pair (p, r) = φ(u) with p' = u'·r and r' = sign·u'·p: sin/cos (sign −1) or
+    /// sinh/cosh (sign +1). The two nodes are adjacent.
+    fn pair(self, phi: fn(f64) -> (f64, f64), sign: f64) -> (Self, Self) {
+        let (p0, r0) = phi(self.val);
         if self.is_const() {
             return (Self::constant(p0), Self::constant(r0));
         }
         let u = self.node;
-        TAPE.with_borrow_mut(|t| {
-            let (p, r) = (Self::next_node(t, 0), Self::next_node(t, 1));
-            t.nodes.push((Op::Integral { u, q: r, s: 1.0 }, p0));
-            t.nodes.push((Op::Integral { u, q: p, s: sign }, r0));
-            (Self { val: p0, node: p }, Self { val: r0, node: r })
-        })
+        let r = TAPE.with_borrow_mut(|t| Self::next_node(t, 1));
+        let rule = Primal::Pair(phi, self.traced());
+        let p = Self::push(Op::Integral { u, q: r, s: 1.0 }, Valued { rule, val: p0 });
+        let (rule, val) = (Primal::Partner, r0);
+        let r = Self::push(
+            Op::Integral {
+                u,
+                q: p.node,
+                s: sign,
+            },
+            Valued { rule, val },
+        );
+        (p, r)
     }
 
     /// v = tan u (sign +1, w = 1 + v²) or tanh u (sign −1, w = 1 − v²), with v' = u'·w; w is
     /// recorded right after v (tan: the node v·v with primal value 1 + v_0²; tanh: −(v·v)
     /// with primal value 1 − v_0², one node later).
-    fn tan_like(self, v0: f64, sign: f64) -> Self {
+    fn tan_like(self, phi: fn(f64) -> f64, sign: f64) -> Self {
+        let v0 = self.apply(phi);
         if self.is_const() {
-            return Self::constant(v0);
+            return Self::constant(v0.val);
         }
         let offset = if sign > 0.0 { 1 } else { 2 };
         let u = self.node;
-        let v = TAPE.with_borrow_mut(|t| {
-            let (node, q) = (Self::next_node(t, 0), Self::next_node(t, offset));
-            t.nodes.push((Op::Integral { u, q, s: 1.0 }, v0));
-            Self { val: v0, node }
-        });
-        let w0 = 1.0 + sign * v0 * v0;
+        let q = TAPE.with_borrow_mut(|t| Self::next_node(t, offset));
+        let v = Self::push(Op::Integral { u, q, s: 1.0 }, v0);
         if sign > 0.0 {
-            Self::push(Op::Mul(v.node, v.node), w0);
+            Self::push(Op::Mul(v.node, v.node), v.apply(|v| 1.0 + v * v));
         } else {
-            let square = Self::push(Op::Mul(v.node, v.node), v0 * v0);
-            square.scaled(-1.0, w0);
+            let square = Self::push(Op::Mul(v.node, v.node), v.arith(Arith::Mul, v));
+            square.scaled(-1.0, v.apply(|v| 1.0 - v * v));
         }
         v
     }
@@ -337,99 +491,100 @@ impl Trace {
     /// a + b.
     #[inline]
     fn add_t(self, b: Self) -> Self {
-        let val = self.val + b.val;
+        let v = self.arith(Arith::Add, b);
         match (self.is_const(), b.is_const()) {
-            (true, true) => Self::constant(val),
-            (true, false) => b.with_val(val),
-            (false, true) => self.with_val(val),
-            (false, false) => Self::push(Op::Add(self.node, b.node), val),
+            (true, true) => Self::constant(v.val),
+            (true, false) => b.with_val(v),
+            (false, true) => self.with_val(v),
+            (false, false) => Self::push(Op::Add(self.node, b.node), v),
         }
     }
 
     /// a − b.
     #[inline]
     fn sub_t(self, b: Self) -> Self {
-        let val = self.val - b.val;
+        let v = self.arith(Arith::Sub, b);
         match (self.is_const(), b.is_const()) {
-            (true, true) => Self::constant(val),
-            (true, false) => b.scaled(-1.0, val),
-            (false, true) => self.with_val(val),
-            (false, false) => Self::push(Op::Sub(self.node, b.node), val),
+            (true, true) => Self::constant(v.val),
+            (true, false) => b.scaled(-1.0, v),
+            (false, true) => self.with_val(v),
+            (false, false) => Self::push(Op::Sub(self.node, b.node), v),
         }
     }
 
     /// a·b.
     #[inline]
     fn mul_t(self, b: Self) -> Self {
-        let val = self.val * b.val;
+        let v = self.arith(Arith::Mul, b);
         match (self.is_const(), b.is_const()) {
-            (true, true) => Self::constant(val),
-            (true, false) => b.scaled(self.val, val),
-            (false, true) => self.scaled(b.val, val),
-            (false, false) => Self::push(Op::Mul(self.node, b.node), val),
+            (true, true) => Self::constant(v.val),
+            (true, false) => b.scaled(self.val, v),
+            (false, true) => self.scaled(b.val, v),
+            (false, false) => Self::push(Op::Mul(self.node, b.node), v),
         }
     }
 
     /// a/b.
     #[inline]
     fn div_t(self, b: Self) -> Self {
-        let val = self.val / b.val;
+        let v = self.arith(Arith::Div, b);
         match (self.is_const(), b.is_const()) {
-            (true, true) => Self::constant(val),
+            (true, true) => Self::constant(v.val),
             (true, false) => {
-                let r = Self::push(Op::Recip(b.node), b.val.recip());
-                r.scaled(self.val, val)
+                let r = Self::push(Op::Recip(b.node), b.apply(f64::recip));
+                r.scaled(self.val, v)
             }
             (false, true) => self.quot_f(b.val),
-            (false, false) => Self::push(Op::Div(self.node, b.node), val),
+            (false, false) => Self::push(Op::Div(self.node, b.node), v),
         }
     }
 
-    /// a % b = a − trunc(a_0/b_0)·b, with the primal value a_0 % b_0.
+    /// a % b = a − trunc(a_0/b_0)·b, with the primal value a_0 % b_0. The quotient is read
+    /// from the values.
     fn rem_t(self, b: Self) -> Self {
-        let q = (self.val / b.val).trunc();
-        let val = self.val % b.val;
-        self.sub_t(b.mul_f(q)).with_val(val)
+        let q = (self.read() / b.read()).trunc();
+        self.sub_t(b.mul_f(q))
+            .with_val(self.apply2(|a, b| a % b, b))
     }
 
     /// a + s.
     #[inline]
     fn add_f(self, s: f64) -> Self {
-        self.with_val(self.val + s)
+        self.with_val(self.arith_f(Arith::Add, s))
     }
 
     /// a − s.
     #[inline]
     fn sub_f(self, s: f64) -> Self {
-        self.with_val(self.val - s)
+        self.with_val(self.arith_f(Arith::Sub, s))
     }
 
     /// a·s.
     #[inline]
     fn mul_f(self, s: f64) -> Self {
-        self.scaled(s, self.val * s)
+        self.scaled(s, self.arith_f(Arith::Mul, s))
     }
 
     /// a/s.
     #[inline]
     fn quot_f(self, s: f64) -> Self {
-        let val = self.val / s;
+        let v = self.arith_f(Arith::Div, s);
         if self.is_const() {
-            Self::constant(val)
+            Self::constant(v.val)
         } else {
-            Self::push(Op::Quot(self.node, s), val)
+            Self::push(Op::Quot(self.node, s), v)
         }
     }
 
     /// a % s: only the primal value changes, to a_0 % s.
     #[inline]
     fn rem_f(self, s: f64) -> Self {
-        self.with_val(self.val % s)
+        self.with_val(self.apply2(|a, s| a % s, Self::constant(s)))
     }
 
     /// 1 − u² (a node with the coefficients of −u² and the primal value 1 − u_0²).
     fn one_minus_square(self) -> Self {
-        self.mul_t(self).scaled(-1.0, 1.0 - self.val * self.val)
+        self.mul_t(self).scaled(-1.0, self.apply(|u| 1.0 - u * u))
     }
 }
 
@@ -444,7 +599,8 @@ impl Neg for Trace {
     /// −a.
     #[inline]
     fn neg(self) -> Self {
-        self.scaled(-1.0, -self.val)
+        // (−1)·a is −a exactly.
+        self.scaled(-1.0, self.arith_f(Arith::Mul, -1.0))
     }
 }
 
@@ -455,10 +611,10 @@ impl Zero for Trace {
         Self::constant(0.0)
     }
 
-    /// Whether the primal value is zero.
+    /// Whether the primal value is zero (a value read).
     #[inline]
     fn is_zero(&self) -> bool {
-        self.val == 0.0
+        self.read() == 0.0
     }
 }
 
@@ -469,10 +625,10 @@ impl One for Trace {
         Self::constant(1.0)
     }
 
-    /// Whether the primal value is one.
+    /// Whether the primal value is one (a value read).
     #[inline]
     fn is_one(&self) -> bool {
-        self.val == 1.0
+        self.read() == 1.0
     }
 }
 
@@ -490,17 +646,18 @@ impl Num for Trace {
     }
 }
 
+/// Every function here decides on the primal value (a value read).
 impl Signed for Trace {
-    /// |a| = a if a_0 ≥ 0, otherwise −a (decided on the primal value).
+    /// |a| = a if a_0 ≥ 0, otherwise −a.
     #[inline]
     fn abs(&self) -> Self {
-        if self.val >= 0.0 { *self } else { -*self }
+        if self.read() >= 0.0 { *self } else { -*self }
     }
 
     /// a − b if a_0 > b_0, otherwise zero.
     #[inline]
     fn abs_sub(&self, other: &Self) -> Self {
-        if self.val > other.val {
+        if self.read() > other.read() {
             *self - *other
         } else {
             Self::zero()
@@ -510,19 +667,19 @@ impl Signed for Trace {
     /// The constant sign(a_0).
     #[inline]
     fn signum(&self) -> Self {
-        Self::constant(Signed::signum(&self.val))
+        Self::constant(Signed::signum(&self.read()))
     }
 
     /// Whether a_0 is positive.
     #[inline]
     fn is_positive(&self) -> bool {
-        Signed::is_positive(&self.val)
+        Signed::is_positive(&self.read())
     }
 
     /// Whether a_0 is negative.
     #[inline]
     fn is_negative(&self) -> bool {
-        Signed::is_negative(&self.val)
+        Signed::is_negative(&self.read())
     }
 }
 
@@ -579,10 +736,10 @@ impl DualStruct for Trace {
     type Real = f64;
     type Inner = f64;
 
-    /// The primal value.
+    /// The primal value (a value read).
     #[inline]
     fn re(&self) -> f64 {
-        self.val
+        self.read()
     }
 
     /// The constant `inner`.
@@ -602,11 +759,12 @@ impl Mappable<Self> for Trace {
     }
 }
 
+/// Comparisons and formatting read the primal values.
 impl PartialEq for Trace {
     /// Compares the primal values.
     #[inline]
     fn eq(&self, other: &Self) -> bool {
-        self.val == other.val
+        self.read() == other.read()
     }
 }
 
@@ -614,7 +772,7 @@ impl PartialEq<f64> for Trace {
     /// Compares the primal value with `other`.
     #[inline]
     fn eq(&self, other: &f64) -> bool {
-        self.val == *other
+        self.read() == *other
     }
 }
 
@@ -622,7 +780,7 @@ impl PartialOrd for Trace {
     /// Orders by the primal values.
     #[inline]
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        self.val.partial_cmp(&other.val)
+        self.read().partial_cmp(&other.read())
     }
 }
 
@@ -630,14 +788,24 @@ impl PartialOrd<f64> for Trace {
     /// Orders the primal value against `other`.
     #[inline]
     fn partial_cmp(&self, other: &f64) -> Option<Ordering> {
-        self.val.partial_cmp(other)
+        self.read().partial_cmp(other)
     }
 }
 
 impl fmt::Display for Trace {
     /// The primal value.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.val)
+        write!(f, "{}", self.read())
+    }
+}
+
+impl fmt::Debug for Trace {
+    /// The primal value and the node.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Trace")
+            .field("val", &self.read())
+            .field("node", &self.node)
+            .finish()
     }
 }
 
@@ -667,7 +835,7 @@ impl DualNum for Trace {
         if self.is_const() {
             Self::constant(self.val.recip())
         } else {
-            Self::push(Op::Recip(self.node), self.val.recip())
+            Self::push(Op::Recip(self.node), self.apply(f64::recip))
         }
     }
 
@@ -702,9 +870,9 @@ impl DualNum for Trace {
         if a.fract() == 0.0 && a.abs() <= f64::from(i32::MAX) {
             return self.powi(a as i32);
         }
-        let v0 = self.val.powf(a);
+        let v0 = self.apply2(f64::powf, Self::constant(a));
         if self.is_const() {
-            Self::constant(v0)
+            Self::constant(v0.val)
         } else {
             Self::push(Op::PowF(self.node, a), v0)
         }
@@ -712,9 +880,9 @@ impl DualNum for Trace {
 
     /// √u: [`Op::Sqrt`].
     fn sqrt(&self) -> Self {
-        let v0 = self.val.sqrt();
+        let v0 = self.apply(f64::sqrt);
         if self.is_const() {
-            Self::constant(v0)
+            Self::constant(v0.val)
         } else {
             Self::push(Op::Sqrt(self.node), v0)
         }
@@ -722,9 +890,9 @@ impl DualNum for Trace {
 
     /// ∛u: [`Op::PowF`] with a = 1/3 and v_0 = u_0.cbrt().
     fn cbrt(&self) -> Self {
-        let v0 = self.val.cbrt();
+        let v0 = self.apply(f64::cbrt);
         if self.is_const() {
-            Self::constant(v0)
+            Self::constant(v0.val)
         } else {
             Self::push(Op::PowF(self.node, 1.0 / 3.0), v0)
         }
@@ -732,24 +900,24 @@ impl DualNum for Trace {
 
     /// exp u: v' = u'·v.
     fn exp(&self) -> Self {
-        self.self_integral(self.val.exp(), 1.0)
+        self.self_integral(f64::exp, 1.0)
     }
 
     /// 2ᵘ: v' = ln 2·u'·v.
     fn exp2(&self) -> Self {
-        self.self_integral(self.val.exp2(), LN_2)
+        self.self_integral(f64::exp2, LN_2)
     }
 
     /// exp u − 1: the coefficients of exp u with v_0 = exp_m1 u_0.
     fn exp_m1(&self) -> Self {
-        self.exp().with_val(self.val.exp_m1())
+        self.exp().with_val(self.apply(f64::exp_m1))
     }
 
     /// ln u: [`Op::Ln`].
     fn ln(&self) -> Self {
-        let v0 = self.val.ln();
+        let v0 = self.apply(f64::ln);
         if self.is_const() {
-            Self::constant(v0)
+            Self::constant(v0.val)
         } else {
             Self::push(Op::Ln(self.node), v0)
         }
@@ -757,24 +925,25 @@ impl DualNum for Trace {
 
     /// log_b u = ln u / ln b, with v_0 = log_b u_0.
     fn log(&self, base: f64) -> Self {
-        self.ln().quot_f(base.ln()).with_val(self.val.log(base))
+        let v0 = self.apply2(f64::log, Self::constant(base));
+        self.ln().quot_f(base.ln()).with_val(v0)
     }
 
     /// log₂ u = ln u / ln 2, with v_0 = log₂ u_0.
     fn log2(&self) -> Self {
-        self.ln().quot_f(LN_2).with_val(self.val.log2())
+        self.ln().quot_f(LN_2).with_val(self.apply(f64::log2))
     }
 
     /// log₁₀ u = ln u / ln 10, with v_0 = log₁₀ u_0.
     fn log10(&self) -> Self {
         self.ln()
             .quot_f(std::f64::consts::LN_10)
-            .with_val(self.val.log10())
+            .with_val(self.apply(f64::log10))
     }
 
     /// ln(1 + u): [`Op::Ln`] of 1 + u, with v_0 = ln_1p u_0.
     fn ln_1p(&self) -> Self {
-        self.add_f(1.0).ln().with_val(self.val.ln_1p())
+        self.add_f(1.0).ln().with_val(self.apply(f64::ln_1p))
     }
 
     /// sin u, from [`DualNum::sin_cos`].
@@ -789,39 +958,43 @@ impl DualNum for Trace {
 
     /// tan u: v' = u'·(1 + v²).
     fn tan(&self) -> Self {
-        self.tan_like(self.val.tan(), 1.0)
+        self.tan_like(f64::tan, 1.0)
     }
 
     /// (sin u, cos u): s' = u' c, c' = −u' s.
     fn sin_cos(&self) -> (Self, Self) {
-        let (s0, c0) = self.val.sin_cos();
-        self.pair(s0, c0, -1.0)
+        self.pair(f64::sin_cos, -1.0)
     }
 
     /// asin u: v' = u'·(1 − u²)^(−1/2).
     fn asin(&self) -> Self {
-        self.through(self.val.asin(), 1.0, |u| u.one_minus_square().powf(-0.5))
+        self.through(self.apply(f64::asin), 1.0, |u| {
+            u.one_minus_square().powf(-0.5)
+        })
     }
 
     /// acos u: v' = −u'·(1 − u²)^(−1/2).
     fn acos(&self) -> Self {
-        self.through(self.val.acos(), -1.0, |u| u.one_minus_square().powf(-0.5))
+        self.through(self.apply(f64::acos), -1.0, |u| {
+            u.one_minus_square().powf(-0.5)
+        })
     }
 
     /// atan u: v' = u'/(1 + u²).
     fn atan(&self) -> Self {
-        self.through(self.val.atan(), 1.0, |u| (u * u + 1.0).recip())
+        self.through(self.apply(f64::atan), 1.0, |u| (u * u + 1.0).recip())
     }
 
     /// atan2(y, x) with y = `self`, v_0 = atan2(y_0, x_0): locally v = atan(y/x) + const
     /// (v' = r'/(1 + r²), r = y/x) where |x_0| ≥ |y_0|, and v = −atan(x/y) + const
-    /// (v' = −r'/(1 + r²), r = x/y) otherwise, so that r stays bounded.
+    /// (v' = −r'/(1 + r²), r = x/y) otherwise, so that r stays bounded. The branch reads the
+    /// values.
     fn atan2(&self, other: Self) -> Self {
-        let v0 = self.val.atan2(other.val);
+        let v0 = self.apply2(f64::atan2, other);
         if self.is_const() && other.is_const() {
-            return Self::constant(v0);
+            return Self::constant(v0.val);
         }
-        let (r, s) = if other.val.abs() >= self.val.abs() {
+        let (r, s) = if other.read().abs() >= self.read().abs() {
             (*self / other, 1.0)
         } else {
             (other / *self, -1.0)
@@ -831,36 +1004,38 @@ impl DualNum for Trace {
 
     /// sinh u, from the pair s' = u' c, c' = u' s.
     fn sinh(&self) -> Self {
-        self.pair(self.val.sinh(), self.val.cosh(), 1.0).0
+        self.pair(|u| (u.sinh(), u.cosh()), 1.0).0
     }
 
     /// cosh u, from the pair s' = u' c, c' = u' s.
     fn cosh(&self) -> Self {
-        self.pair(self.val.sinh(), self.val.cosh(), 1.0).1
+        self.pair(|u| (u.sinh(), u.cosh()), 1.0).1
     }
 
     /// tanh u: v' = u'·(1 − v²).
     fn tanh(&self) -> Self {
-        self.tan_like(self.val.tanh(), -1.0)
+        self.tan_like(f64::tanh, -1.0)
     }
 
     /// asinh u: v' = u'·(u² + 1)^(−1/2).
     fn asinh(&self) -> Self {
-        self.through(self.val.asinh(), 1.0, |u| {
-            (u * u).with_val(u.val * u.val + 1.0).powf(-0.5)
+        self.through(self.apply(f64::asinh), 1.0, |u| {
+            (u * u).with_val(u.apply(|u| u * u + 1.0)).powf(-0.5)
         })
     }
 
     /// acosh u: v' = u'·(u² − 1)^(−1/2).
     fn acosh(&self) -> Self {
-        self.through(self.val.acosh(), 1.0, |u| {
-            (u * u).with_val(u.val * u.val - 1.0).powf(-0.5)
+        self.through(self.apply(f64::acosh), 1.0, |u| {
+            (u * u).with_val(u.apply(|u| u * u - 1.0)).powf(-0.5)
         })
     }
 
     /// atanh u: v' = u'/(1 − u²).
     fn atanh(&self) -> Self {
-        self.through(self.val.atanh(), 1.0, |u| u.one_minus_square().recip())
+        self.through(self.apply(f64::atanh), 1.0, |u| {
+            u.one_minus_square().recip()
+        })
     }
 
     /// j₀ has no tape rule: the tape is marked unusable (the Picard path is used).

@@ -81,6 +81,33 @@ impl Eval for Everything {
     }
 }
 
+/// [`Everything`] without what reads a value (the branch, `abs`, `%`, `atan2`), plus
+/// negation and constants divided by states: a batch records it once and replays it.
+struct Smooth;
+impl Eval for Smooth {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        let (a, b, c) = (x[0], x[1], x[2]);
+        let s = (a * 0.7).sin() + b.cos() * a.tan() - (c * 0.3).tanh() + b.sinh() * 0.1;
+        let e = (a - b).exp() * 0.2 + c.exp2() * 0.1 - (b * 0.5).exp_m1();
+        let l = (c * c + 1.5).ln() + (a * a + 2.0).log(3.0) + (b * b + 1.0).log2()
+            - (c * c + 1.0).log10()
+            + (a * 0.5).ln_1p();
+        let r = (a * a + 1.0).sqrt() + (b * b + 2.0).cbrt() + (c * c + 1.0).powf(-1.5)
+            - (a * 0.5).powi(3)
+            + (b * b + 1.0).powi(-2);
+        let t = (a * 0.4).asin()
+            + (b * 0.3).acos()
+            + c.atan()
+            + c.asinh()
+            + (c * c + 2.0).acosh()
+            + (a * 0.3).atanh()
+            + b.cosh();
+        out[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() - S::from(3.0) / (a * a + 1.0);
+        out[1] = l * 0.3 - r * 0.1 + (a * b).recip() * 0.01 + S::from(2.0) - a / 4.0;
+        out[2] = -(t * 0.2) - c + S::from(0.5) - (S::from(1.5) - b);
+    }
+}
+
 /// A two-output function of ℝ³ for [`Everything`].
 struct Outputs;
 impl Eval for Outputs {
@@ -239,6 +266,40 @@ fn low_orders_and_threads_agree() {
         let low = lie_derivatives(&f, &h, &x, order).unwrap();
         for k in 0..=order {
             assert!((low[(k, 0)] - serial[(k, 0)]).abs() <= 1e-12 * serial[(k, 0)].abs().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn replayed_batches_equal_single_points_bit_for_bit() {
+    use lieflow_core::taylor::{BATCH_LANES, lie_derivatives_batch};
+    // A model that never reads a value is recorded at the first point of each group and
+    // replayed at the others; every point must still get its own recording's results.
+    let (f, h) = (map(3, 3, Smooth), map(3, 2, Outputs));
+    let count = 3 * BATCH_LANES;
+    let points: Vec<f64> = (0..count)
+        .flat_map(|j| {
+            let t = j as f64 / count as f64;
+            [0.6 - 0.5 * t, -0.4 + 0.3 * t, 0.8 * t - 0.3]
+        })
+        .collect();
+    for order in [2, 5, 8] {
+        let batch = lie_derivatives_batch(&f, &h, &points, order).unwrap();
+        let width = (order + 1) * 2;
+        for (x, block) in points.chunks(3).zip(batch.chunks(width)) {
+            let single = lie_derivatives(&f, &h, x, order).unwrap();
+            let picard = lie_series(&f, &h, x, order);
+            for k in 0..=order {
+                for i in 0..2 {
+                    let (got, want) = (block[k * 2 + i], single[(k, i)]);
+                    assert_eq!(got.to_bits(), want.to_bits(), "x = {x:?}, k = {k}, i = {i}");
+                    let p = picard[k * 2 + i];
+                    assert!(
+                        (got - p).abs() <= 1e-11 * p.abs().max(1.0),
+                        "x = {x:?}, k = {k}, i = {i}: {got} vs Picard {p}"
+                    );
+                }
+            }
         }
     }
 }
