@@ -52,8 +52,15 @@ struct Recording {
 }
 
 impl Recording {
-    /// Records f and h at `x` (see [`record`]); `false` if the recording cannot be used.
-    fn record(&mut self, f: &impl SmoothMap, h: &impl SmoothMap, x: &[f64]) -> bool {
+    /// Records f and h at `x` (see [`record`]), keeping the primal rules if `to_replay`;
+    /// `false` if the recording cannot be used.
+    fn record(
+        &mut self,
+        f: &impl SmoothMap,
+        h: &impl SmoothMap,
+        x: &[f64],
+        to_replay: bool,
+    ) -> bool {
         let Self {
             tape,
             fx,
@@ -66,7 +73,7 @@ impl Recording {
         ft.resize(x.len(), Trace::zero());
         ht.clear();
         ht.resize(h.dim_out(), Trace::zero());
-        let ok = record(tape, states, x, |x| {
+        let ok = record(tape, states, x, to_replay, |x| {
             f.eval(x, ft);
             h.eval(x, ht);
         });
@@ -345,7 +352,7 @@ fn sweep_points<const L: usize>(
     let at = buffers.recs.len().saturating_sub(L);
     let mut recs = buffers.recs.split_off(at);
     recs.resize_with(L, Recording::default);
-    let mut ok = recs[0].record(f, h, xs[0]);
+    let mut ok = recs[0].record(f, h, xs[0], L > 1);
     if ok && recs[0].tape.replayable() {
         let (first, others) = recs.split_at_mut(1);
         for (rec, x) in others.iter_mut().zip(&xs[1..]) {
@@ -353,7 +360,7 @@ fn sweep_points<const L: usize>(
         }
     } else {
         for (l, x) in xs.into_iter().enumerate().skip(1) {
-            ok = ok && recs[l].record(f, h, x) && same_shape(&recs[0], &recs[l]);
+            ok = ok && recs[l].record(f, h, x, false) && same_shape(&recs[0], &recs[l]);
         }
     }
     if ok {

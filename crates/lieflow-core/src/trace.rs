@@ -133,8 +133,10 @@ struct Valued {
 pub(crate) struct Tape {
     /// The rule of each node and its primal value (coefficient 0).
     pub(crate) nodes: Vec<(Op, f64)>,
-    /// The rule of each node's primal value.
+    /// The rule of each node's primal value, if the recording keeps them.
     primal: Vec<Primal>,
+    /// Whether the recording keeps the rules (only a recording to be replayed needs them).
+    keeps_rules: bool,
     /// Whether an operation without a rule was recorded.
     pub(crate) unsupported: bool,
     /// Whether the model looked at a value (a comparison, `abs`, `re()`, …): its operations
@@ -144,9 +146,9 @@ pub(crate) struct Tape {
 
 impl Tape {
     /// Whether [`Tape::replay_into`] gives, at any point, the recording there: every node has
-    /// a rule and the operations did not depend on the values.
+    /// a rule, the rules were kept, and the operations did not depend on the values.
     pub(crate) fn replayable(&self) -> bool {
-        !self.unsupported && !self.value_read
+        self.keeps_rules && !self.unsupported && !self.value_read
     }
 
     /// Writes into `nodes` this recording's nodes replayed at `x` (of the recorded dimension):
@@ -185,6 +187,7 @@ thread_local! {
         RefCell::new(Tape {
             nodes: Vec::new(),
             primal: Vec::new(),
+            keeps_rules: false,
             unsupported: false,
             value_read: false,
         })
@@ -203,14 +206,16 @@ impl Drop for RecordingGuard {
 }
 
 /// Records `body` on fresh traces of the states `x` (nodes 0..n are the states, [`Op::Var`])
-/// into `tape`, whose buffers are reused (`states` is a buffer for the traces of x). Returns
-/// `false` if a recording is already in progress on this thread — a model that calls the
-/// engine on `f64` inside its own `eval` — (then `body` is not run) or if the body used an
-/// operation without a rule.
+/// into `tape`, whose buffers are reused (`states` is a buffer for the traces of x), keeping
+/// the primal rules if `keep_rules` (for [`Tape::replay_into`]). Returns `false` if a
+/// recording is already in progress on this thread — a model that calls the engine on `f64`
+/// inside its own `eval` — (then `body` is not run) or if the body used an operation without
+/// a rule.
 pub(crate) fn record(
     tape: &mut Tape,
     states: &mut Vec<Trace>,
     x: &[f64],
+    keep_rules: bool,
     body: impl FnOnce(&[Trace]),
 ) -> bool {
     if RECORDING.with(|r| r.replace(true)) {
@@ -219,6 +224,7 @@ pub(crate) fn record(
     let _guard = RecordingGuard;
     tape.nodes.clear();
     tape.primal.clear();
+    tape.keeps_rules = keep_rules;
     tape.unsupported = false;
     tape.value_read = false;
     TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
@@ -268,7 +274,9 @@ impl Trace {
         TAPE.with_borrow_mut(|t| {
             let node = Self::next_node(t, 0);
             t.nodes.push((make(node), v.val));
-            t.primal.push(v.rule);
+            if t.keeps_rules {
+                t.primal.push(v.rule);
+            }
             Self { val: v.val, node }
         })
     }
