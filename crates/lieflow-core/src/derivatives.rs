@@ -2,7 +2,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::map::{check_point, check_value_at};
+use crate::map::{check_finite, check_point, check_value_at};
+use crate::scratch::with_zeros;
 use crate::{ControlAffine, Drift, InputField, Output, Result, Scalar, SmoothMap};
 use crate::{nested, taylor};
 
@@ -77,23 +78,33 @@ pub fn mixed_lie_derivatives<Sys: ControlAffine>(
     check_point(x, signature.n())?;
     path.check_order(order)?;
     let (f, h) = (Drift(system), Output(system));
-    if path == Path::Nested {
-        // One check of the drift for all m input fields.
-        check_value_at(&f, x, "drift")?;
-    }
     let mut tables = vec![DMatrix::zeros(p, m); order + 1];
-    // Row k, column i: L_gⱼ L_f^k hᵢ(x) of the current input j.
-    let mut column = DMatrix::zeros(order + 1, p);
-    for j in 0..m {
-        let g = InputField::new(system, j)?;
-        match path {
-            Path::Taylor => column = taylor::mixed_lie_derivatives(&f, &g, &h, x, order)?,
-            Path::Nested => nested::mixed_series_into(&f, &g, &h, x, &mut column)?,
-        }
-        for (k, table) in tables.iter_mut().enumerate() {
-            for i in 0..p {
-                table[(i, j)] = column[(k, i)];
+    match path {
+        Path::Taylor => {
+            for j in 0..m {
+                let g = InputField::new(system, j)?;
+                // Row k, column i: L_gⱼ L_f^k hᵢ(x).
+                let column = taylor::mixed_lie_derivatives(&f, &g, &h, x, order)?;
+                for (k, table) in tables.iter_mut().enumerate() {
+                    for i in 0..p {
+                        table[(i, j)] = column[(k, i)];
+                    }
+                }
             }
+        }
+        Path::Nested => {
+            // One check of the drift and one evaluation of the fields for all m inputs.
+            check_value_at(&f, x, "drift")?;
+            let n = x.len();
+            with_zeros(n * m, |g: &mut [f64]| {
+                system.input_fields(x, g);
+                for (j, gj) in g.chunks(n.max(1)).take(m).enumerate() {
+                    check_finite(gj, "input field", x)?;
+                    let put = |k: usize, i: usize, v: f64| tables[k][(i, j)] = v;
+                    nested::mixed_series_into(&f, &h, x, gj, order, put)?;
+                }
+                Ok(())
+            })?;
         }
     }
     Ok(tables)

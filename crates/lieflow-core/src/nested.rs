@@ -171,38 +171,40 @@ pub fn mixed_lie_derivatives_nested(
     check_field_and_map(g, h, "the input field")?;
     check_order(order)?;
     let mut table = DMatrix::zeros(order + 1, h.dim_out());
-    mixed_series_into(f, g, h, x, &mut table)?;
+    with_zeros(x.len(), |gx: &mut [f64]| {
+        g.eval(x, gx);
+        check_finite(gx, "input field", x)?;
+        mixed_series_into(f, h, x, gx, order, |k, i, v| table[(k, i)] = v)
+    })?;
     Ok(table)
 }
 
-/// Fills row k of `table` ((order + 1) × p) with L_g L_f^k h(x), k = 0..=order, checking g(x)
-/// and the results. The caller has checked the dimensions, the order, x and f(x) (so a
-/// system's m input fields share one check of the drift).
+/// Hands L_g L_f^k hᵢ(x), k = 0..=order, to `put(k, i, value)`, checking each value, for the
+/// input field with the value `gx` = g(x) at x. The caller has checked the dimensions, the
+/// order, x, f(x) and g(x) (so a system's m input fields share one check of the drift and one
+/// evaluation of the fields).
 pub(crate) fn mixed_series_into(
     f: &impl SmoothMap,
-    g: &impl SmoothMap,
     h: &impl SmoothMap,
     x: &[f64],
-    table: &mut DMatrix<f64>,
+    gx: &[f64],
+    order: usize,
+    mut put: impl FnMut(usize, usize, f64),
 ) -> Result<()> {
     let (n, p) = (x.len(), h.dim_out());
-    let order = table.nrows().saturating_sub(1);
-    with_zeros(n, |gx: &mut [f64]| {
-        g.eval(x, gx);
-        check_finite(gx, "input field", x)?;
-        // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and the duals of every order,
-        // one buffer, one call.
-        with_zeros(n + (order + 1) * p, |duals: &mut [Dual<f64>]| {
-            let (seeded, values) = duals.split_at_mut(n);
-            seed_into(seeded, x, gx.iter().copied());
-            MaxNesting::lie(f, h, order, seeded, values);
-            for (k, row) in values.chunks(p.max(1)).enumerate() {
-                for (i, v) in row.iter().enumerate() {
-                    table[(k, i)] = v.eps;
-                }
+    // L_g L_f^k h(x) = d/dε L_f^k h(x + ε g(x)): the point and the duals of every order, one
+    // buffer, one call.
+    with_zeros(n + (order + 1) * p, |duals: &mut [Dual<f64>]| {
+        let (seeded, values) = duals.split_at_mut(n);
+        seed_into(seeded, x, gx.iter().copied());
+        MaxNesting::lie(f, h, order, seeded, values);
+        for (k, row) in values.chunks(p.max(1)).enumerate() {
+            for (i, v) in row.iter().enumerate() {
+                check_finite(&[v.eps], "mixed Lie derivative (nested path)", x)?;
+                put(k, i, v.eps);
             }
-        });
-        check_finite(table.as_slice(), "mixed Lie derivative (nested path)", x)
+        }
+        Ok(())
     })
 }
 

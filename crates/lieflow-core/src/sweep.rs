@@ -400,9 +400,10 @@ pub(crate) fn lie_series_swept(
 }
 
 /// [`lie_series_swept`] at [`LANES`] points at once, into `out` (`(order + 1)·p` values per
-/// point, point by point) and `drift` (n values per point). The points are recorded one by one; if their tapes have the same
-/// operations (the model took the same branches), one sweep computes all of them, with the
-/// same operations in the same order per point as [`lie_series_swept`] (so the results are
+/// point, point by point) and `drift` (n values per point). The tapes of the points are the
+/// first point's replayed, or their own recordings (see [`sweep_points`]); if they have the
+/// same operations (the model took the same branches), one sweep computes all of them, with
+/// the same operations in the same order per point as [`lie_series_swept`] (so the results are
 /// the same bit for bit). Returns `false`, with nothing written, otherwise.
 pub(crate) fn lie_series_swept_batch(
     f: &impl SmoothMap,

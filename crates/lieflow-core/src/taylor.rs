@@ -310,11 +310,13 @@ pub const BATCH_LANES: usize = crate::sweep::LANES;
 /// L_f^k hᵢ at point j, k = 0..=order — the values of [`lie_derivatives`] at that point, bit
 /// for bit.
 ///
-/// From order 2 on, the points are recorded in groups of [`BATCH_LANES`]; a group whose tapes
-/// have the same operations (the model took the same branches at its points) is swept once,
-/// with the coefficient rules running on one lane per point, which amortises the per-operation
-/// cost of the sweep. Other groups and the remaining points go one by one through
-/// [`lie_derivatives`].
+/// From order 2 on, the points go in groups of [`BATCH_LANES`], and a group is swept once, with
+/// the coefficient rules running on one lane per point, which amortises the per-operation cost
+/// of the sweep. The model runs once per group when it never looks at a value (no comparison,
+/// `abs`, `re()`, …): its tape at the first point is replayed at the others, which gives their
+/// own recordings bit for bit. Otherwise every point of the group is recorded, and the group is
+/// swept together if the tapes have the same operations (the model took the same branches).
+/// Other groups and the remaining points go one by one through [`lie_derivatives`].
 /// Every point is checked as [`lie_derivatives`] checks it (length n and finite coordinates,
 /// all points first; then, point by point, a finite drift and finite results). A batch needs
 /// n ≥ 1 (with n = 0 the number of points is undefined: an error).
