@@ -88,7 +88,7 @@ impl<L: Nesting> Nesting for Up<L> {
         // ad_f^k g = [f, Y] = DY·f − Df·Y with Y = ad_f^{k-1} g. The orders below k are the
         // real parts of ad_f^j g(x + ε f(x)), j < k, which also give DY·f: one recursive call
         // per level, for all orders at once. The top block of `out` holds f(x) until the
-        // result overwrites it; one allocation holds the duals.
+        // result overwrites it; one buffer holds the duals.
         let n = x.len();
         let (lower, top) = out.split_at_mut(k * n);
         f.eval(x, top);
@@ -115,7 +115,7 @@ impl<L: Nesting> Nesting for Up<L> {
             LieWord::Bracket(a, b) => (a, b),
         };
         // [A, B] = DB·A − DA·B; B(x) is the real part of B(x + ε A(x)).
-        // `out` holds A(x) until the result overwrites it; one allocation holds the duals.
+        // `out` holds A(x) until the result overwrites it; one buffer holds the duals.
         let n = x.len();
         L::word(family, a, x, out);
         with_zeros(3 * n, |duals: &mut [Dual<S>]| {
