@@ -238,6 +238,13 @@ pub(crate) fn record(
     !tape.unsupported
 }
 
+/// Appends a node's rule to the tape being recorded, out of line (see [`Trace::push_with`]).
+#[cold]
+#[inline(never)]
+fn keep_rule(rule: Primal) {
+    TAPE.with_borrow_mut(|t| t.primal.push(rule));
+}
+
 /// A recorded number: its primal value and the tape node that computed it.
 #[derive(Clone, Copy)]
 pub(crate) struct Trace {
@@ -271,14 +278,17 @@ impl Trace {
     /// Appends the operation `make(index of the new node)` with the primal value `v`.
     #[inline]
     fn push_with(make: impl FnOnce(u32) -> Op, v: Valued) -> Self {
-        TAPE.with_borrow_mut(|t| {
+        // The rule goes in a second access, only for a recording that keeps the rules: a
+        // first access as short as a plain push stays inlined into the model's code.
+        let (node, keeps_rules) = TAPE.with_borrow_mut(|t| {
             let node = Self::next_node(t, 0);
             t.nodes.push((make(node), v.val));
-            if t.keeps_rules {
-                t.primal.push(v.rule);
-            }
-            Self { val: v.val, node }
-        })
+            (node, t.keeps_rules)
+        });
+        if keeps_rules {
+            keep_rule(v.rule);
+        }
+        Self { val: v.val, node }
     }
 
     /// φ(a_0) and its rule.
