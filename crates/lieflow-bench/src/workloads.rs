@@ -7,7 +7,8 @@
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
     ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
-    ad_sequence, eval_at, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+    ad_sequence, ad_sequence_batch, eval_at, lie_derivatives, lie_derivatives_batch,
+    mixed_lie_derivatives, mixed_lie_derivatives_batch,
 };
 use nalgebra::SMatrix;
 
@@ -116,33 +117,70 @@ pub fn w1_k(robot: &Robot, k: usize, path: Path) -> PointFn<'_> {
     })
 }
 
-/// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values).
-pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
-    per_point(6, 48, move |x, out| {
-        let tables = ad_sequence(robot, x, W2_ORDER, path)?;
-        for (k, table) in tables.iter().enumerate().skip(1) {
-            for j in 0..2 {
-                for c in 0..6 {
-                    out[((k - 1) * 2 + j) * 6 + c] = table[(c, j)];
-                }
-            }
+/// A [`PointFn`] computing `width` values per point of `system` with `batch` at all its
+/// points in one call (one point, as in the latency, through `single`).
+fn batched<'a, Sys: ControlAffine + Sync>(
+    system: &'a Sys,
+    width: usize,
+    single: impl Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a,
+    batch: impl Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a,
+) -> PointFn<'a> {
+    let n = system.signature().n();
+    Box::new(move |xs, out| {
+        if xs.len() == n {
+            single(xs, &mut out[..width])
+        } else {
+            batch(xs, out)
         }
-        Ok(())
     })
 }
 
-/// W3: the decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major) and det A (5 values).
+/// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values), through
+/// [`ad_sequence_batch`] (one point through [`ad_sequence`]).
+pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
+    let single = move |x: &[f64], out: &mut [f64]| {
+        let tables = ad_sequence(robot, x, W2_ORDER, path)?;
+        for (k, table) in tables.iter().enumerate().skip(1) {
+            out[(k - 1) * 12..k * 12].copy_from_slice(table.as_slice());
+        }
+        Ok(())
+    };
+    let batch = move |xs: &[f64], out: &mut [f64]| {
+        // Per point the tables k = 0..=4, column-major: drop k = 0 (the fields themselves).
+        let all = ad_sequence_batch(robot, xs, W2_ORDER, path)?;
+        for (t, o) in all.chunks(60).zip(out.chunks_mut(48)) {
+            o.copy_from_slice(&t[12..]);
+        }
+        Ok(())
+    };
+    batched(robot, 48, single, batch)
+}
+
+/// The decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major, 4 values of `a`) and det A
+/// into `out` (5 values).
+fn decoupling_into(a: &[f64], out: &mut [f64]) {
+    out[..4].copy_from_slice(a);
+    out[4] = a[0] * a[3] - a[1] * a[2];
+}
+
+/// W3: the decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major) and det A (5 values),
+/// through [`mixed_lie_derivatives_batch`] (one point through [`mixed_lie_derivatives`]).
 pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
-    per_point(6, 5, move |x, out| {
+    let single = move |x: &[f64], out: &mut [f64]| {
         let tables = mixed_lie_derivatives(robot, x, 1, path)?;
         let a = &tables[1];
-        out[0] = a[(0, 0)];
-        out[1] = a[(0, 1)];
-        out[2] = a[(1, 0)];
-        out[3] = a[(1, 1)];
-        out[4] = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        decoupling_into(&[a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]], out);
         Ok(())
-    })
+    };
+    let batch = move |xs: &[f64], out: &mut [f64]| {
+        // Per point the tables k = 0, 1, row-major: A is k = 1.
+        let all = mixed_lie_derivatives_batch(robot, xs, 1, path)?;
+        for (t, o) in all.chunks(8).zip(out.chunks_mut(5)) {
+            decoupling_into(&t[4..], o);
+        }
+        Ok(())
+    };
+    batched(robot, 5, single, batch)
 }
 
 /// The Lie words of W4 in the family (f, g1, g2): v = (g1, g2, ad_f g1, ad_f g2) and the

@@ -2,10 +2,15 @@
 
 use nalgebra::DMatrix;
 
+use crate::compiled::{self, Checked};
 use crate::map::{check_finite, check_point, check_value_at};
+use crate::nested::{MaxNesting, Nesting};
 use crate::scratch::with_zeros;
+use crate::trace::Trace;
 use crate::{ControlAffine, Drift, InputField, Output, Result, Scalar, SmoothMap};
 use crate::{nested, taylor};
+use num_dual::Dual;
+use num_traits::Zero;
 
 /// Which engine computes derivatives of order k.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -138,6 +143,140 @@ pub fn ad_sequence<Sys: ControlAffine>(
             Ok(tables)
         }
     }
+}
+
+/// [`ad_sequence`] at many points: `points` holds N states one after the other (length N·n),
+/// and block p of the result (length (order+1)·n·m) holds the tables at state p, entry k
+/// column-major: value `k·n·m + j·n + i` is (ad_f^k gⱼ)ᵢ at state p. The values are those of
+/// [`ad_sequence`] at each point (`==`; see [`crate::compiled`] for the sign of zeros), and a
+/// point where that fails fails the batch with its error.
+///
+/// On the nested path the nested-dual computation is recorded once, at the first point, and
+/// compiled to a straight-line program that runs on eight points at a time (the model must
+/// not look at its values — comparisons, `abs` — for this; otherwise the points go one by
+/// one). On the Taylor path the points go one by one.
+pub fn ad_sequence_batch<Sys: ControlAffine>(
+    system: &Sys,
+    points: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<Vec<f64>> {
+    let signature = system.signature();
+    let (n, m) = (signature.n(), signature.m());
+    check_batch(points, n)?;
+    path.check_order(order)?;
+    let width = (order + 1) * n * m;
+    let single = |x: &[f64], out: &mut [f64]| {
+        let tables = ad_sequence(system, x, order, path)?;
+        for (block, table) in out.chunks_mut((n * m).max(1)).zip(&tables) {
+            block.copy_from_slice(table.as_slice());
+        }
+        Ok(())
+    };
+    match path {
+        Path::Taylor => one_by_one(points, n, width, single),
+        Path::Nested => {
+            let fields = (0..m)
+                .map(|j| InputField::new(system, j))
+                .collect::<Result<Vec<_>>>()?;
+            let f = Drift(system);
+            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
+                let mut fx = vec![Trace::zero(); n];
+                f.eval(x, &mut fx);
+                checked.extend(fx);
+                results.resize(width, Trace::zero());
+                let mut series = vec![Trace::zero(); (order + 1) * n];
+                for (j, g) in fields.iter().enumerate() {
+                    MaxNesting::ad(&f, g, order, x, &mut series);
+                    for (k, block) in series.chunks(n).enumerate() {
+                        results[k * n * m + j * n..][..n].copy_from_slice(block);
+                    }
+                }
+            };
+            compiled::batch(n, width, points, body, single)
+        }
+    }
+}
+
+/// [`mixed_lie_derivatives`] at many points: `points` holds N states one after the other
+/// (length N·n), and block p of the result (length (order+1)·p·m) holds the tables at state
+/// p, entry k row-major: value `k·p·m + i·m + j` is L_gⱼ L_f^k hᵢ at state p. The values are
+/// those of [`mixed_lie_derivatives`] at each point (`==`; see [`crate::compiled`] for the
+/// sign of zeros), and a point where that fails fails the batch with its error.
+///
+/// On the nested path the computation is recorded once and compiled, as in
+/// [`ad_sequence_batch`]; on the Taylor path the points go one by one.
+pub fn mixed_lie_derivatives_batch<Sys: ControlAffine>(
+    system: &Sys,
+    points: &[f64],
+    order: usize,
+    path: Path,
+) -> Result<Vec<f64>> {
+    let signature = system.signature();
+    let (n, p, m) = (signature.n(), signature.p(), signature.m());
+    check_batch(points, n)?;
+    path.check_order(order)?;
+    let width = (order + 1) * p * m;
+    let single = |x: &[f64], out: &mut [f64]| {
+        let tables = mixed_lie_derivatives(system, x, order, path)?;
+        for (block, table) in out.chunks_mut((p * m).max(1)).zip(&tables) {
+            block.copy_from_slice(table.transpose().as_slice());
+        }
+        Ok(())
+    };
+    match path {
+        Path::Taylor => one_by_one(points, n, width, single),
+        Path::Nested => {
+            let (f, h) = (Drift(system), Output(system));
+            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
+                let mut fx = vec![Trace::zero(); n];
+                f.eval(x, &mut fx);
+                checked.extend(fx);
+                let mut g = vec![Trace::zero(); n * m];
+                system.input_fields(x, &mut g);
+                checked.extend_from_slice(&g);
+                results.resize(width, Trace::zero());
+                let mut seeded = vec![Dual::<Trace>::zero(); n];
+                let mut values = vec![Dual::<Trace>::zero(); (order + 1) * p];
+                for (j, gj) in g.chunks(n).enumerate() {
+                    for ((s, &xi), &gi) in seeded.iter_mut().zip(x).zip(gj) {
+                        *s = Dual::new(xi, gi);
+                    }
+                    MaxNesting::lie(&f, &h, order, &seeded, &mut values);
+                    for (at, v) in values.iter().enumerate() {
+                        results[at * m + j] = v.eps;
+                    }
+                }
+            };
+            compiled::batch(n, width, points, body, single)
+        }
+    }
+}
+
+/// Checks that `points` is a whole number of states of dimension n.
+fn check_batch(points: &[f64], n: usize) -> Result<()> {
+    if (n == 0 && !points.is_empty()) || !points.len().is_multiple_of(n.max(1)) {
+        return Err(crate::LieError::DimensionMismatch {
+            what: "batch of points",
+            expected: n,
+            found: points.len(),
+        });
+    }
+    Ok(())
+}
+
+/// `width` results per point by `single` at each point of `points` in turn.
+fn one_by_one(
+    points: &[f64],
+    n: usize,
+    width: usize,
+    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+) -> Result<Vec<f64>> {
+    let mut out = vec![0.0; points.len() / n.max(1) * width];
+    for (x, o) in points.chunks(n.max(1)).zip(out.chunks_mut(width.max(1))) {
+        single(x, o)?;
+    }
+    Ok(out)
 }
 
 impl Path {

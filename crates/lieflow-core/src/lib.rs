@@ -75,6 +75,7 @@
 mod accessibility;
 mod bracket;
 mod closure;
+mod compiled;
 mod derivatives;
 mod distribution;
 mod domain;
@@ -102,7 +103,8 @@ pub use closure::{
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
 pub use derivatives::{
-    Path, ad_sequence, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+    Path, ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
+    mixed_lie_derivatives, mixed_lie_derivatives_batch,
 };
 pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_with_terms};
 pub use domain::{Domain, Sampling, SplitMix64};

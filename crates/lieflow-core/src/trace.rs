@@ -111,7 +111,7 @@ pub(crate) enum Arith {
 impl Arith {
     /// a ∘ b.
     #[inline(always)]
-    fn apply(self, a: f64, b: f64) -> f64 {
+    pub(crate) fn apply(self, a: f64, b: f64) -> f64 {
         match self {
             Arith::Add => a + b,
             Arith::Sub => a - b,
@@ -149,6 +149,11 @@ impl Tape {
     /// a rule, the rules were kept, and the operations did not depend on the values.
     pub(crate) fn replayable(&self) -> bool {
         self.keeps_rules && !self.unsupported && !self.value_read
+    }
+
+    /// The primal rule of every node (empty unless the recording kept them).
+    pub(crate) fn primal(&self) -> &[Primal] {
+        &self.primal
     }
 
     /// Writes into `nodes` this recording's nodes replayed at `x` (of the recorded dimension):

@@ -1,0 +1,586 @@
+//! Straight-line `f64` programs compiled from one recording, run at many points at once.
+//!
+//! A computation written for any [`Scalar`](crate::Scalar) — a nested-dual derivative, say —
+//! run once on [`Trace`] values leaves on the tape the `f64` operation behind every value it
+//! computed ([`Primal`]). When the computation never looked at a value (the tape is
+//! [replayable](crate::trace::Tape::replayable)), those operations are the whole computation
+//! at any point, and [`Program::compile`] turns them into a short program:
+//!
+//! - **constants are folded**, and with them the products with an exact zero that nested
+//!   duals are full of (the dual part of a constant): 0·a → 0, 0/a → 0, a ± 0 → a, 1·a → a;
+//! - **repeated operations are merged** (value numbering): the same operation on the same
+//!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too — the
+//!   nested levels evaluate the model again and again on the same values;
+//! - **what no result needs is dropped**, such as the Taylor-rule helpers of `asin` or `tan`;
+//! - values that are no longer needed free their **slot** for later ones, so the working set
+//!   stays small.
+//!
+//! [`Program::run`] then executes the program on `L` points at once, one operation over all
+//! lanes (a loop the compiler vectorizes), so the dispatch of an operation is paid once per
+//! `L` points.
+//!
+//! **What equals what.** Every result is computed by the `f64` operations of the computation
+//! itself, in the same order, so it equals (`==`) the value the computation gives on `f64`
+//! at that point. Folding only drops operations whose result is known: 0·a = ±0 and
+//! 0/a = ±0 hold for every finite a (resp. finite nonzero a), and a ± 0 = a, 1·a = a for every
+//! a; the only difference a folded program can show is the sign of a zero. Where a folded
+//! operand is not finite (or a divisor is zero), the `f64` computation would have produced a
+//! NaN or an infinity instead, so such operands become **checks**: a lane where a check fails
+//! is reported as not computed, as is a lane whose inputs or checked values (the caller's
+//! [`Checked`] values, such as f(x)) are not finite, and the caller recomputes that point
+//! the ordinary way, with its ordinary error.
+
+use std::collections::HashMap;
+
+use crate::trace::{Arith, Primal, Tape, Trace, Traced};
+
+/// An operand after folding: a value of the program (by its index) or a constant (by its
+/// bits, so that −0 and +0 stay apart).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum Val {
+    /// Value `i` of the program.
+    Node(u32),
+    /// A constant, as `f64::to_bits`.
+    Const(u64),
+}
+
+impl Val {
+    fn constant(c: f64) -> Self {
+        Val::Const(c.to_bits())
+    }
+
+    /// The constant's value, if this is one.
+    fn as_const(self) -> Option<f64> {
+        match self {
+            Val::Const(bits) => Some(f64::from_bits(bits)),
+            Val::Node(_) => None,
+        }
+    }
+}
+
+/// How one value of the program is computed.
+#[derive(Debug, Clone, Copy)]
+enum Def {
+    /// Input xᵢ.
+    Var(usize),
+    /// a ∘ b.
+    Arith(Arith, Val, Val),
+    /// φ(a).
+    Unary(fn(f64) -> f64, Val),
+    /// φ(a, b).
+    Binary(fn(f64, f64) -> f64, Val, Val),
+    /// φ(a).0; the value after it is its [`Def::Partner`].
+    Pair(fn(f64) -> (f64, f64), Val),
+    /// φ(a).1 of the [`Def::Pair`] value just before.
+    Partner,
+}
+
+/// What makes two values the same computation: the operation (functions by address) and
+/// the operands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Key {
+    Var(usize),
+    Arith(u8, Val, Val),
+    Unary(usize, Val),
+    Binary(usize, Val, Val),
+    Pair(usize, Val),
+}
+
+/// What must hold of a value for the folds that dropped it to be exact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Check {
+    /// Finite (it was a factor of an exact zero).
+    Finite,
+    /// Finite and nonzero (it divided an exact zero).
+    FiniteNonzero,
+}
+
+/// Where a program instruction reads or writes: a slot, `[f64; L]` per slot.
+type Slot = u32;
+
+/// One instruction, on all lanes at once.
+#[derive(Debug, Clone, Copy)]
+enum Instr {
+    /// dst = xᵢ.
+    Load(usize, Slot),
+    /// dst = a ∘ b.
+    Arith(Arith, Slot, Slot, Slot),
+    /// dst = a ∘ c.
+    ArithConst(Arith, Slot, f64, Slot),
+    /// dst = c ∘ b.
+    ConstArith(Arith, f64, Slot, Slot),
+    /// dst = φ(a).
+    Unary(fn(f64) -> f64, Slot, Slot),
+    /// dst = φ(a, b), operands slots or constants.
+    Binary(fn(f64, f64) -> f64, Operand, Operand, Slot),
+    /// (dst, partner) = φ(a).
+    Pair(fn(f64) -> (f64, f64), Slot, Slot, Slot),
+    /// A lane fails where the slot's value breaks the check.
+    Check(Check, Slot),
+}
+
+/// An instruction operand or a program result: a slot or a constant.
+#[derive(Debug, Clone, Copy)]
+enum Operand {
+    Slot(Slot),
+    Const(f64),
+}
+
+/// Values a compiled computation must find finite at a point for the point to count as
+/// computed, besides its results (the caller's own checks, such as f(x) and g(x)).
+pub(crate) type Checked = Vec<Trace>;
+
+/// A compiled computation: n inputs, a list of instructions over slots, and where each result
+/// is (see the module notes).
+#[derive(Debug, Clone)]
+pub(crate) struct Program {
+    inputs: usize,
+    instrs: Vec<Instr>,
+    slots: usize,
+    results: Vec<Operand>,
+}
+
+/// The value numbering of [`Program::compile`]: the values so far, and the index of each
+/// distinct computation.
+#[derive(Default)]
+struct Numbering {
+    defs: Vec<Def>,
+    checks: Vec<Option<Check>>,
+    known: HashMap<Key, u32>,
+}
+
+impl Numbering {
+    /// The value computed by `def` (an earlier one if the same computation exists).
+    fn value(&mut self, def: Def) -> Val {
+        let key = match def {
+            Def::Var(i) => Key::Var(i),
+            Def::Arith(o, a, b) => {
+                // a + b and a·b are exactly commutative: one order for both.
+                let (a, b) = match o {
+                    Arith::Add | Arith::Mul if b < a => (b, a),
+                    _ => (a, b),
+                };
+                Key::Arith(o as u8, a, b)
+            }
+            Def::Unary(phi, a) => Key::Unary(phi as usize, a),
+            Def::Binary(phi, a, b) => Key::Binary(phi as usize, a, b),
+            Def::Pair(phi, a) => Key::Pair(phi as usize, a),
+            Def::Partner => return self.push(def),
+        };
+        if let Some(&i) = self.known.get(&key) {
+            return Val::Node(i);
+        }
+        let v = self.push(def);
+        if let Val::Node(i) = v {
+            self.known.insert(key, i);
+        }
+        v
+    }
+
+    fn push(&mut self, def: Def) -> Val {
+        let i = self.defs.len() as u32;
+        self.defs.push(def);
+        self.checks.push(None);
+        Val::Node(i)
+    }
+
+    /// Requires `check` of the value `v` (nothing for constants, which folding never drops
+    /// unchecked).
+    fn require(&mut self, v: Val, check: Check) {
+        if let Val::Node(i) = v {
+            let c = &mut self.checks[i as usize];
+            *c = (*c).max(Some(check));
+        }
+    }
+
+    /// a ∘ b, folded where the result is known.
+    fn arith(&mut self, o: Arith, a: Val, b: Val) -> Val {
+        let is = |v: Val, c: f64| v.as_const().is_some_and(|x| x == c);
+        match (a.as_const(), b.as_const()) {
+            (Some(x), Some(y)) => return Val::constant(o.apply(x, y)),
+            _ => match o {
+                Arith::Mul if is(a, 0.0) || is(b, 0.0) => {
+                    self.require(a, Check::Finite);
+                    self.require(b, Check::Finite);
+                    return Val::constant(0.0);
+                }
+                Arith::Mul if is(a, 1.0) => return b,
+                Arith::Mul | Arith::Div if is(b, 1.0) => return a,
+                Arith::Add if is(a, 0.0) => return b,
+                Arith::Add | Arith::Sub if is(b, 0.0) => return a,
+                Arith::Div if is(a, 0.0) => {
+                    self.require(b, Check::FiniteNonzero);
+                    return Val::constant(0.0);
+                }
+                _ => {}
+            },
+        }
+        self.value(Def::Arith(o, a, b))
+    }
+}
+
+impl Program {
+    /// Compiles the recording `tape`, whose results are `results` and whose values in
+    /// `checked` must be finite: `None` if the tape is not
+    /// [replayable](crate::trace::Tape::replayable) (the computation looked at a value, or
+    /// used an operation without a rule) or was recorded without its rules.
+    pub(crate) fn compile(
+        tape: &Tape,
+        inputs: usize,
+        results: &[Trace],
+        checked: &[Trace],
+    ) -> Option<Self> {
+        if !tape.replayable() {
+            return None;
+        }
+        let mut numbering = Numbering::default();
+        // The program value of every tape node.
+        let mut map: Vec<Val> = Vec::with_capacity(tape.primal().len());
+        let mut partner = None;
+        for &rule in tape.primal() {
+            let at = |t: Traced, map: &[Val]| match t {
+                Traced::Node(i) => map[i as usize],
+                Traced::Const(c) => Val::constant(c),
+            };
+            let v = match rule {
+                Primal::Var(i) => numbering.value(Def::Var(i)),
+                Primal::Arith(o, a, b) => numbering.arith(o, at(a, &map), at(b, &map)),
+                Primal::Unary(phi, a) => match at(a, &map) {
+                    Val::Const(bits) => Val::constant(phi(f64::from_bits(bits))),
+                    a => numbering.value(Def::Unary(phi, a)),
+                },
+                Primal::Binary(phi, a, b) => match (at(a, &map), at(b, &map)) {
+                    (Val::Const(x), Val::Const(y)) => {
+                        Val::constant(phi(f64::from_bits(x), f64::from_bits(y)))
+                    }
+                    (a, b) => numbering.value(Def::Binary(phi, a, b)),
+                },
+                Primal::Pair(phi, a) => match at(a, &map) {
+                    Val::Const(bits) => {
+                        let (first, second) = phi(f64::from_bits(bits));
+                        partner = Some(Val::constant(second));
+                        Val::constant(first)
+                    }
+                    a => {
+                        let before = numbering.defs.len();
+                        let first = numbering.value(Def::Pair(phi, a));
+                        partner = Some(match first {
+                            // An earlier pair: its partner is the value after it.
+                            Val::Node(i) if (i as usize) < before => Val::Node(i + 1),
+                            _ => numbering.push(Def::Partner),
+                        });
+                        first
+                    }
+                },
+                // The tape puts a partner right after its pair.
+                Primal::Partner => partner.take()?,
+            };
+            map.push(v);
+        }
+        let of = |t: &Trace| match t.traced() {
+            Traced::Node(i) => map[i as usize],
+            Traced::Const(c) => Val::constant(c),
+        };
+        let results: Vec<Val> = results.iter().map(of).collect();
+        for v in checked.iter().map(of) {
+            numbering.require(v, Check::Finite);
+        }
+        for i in 0..numbering.defs.len() {
+            if let Def::Var(_) = numbering.defs[i] {
+                numbering.require(Val::Node(i as u32), Check::Finite);
+            }
+        }
+        Some(Self::emit(inputs, &numbering, &results))
+    }
+
+    /// The instructions of the values `results` need, and of the checks, with slots reused
+    /// after a value's last use.
+    fn emit(inputs: usize, numbering: &Numbering, results: &[Val]) -> Self {
+        let Numbering { defs, checks, .. } = numbering;
+        let count = defs.len();
+        let operands = |def: &Def| -> [Option<u32>; 2] {
+            let node = |v: &Val| match v {
+                Val::Node(i) => Some(*i),
+                Val::Const(_) => None,
+            };
+            match def {
+                Def::Var(_) => [None, None],
+                Def::Arith(_, a, b) | Def::Binary(_, a, b) => [node(a), node(b)],
+                Def::Unary(_, a) | Def::Pair(_, a) => [node(a), None],
+                Def::Partner => [None, None],
+            }
+        };
+        // Liveness, backwards: what the results and the checks need. A partner needs its pair.
+        let mut live = vec![false; count];
+        for v in results {
+            if let Val::Node(i) = v {
+                live[*i as usize] = true;
+            }
+        }
+        for i in (0..count).rev() {
+            live[i] |= checks[i].is_some();
+            if !live[i] {
+                continue;
+            }
+            if let Def::Partner = defs[i] {
+                live[i - 1] = true;
+            }
+            for j in operands(&defs[i]).into_iter().flatten() {
+                live[j as usize] = true;
+            }
+        }
+        // The last instruction reading each value (results are read at the end).
+        let mut last_use = vec![None; count];
+        for i in (0..count).filter(|&i| live[i]) {
+            for j in operands(&defs[i]).into_iter().flatten() {
+                last_use[j as usize] = Some(i);
+            }
+        }
+        for v in results {
+            if let Val::Node(i) = v {
+                last_use[*i as usize] = Some(usize::MAX);
+            }
+        }
+        let mut slot_of = vec![Slot::MAX; count];
+        let mut free: Vec<Slot> = Vec::new();
+        let mut slots = 0;
+        let mut alloc = |free: &mut Vec<Slot>| {
+            free.pop().unwrap_or_else(|| {
+                slots += 1;
+                slots - 1
+            })
+        };
+        let mut instrs = Vec::new();
+        let operand = |slot_of: &[Slot], v: Val| match v {
+            Val::Node(j) => Operand::Slot(slot_of[j as usize]),
+            Val::Const(bits) => Operand::Const(f64::from_bits(bits)),
+        };
+        for i in (0..count).filter(|&i| live[i]) {
+            let (a, b) = match defs[i] {
+                Def::Arith(_, a, b) | Def::Binary(_, a, b) => (a, b),
+                Def::Unary(_, a) | Def::Pair(_, a) => (a, a),
+                Def::Var(_) | Def::Partner => (Val::Const(0), Val::Const(0)),
+            };
+            let (a, b) = (operand(&slot_of, a), operand(&slot_of, b));
+            // The slots of operands read for the last time are free for the result (every
+            // instruction reads all its operands before it writes).
+            for j in operands(&defs[i]).into_iter().flatten() {
+                let j = j as usize;
+                if last_use[j] == Some(i) && slot_of[j] != Slot::MAX {
+                    free.push(slot_of[j]);
+                    slot_of[j] = Slot::MAX;
+                }
+            }
+            match defs[i] {
+                // Written by its pair.
+                Def::Partner => {}
+                Def::Pair(phi, _) => {
+                    let first = alloc(&mut free);
+                    let second = alloc(&mut free);
+                    slot_of[i] = first;
+                    if live[i + 1] {
+                        slot_of[i + 1] = second;
+                    } else {
+                        free.push(second);
+                    }
+                    instrs.push(Instr::Pair(phi, slot(a), first, second));
+                }
+                def => {
+                    let dst = alloc(&mut free);
+                    slot_of[i] = dst;
+                    instrs.push(Self::instr(def, a, b, dst));
+                }
+            }
+            if let Some(check) = checks[i] {
+                instrs.push(Instr::Check(check, slot_of[i]));
+            }
+            // A value nothing reads (only checked, or an unread pair half) frees its slot.
+            if last_use[i].is_none() && slot_of[i] != Slot::MAX {
+                free.push(slot_of[i]);
+                slot_of[i] = Slot::MAX;
+            }
+        }
+        let results = results.iter().map(|&v| operand(&slot_of, v)).collect();
+        Self {
+            inputs,
+            instrs,
+            slots: slots as usize,
+            results,
+        }
+    }
+
+    /// The instruction computing `def`, whose operands are `a` and `b`, into `dst`.
+    fn instr(def: Def, a: Operand, b: Operand, dst: Slot) -> Instr {
+        match def {
+            Def::Var(i) => Instr::Load(i, dst),
+            Def::Arith(o, ..) => match (a, b) {
+                (Operand::Slot(a), Operand::Slot(b)) => Instr::Arith(o, a, b, dst),
+                (Operand::Slot(a), Operand::Const(c)) => Instr::ArithConst(o, a, c, dst),
+                (Operand::Const(c), Operand::Slot(b)) => Instr::ConstArith(o, c, b, dst),
+                (Operand::Const(_), Operand::Const(_)) => {
+                    unreachable!("constant arithmetic is folded")
+                }
+            },
+            Def::Unary(phi, _) => Instr::Unary(phi, slot(a), dst),
+            Def::Binary(phi, ..) => Instr::Binary(phi, a, b, dst),
+            Def::Pair(..) | Def::Partner => unreachable!("pairs are emitted by the caller"),
+        }
+    }
+
+    /// The number of results.
+    pub(crate) fn results(&self) -> usize {
+        self.results.len()
+    }
+
+    /// Runs the program at the `L` points `xs` (n values each, one after the other) and writes
+    /// each point's results to its block of `out` (`results()` values per point). Returns,
+    /// per lane, whether the point was computed: its inputs, checks and results are finite.
+    /// `slots` is scratch space, reused between calls.
+    pub(crate) fn run<const L: usize>(
+        &self,
+        xs: &[f64],
+        slots: &mut Vec<[f64; L]>,
+        out: &mut [f64],
+    ) -> [bool; L] {
+        let n = self.inputs;
+        slots.clear();
+        slots.resize(self.slots, [0.0; L]);
+        let mut bad = [false; L];
+        for instr in &self.instrs {
+            match *instr {
+                Instr::Load(i, d) => {
+                    slots[d as usize] = std::array::from_fn(|l| xs[l * n + i]);
+                }
+                Instr::Arith(o, a, b, d) => {
+                    let (a, b) = (slots[a as usize], slots[b as usize]);
+                    slots[d as usize] = lanes(o, a, b);
+                }
+                Instr::ArithConst(o, a, c, d) => {
+                    let a = slots[a as usize];
+                    slots[d as usize] = lanes(o, a, [c; L]);
+                }
+                Instr::ConstArith(o, c, b, d) => {
+                    let b = slots[b as usize];
+                    slots[d as usize] = lanes(o, [c; L], b);
+                }
+                Instr::Unary(phi, a, d) => {
+                    let a = slots[a as usize];
+                    slots[d as usize] = a.map(phi);
+                }
+                Instr::Binary(phi, a, b, d) => {
+                    let get = |v: Operand, l: usize| match v {
+                        Operand::Slot(s) => slots[s as usize][l],
+                        Operand::Const(c) => c,
+                    };
+                    let v: [f64; L] = std::array::from_fn(|l| phi(get(a, l), get(b, l)));
+                    slots[d as usize] = v;
+                }
+                Instr::Pair(phi, a, d, e) => {
+                    let a = slots[a as usize];
+                    let pairs = a.map(phi);
+                    slots[d as usize] = pairs.map(|p| p.0);
+                    slots[e as usize] = pairs.map(|p| p.1);
+                }
+                Instr::Check(check, s) => {
+                    for (b, v) in bad.iter_mut().zip(slots[s as usize]) {
+                        *b |= !v.is_finite() || (check == Check::FiniteNonzero && v == 0.0);
+                    }
+                }
+            }
+        }
+        let width = self.results.len();
+        for (r, result) in self.results.iter().enumerate() {
+            let values = match *result {
+                Operand::Slot(s) => slots[s as usize],
+                Operand::Const(c) => [c; L],
+            };
+            for (l, v) in values.into_iter().enumerate() {
+                out[l * width + r] = v;
+                bad[l] |= !v.is_finite();
+            }
+        }
+        bad.map(|b| !b)
+    }
+}
+
+/// The slot of an operand that folding guarantees is not a constant (the argument of a
+/// function: a function of a constant is folded).
+fn slot(v: Operand) -> Slot {
+    match v {
+        Operand::Slot(s) => s,
+        Operand::Const(_) => unreachable!("a function of a constant is folded"),
+    }
+}
+
+/// a ∘ b lane by lane.
+#[inline(always)]
+fn lanes<const L: usize>(o: Arith, a: [f64; L], b: [f64; L]) -> [f64; L] {
+    match o {
+        Arith::Add => std::array::from_fn(|l| a[l] + b[l]),
+        Arith::Sub => std::array::from_fn(|l| a[l] - b[l]),
+        Arith::Mul => std::array::from_fn(|l| a[l] * b[l]),
+        Arith::Div => std::array::from_fn(|l| a[l] / b[l]),
+    }
+}
+
+/// Points a program runs on at once.
+const LANES: usize = 8;
+
+/// `width` results at every point of `points` (n values per point, one after the other),
+/// point by point: the computation `body` — which writes its results and the values it must
+/// find finite (see [`Checked`]) — recorded once at the first point and compiled, then run
+/// on [`LANES`] points at a time. A point the program reports as not computed, and every
+/// point when the recording cannot be compiled (the computation looked at a value), goes to
+/// `single`, the ordinary computation at one point, whose error is returned.
+pub(crate) fn batch<E>(
+    n: usize,
+    width: usize,
+    points: &[f64],
+    body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
+    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<Vec<f64>, E> {
+    let count = points.len() / n.max(1);
+    let mut out = vec![0.0; count * width];
+    let Some(first) = points.get(..n).filter(|_| n > 0) else {
+        return Ok(out);
+    };
+    let program = compile_at(first, body).filter(|p| p.results() == width);
+    let Some(program) = program else {
+        for (x, o) in points.chunks(n).zip(out.chunks_mut(width)) {
+            single(x, o)?;
+        }
+        return Ok(out);
+    };
+    let mut slots = Vec::new();
+    let groups = points.chunks_exact(n * LANES);
+    let rest = groups.remainder();
+    let mut blocks = out.chunks_mut(width * LANES);
+    for (xs, o) in groups.zip(&mut blocks) {
+        let computed = program.run::<LANES>(xs, &mut slots, o);
+        for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
+            single(&xs[l * n..(l + 1) * n], &mut o[l * width..(l + 1) * width])?;
+        }
+    }
+    let mut one = Vec::new();
+    let tail = blocks.next().unwrap_or_default();
+    for (x, o) in rest.chunks(n).zip(tail.chunks_mut(width)) {
+        if !program.run::<1>(x, &mut one, o)[0] {
+            single(x, o)?;
+        }
+    }
+    Ok(out)
+}
+
+/// `body` recorded at `x` and compiled, if it can be.
+fn compile_at(
+    x: &[f64],
+    body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
+) -> Option<Program> {
+    let (mut tape, mut states) = (Tape::default(), Vec::new());
+    let (mut results, mut checked) = (Vec::new(), Vec::new());
+    let ok = crate::trace::record(&mut tape, &mut states, x, true, |x| {
+        body(x, &mut results, &mut checked);
+    });
+    ok.then(|| Program::compile(&tape, x.len(), &results, &checked))
+        .flatten()
+}

@@ -1,0 +1,249 @@
+//! The batch functions whose nested path runs a compiled program (`ad_sequence_batch`,
+//! `mixed_lie_derivatives_batch`) against their single-point functions at every point: the
+//! same values, the same errors, the same behaviour on models that branch.
+
+use lieflow_core::{
+    ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64, ad_sequence,
+    ad_sequence_batch, mixed_lie_derivatives, mixed_lie_derivatives_batch,
+};
+
+type Result<T> = lieflow_core::Result<T>;
+
+/// Which drift a [`Model`] has.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    /// Every elementary function with a tape rule, constants on either side, constant
+    /// components: compiled.
+    Smooth,
+    /// [`Kind::Smooth`] plus a branch and `abs`: the model reads values, and the batch goes
+    /// point by point.
+    Branching,
+    /// h₂ = x₁ + 1/x₂: at x₂ = 0 the output is infinite and its derivative along g₁ = e₁ is
+    /// 1 + (−∞)·0 = NaN on `f64`, while a folded program would give 1.
+    Pole,
+}
+
+/// A system on ℝ³ with two inputs and two outputs.
+struct Model {
+    signature: Signature,
+    kind: Kind,
+}
+
+impl Model {
+    fn new(kind: Kind) -> Result<Self> {
+        let domain = Domain::cube(3, 1.0)?;
+        let signature =
+            Signature::new("model", &["a", "b", "c"], &["u", "v"], &["y", "z"], domain)?;
+        Ok(Self { signature, kind })
+    }
+}
+
+impl ControlAffine for Model {
+    fn signature(&self) -> &Signature {
+        &self.signature
+    }
+
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        let (a, b, c) = (x[0], x[1], x[2]);
+        if self.kind == Kind::Pole {
+            f.copy_from_slice(&[b, S::from(0.5), -a]);
+            return;
+        }
+        let s = (a * 0.7).sin() + b.cos() * a.tan() - (c * 0.3).tanh() + b.sinh() * 0.1;
+        let e = (a - b).exp() * 0.2 + c.exp2() * 0.1 - (b * 0.5).exp_m1();
+        let l = (c * c + 1.5).ln() + (a * a + 2.0).log(3.0) + (b * b + 1.0).log2()
+            - (c * c + 1.0).log10()
+            + (a * 0.5).ln_1p();
+        let r = (a * a + 1.0).sqrt() + (b * b + 2.0).cbrt() + (c * c + 1.0).powf(-1.5)
+            - (a * 0.5).powi(3)
+            + (b * b + 1.0).powi(-2);
+        let t = (a * 0.4).asin() + (b * 0.3).acos() + c.atan() + c.asinh() - (c * c + 2.0).acosh()
+            + (a * 0.3).atanh()
+            + b.cosh();
+        f[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() - S::from(3.0) / (a * a + 1.0);
+        f[1] = l * 0.3 - r * 0.1 + S::from(2.0) - a / 4.0;
+        f[2] = -(t * 0.2) - c + S::from(0.5) - (S::from(1.5) - b);
+        if self.kind == Kind::Branching {
+            let branch = if a > b { a - b } else { (b - a) * 2.0 };
+            f[0] += branch.abs() * 0.1;
+        }
+    }
+
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        let zero = S::zero();
+        if self.kind == Kind::Pole {
+            g.copy_from_slice(&[S::one(), zero, zero, zero, zero, S::one()]);
+            return;
+        }
+        // g₁ = e₁ (constant: its dual parts are exact zeros), g₂ = (sin b, a·c, 1).
+        g[..3].copy_from_slice(&[S::one(), zero, zero]);
+        g[3..].copy_from_slice(&[x[1].sin(), x[0] * x[2], S::one()]);
+    }
+
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        match self.kind {
+            Kind::Pole => {
+                y[0] = x[2];
+                y[1] = x[0] + x[1].recip();
+            }
+            _ => {
+                y[0] = x[0] * x[1].sin() + x[2];
+                y[1] = (x[0] * x[0] + x[2]).cos();
+            }
+        }
+    }
+}
+
+/// `count` seeded points in [−0.8, 0.8)³, one after the other.
+fn points(count: usize, seed: u64) -> Vec<f64> {
+    let mut rng = SplitMix64::new(seed);
+    (0..3 * count)
+        .map(|_| -0.8 + 1.6 * rng.next_unit())
+        .collect()
+}
+
+/// The tables of [`ad_sequence`] at every point, laid out as [`ad_sequence_batch`] says.
+fn ad_one_by_one(model: &Model, xs: &[f64], order: usize) -> Result<Vec<f64>> {
+    let mut all = Vec::new();
+    for x in xs.chunks(3) {
+        for table in ad_sequence(model, x, order, Path::Nested)? {
+            all.extend_from_slice(table.as_slice());
+        }
+    }
+    Ok(all)
+}
+
+/// The tables of [`mixed_lie_derivatives`] at every point, laid out as
+/// [`mixed_lie_derivatives_batch`] says.
+fn mixed_one_by_one(model: &Model, xs: &[f64], order: usize) -> Result<Vec<f64>> {
+    let mut all = Vec::new();
+    for x in xs.chunks(3) {
+        for table in mixed_lie_derivatives(model, x, order, Path::Nested)? {
+            all.extend_from_slice(table.transpose().as_slice());
+        }
+    }
+    Ok(all)
+}
+
+/// Asserts `batch == single` entry by entry (so ±0 count as equal), naming the first entry
+/// that differs.
+fn assert_equal(batch: &[f64], single: &[f64], what: &str) {
+    assert_eq!(batch.len(), single.len(), "{what}: length");
+    for (i, (b, s)) in batch.iter().zip(single).enumerate() {
+        assert!(
+            b == s,
+            "{what}: entry {i} is {b:e} in the batch, {s:e} alone"
+        );
+    }
+}
+
+#[test]
+fn compiled_batches_equal_single_points() -> Result<()> {
+    // 37 points: four groups of eight and a remainder of five.
+    let xs = points(37, 11);
+    for kind in [Kind::Smooth, Kind::Branching] {
+        let model = Model::new(kind)?;
+        for order in 0..=4 {
+            let batch = ad_sequence_batch(&model, &xs, order, Path::Nested)?;
+            assert_equal(&batch, &ad_one_by_one(&model, &xs, order)?, "ad_f^k g");
+            let batch = mixed_lie_derivatives_batch(&model, &xs, order, Path::Nested)?;
+            assert_equal(
+                &batch,
+                &mixed_one_by_one(&model, &xs, order)?,
+                "L_g L_f^k h",
+            );
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn taylor_batches_are_the_single_point_taylor_values() -> Result<()> {
+    let xs = points(9, 12);
+    let model = Model::new(Kind::Smooth)?;
+    let batch = ad_sequence_batch(&model, &xs, 3, Path::Taylor)?;
+    for (x, block) in xs.chunks(3).zip(batch.chunks(4 * 6)) {
+        let tables = ad_sequence(&model, x, 3, Path::Taylor)?;
+        let single: Vec<f64> = tables.iter().flat_map(|t| t.as_slice().to_vec()).collect();
+        assert_equal(block, &single, "ad_f^k g, Taylor");
+    }
+    let batch = mixed_lie_derivatives_batch(&model, &xs, 2, Path::Taylor)?;
+    for (x, block) in xs.chunks(3).zip(batch.chunks(3 * 4)) {
+        let tables = mixed_lie_derivatives(&model, x, 2, Path::Taylor)?;
+        let single: Vec<f64> = tables
+            .iter()
+            .flat_map(|t| t.transpose().as_slice().to_vec())
+            .collect();
+        assert_equal(block, &single, "L_g L_f^k h, Taylor");
+    }
+    Ok(())
+}
+
+#[test]
+fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
+    let model = Model::new(Kind::Pole)?;
+    let mut xs = points(20, 13);
+    // Point 11 (in the second group of eight) has x₂ = 0.
+    xs[11 * 3 + 1] = 0.0;
+    let alone = mixed_lie_derivatives(&model, &xs[33..36], 0, Path::Nested).unwrap_err();
+    assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
+    let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
+    assert_eq!(batch, alone);
+    // Without the pole, the same batch is computed, and L_g₁ h₂ = 1 everywhere.
+    xs[11 * 3 + 1] = 0.25;
+    let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested)?;
+    assert_equal(
+        &batch,
+        &mixed_one_by_one(&model, &xs, 0)?,
+        "pole-free batch",
+    );
+    assert!(batch.chunks(4).all(|t| t[2] == 1.0));
+    Ok(())
+}
+
+#[test]
+fn bad_batches_are_errors() -> Result<()> {
+    let model = Model::new(Kind::Smooth)?;
+    let mut xs = points(10, 14);
+    let short = &xs[..29];
+    for path in [Path::Nested, Path::Taylor] {
+        assert!(matches!(
+            ad_sequence_batch(&model, short, 2, path),
+            Err(LieError::DimensionMismatch { .. })
+        ));
+        assert!(matches!(
+            mixed_lie_derivatives_batch(&model, short, 2, path),
+            Err(LieError::DimensionMismatch { .. })
+        ));
+        assert!(matches!(
+            ad_sequence_batch(&model, &xs, path.max_order() + 1, path),
+            Err(LieError::OrderTooHigh { .. })
+        ));
+        assert_eq!(ad_sequence_batch(&model, &[], 2, path).unwrap(), vec![]);
+        assert_eq!(
+            mixed_lie_derivatives_batch(&model, &[], 2, path).unwrap(),
+            vec![]
+        );
+    }
+    // A NaN in point 9 (the remainder after one group of eight), and in point 0 (where the
+    // program is recorded).
+    for at in [9 * 3 + 2, 1] {
+        xs[at] = f64::NAN;
+        let expected = LieError::NonFinitePoint {
+            index: at % 3,
+            value: f64::NAN,
+        };
+        for result in [
+            ad_sequence_batch(&model, &xs, 2, Path::Nested),
+            mixed_lie_derivatives_batch(&model, &xs, 2, Path::Nested),
+        ] {
+            let err = result.unwrap_err();
+            assert!(
+                matches!(err, LieError::NonFinitePoint { index, .. } if index == at % 3),
+                "{err:?}, expected {expected:?}"
+            );
+        }
+        xs[at] = 0.5;
+    }
+    Ok(())
+}
