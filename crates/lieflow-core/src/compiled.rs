@@ -30,7 +30,9 @@
 //! [`Checked`] values, such as f(x)) are not finite, and the caller recomputes that point
 //! the ordinary way, with its ordinary error.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::trace::{Arith, Primal, Tape, Trace, Traced};
 
@@ -133,11 +135,48 @@ pub(crate) type Checked = Vec<Trace>;
 /// A compiled computation: n inputs, a list of instructions over slots, and where each result
 /// is (see the module notes).
 #[derive(Debug, Clone)]
-pub(crate) struct Program {
+struct Program {
     inputs: usize,
     instrs: Vec<Instr>,
     slots: usize,
     results: Vec<Operand>,
+}
+
+/// The multiply-rotate hash of rustc's `FxHasher`, for the value numbering's keys of a few
+/// words: the standard SipHash, made to resist adversarial keys, took a third of a
+/// compilation.
+#[derive(Default)]
+struct WordHasher(u64);
+
+impl WordHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for WordHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.add(u64::from(i));
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.add(u64::from(i));
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// The value numbering of [`Program::compile`]: the values so far, and the index of each
@@ -146,7 +185,7 @@ pub(crate) struct Program {
 struct Numbering {
     defs: Vec<Def>,
     checks: Vec<Option<Check>>,
-    known: HashMap<Key, u32>,
+    known: HashMap<Key, u32, BuildHasherDefault<WordHasher>>,
 }
 
 impl Numbering {
@@ -224,18 +263,20 @@ impl Program {
     /// `checked` must be finite: `None` if the tape is not
     /// [replayable](crate::trace::Tape::replayable) (the computation looked at a value, or
     /// used an operation without a rule) or was recorded without its rules.
-    pub(crate) fn compile(
+    /// `map` is scratch space for the program value of every tape node.
+    fn compile(
         tape: &Tape,
         inputs: usize,
         results: &[Trace],
         checked: &[Trace],
+        map: &mut Vec<Val>,
     ) -> Option<Self> {
         if !tape.replayable() {
             return None;
         }
         let mut numbering = Numbering::default();
         // The program value of every tape node.
-        let mut map: Vec<Val> = Vec::with_capacity(tape.primal().len());
+        map.clear();
         let mut partner = None;
         for &rule in tape.primal() {
             let at = |t: Traced, map: &[Val]| match t {
@@ -244,18 +285,18 @@ impl Program {
             };
             let v = match rule {
                 Primal::Var(i) => numbering.value(Def::Var(i)),
-                Primal::Arith(o, a, b) => numbering.arith(o, at(a, &map), at(b, &map)),
-                Primal::Unary(phi, a) => match at(a, &map) {
+                Primal::Arith(o, a, b) => numbering.arith(o, at(a, map), at(b, map)),
+                Primal::Unary(phi, a) => match at(a, map) {
                     Val::Const(bits) => Val::constant(phi(f64::from_bits(bits))),
                     a => numbering.value(Def::Unary(phi, a)),
                 },
-                Primal::Binary(phi, a, b) => match (at(a, &map), at(b, &map)) {
+                Primal::Binary(phi, a, b) => match (at(a, map), at(b, map)) {
                     (Val::Const(x), Val::Const(y)) => {
                         Val::constant(phi(f64::from_bits(x), f64::from_bits(y)))
                     }
                     (a, b) => numbering.value(Def::Binary(phi, a, b)),
                 },
-                Primal::Pair(phi, a) => match at(a, &map) {
+                Primal::Pair(phi, a) => match at(a, map) {
                     Val::Const(bits) => {
                         let (first, second) = phi(f64::from_bits(bits));
                         partner = Some(Val::constant(second));
@@ -428,7 +469,7 @@ impl Program {
     }
 
     /// The number of results.
-    pub(crate) fn results(&self) -> usize {
+    fn results(&self) -> usize {
         self.results.len()
     }
 
@@ -436,7 +477,7 @@ impl Program {
     /// each point's results to its block of `out` (`results()` values per point). Returns,
     /// per lane, whether the point was computed: its inputs, checks and results are finite.
     /// `slots` is scratch space, reused between calls.
-    pub(crate) fn run<const L: usize>(
+    fn run<const L: usize>(
         &self,
         xs: &[f64],
         slots: &mut Vec<[f64; L]>,
@@ -524,7 +565,7 @@ fn lanes<const L: usize>(o: Arith, a: [f64; L], b: [f64; L]) -> [f64; L] {
 }
 
 /// Points a program runs on at once.
-const LANES: usize = 8;
+const LANES: usize = 32;
 
 /// `width` results at every point of `points` (n values per point, one after the other),
 /// point by point: the computation `body` — which writes its results and the values it must
@@ -571,16 +612,36 @@ pub(crate) fn batch<E>(
     Ok(out)
 }
 
+/// The buffers of a compilation, kept per thread: a recording of a high order fills a tape of
+/// some megabytes, whose fresh allocation per call cost more in page faults than the
+/// compilation.
+#[derive(Default)]
+struct Scratch {
+    tape: Tape,
+    states: Vec<Trace>,
+    map: Vec<Val>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
 /// `body` recorded at `x` and compiled, if it can be.
 fn compile_at(
     x: &[f64],
     body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
 ) -> Option<Program> {
-    let (mut tape, mut states) = (Tape::default(), Vec::new());
+    // Taken, not borrowed: a model that runs a batch inside its own evaluation finds empty
+    // buffers (and its recording is refused, see `record`).
+    let mut scratch = SCRATCH.with_borrow_mut(std::mem::take);
     let (mut results, mut checked) = (Vec::new(), Vec::new());
-    let ok = crate::trace::record(&mut tape, &mut states, x, true, |x| {
+    let Scratch { tape, states, map } = &mut scratch;
+    let ok = crate::trace::record(tape, states, x, true, |x| {
         body(x, &mut results, &mut checked);
     });
-    ok.then(|| Program::compile(&tape, x.len(), &results, &checked))
-        .flatten()
+    let program = ok
+        .then(|| Program::compile(tape, x.len(), &results, &checked, map))
+        .flatten();
+    SCRATCH.with_borrow_mut(|s| *s = scratch);
+    program
 }

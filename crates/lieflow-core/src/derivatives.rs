@@ -40,8 +40,8 @@ pub fn lie_derivatives<Sys: ControlAffine>(
 /// L_f^k h at many points: `points` holds N states one after the other (length N·n), and
 /// block j of the result (length (order+1)·p, row-major `[k][i]`) is L_f^k hᵢ at state j for
 /// k = 0..=order, the entries of [`lie_derivatives`] there. On the Taylor path groups of points
-/// share one sweep ([`taylor::lie_derivatives_batch`]); on the nested path the points go one
-/// by one.
+/// share one sweep ([`taylor::lie_derivatives_batch`]); on the nested path the computation is
+/// recorded once and compiled, as in [`ad_sequence_batch`] (`==` the single-point values).
 pub fn lie_derivatives_batch<Sys: ControlAffine>(
     system: &Sys,
     points: &[f64],
@@ -52,20 +52,23 @@ pub fn lie_derivatives_batch<Sys: ControlAffine>(
     match path {
         Path::Taylor => taylor::lie_derivatives_batch(&f, &h, points, order),
         Path::Nested => {
-            let n = system.signature().n();
-            if n == 0 || !points.len().is_multiple_of(n) {
-                return Err(crate::LieError::DimensionMismatch {
-                    what: "batch of points",
-                    expected: n,
-                    found: points.len(),
-                });
-            }
-            let mut out = Vec::with_capacity(points.len() / n * (order + 1) * h.dim_out());
-            for x in points.chunks(n) {
+            let (n, p) = (system.signature().n(), h.dim_out());
+            check_batch(points, n)?;
+            path.check_order(order)?;
+            let width = (order + 1) * p;
+            let single = |x: &[f64], out: &mut [f64]| {
                 let table = nested::lie_derivatives_nested(&f, &h, x, order)?;
-                out.extend_from_slice(table.transpose().as_slice());
-            }
-            Ok(out)
+                out.copy_from_slice(table.transpose().as_slice());
+                Ok(())
+            };
+            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
+                let mut fx = vec![Trace::zero(); n];
+                f.eval(x, &mut fx);
+                checked.extend(fx);
+                results.resize(width, Trace::zero());
+                MaxNesting::lie(&f, &h, order, x, results);
+            };
+            compiled::batch(n, width, points, body, single)
         }
     }
 }
