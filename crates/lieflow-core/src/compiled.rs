@@ -567,12 +567,18 @@ fn lanes<const L: usize>(o: Arith, a: [f64; L], b: [f64; L]) -> [f64; L] {
 /// Points a program runs on at once.
 const LANES: usize = 32;
 
+/// The fewest points a batch compiles its computation for. Recording and compiling cost
+/// some 70–150 evaluations at one point (the robot's L_g L_f h and L_f^0..8 h), so a smaller
+/// batch goes point by point.
+pub(crate) const MIN_COMPILED_POINTS: usize = 256;
+
 /// `width` results at every point of `points` (n values per point, one after the other),
 /// point by point: the computation `body` — which writes its results and the values it must
 /// find finite (see [`Checked`]) — recorded once at the first point and compiled, then run
 /// on [`LANES`] points at a time. A point the program reports as not computed, and every
-/// point when the recording cannot be compiled (the computation looked at a value), goes to
-/// `single`, the ordinary computation at one point, whose error is returned.
+/// point when the recording cannot be compiled (the computation looked at a value) or the
+/// batch has fewer than [`MIN_COMPILED_POINTS`] points, goes to `single`, the ordinary
+/// computation at one point, whose error is returned.
 pub(crate) fn batch<E>(
     n: usize,
     width: usize,
@@ -585,7 +591,10 @@ pub(crate) fn batch<E>(
     let Some(first) = points.get(..n).filter(|_| n > 0) else {
         return Ok(out);
     };
-    let program = compile_at(first, body).filter(|p| p.results() == width);
+    let program = (count >= MIN_COMPILED_POINTS)
+        .then(|| compile_at(first, body))
+        .flatten()
+        .filter(|p| p.results() == width);
     let Some(program) = program else {
         for (x, o) in points.chunks(n).zip(out.chunks_mut(width)) {
             single(x, o)?;

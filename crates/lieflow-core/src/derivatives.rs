@@ -1,4 +1,5 @@
-//! The Lie derivatives and brackets of a control system at a point, on either engine path.
+//! The Lie derivatives and brackets of a control system at a point or at many points, on
+//! either engine path.
 
 use nalgebra::DMatrix;
 
@@ -62,9 +63,7 @@ pub fn lie_derivatives_batch<Sys: ControlAffine>(
                 Ok(())
             };
             let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                let mut fx = vec![Trace::zero(); n];
-                f.eval(x, &mut fx);
-                checked.extend(fx);
+                check_drift(&f, x, checked);
                 results.resize(width, Trace::zero());
                 MaxNesting::lie(&f, &h, order, x, results);
             };
@@ -151,13 +150,17 @@ pub fn ad_sequence<Sys: ControlAffine>(
 /// [`ad_sequence`] at many points: `points` holds N states one after the other (length N·n),
 /// and block p of the result (length (order+1)·n·m) holds the tables at state p, entry k
 /// column-major: value `k·n·m + j·n + i` is (ad_f^k gⱼ)ᵢ at state p. The values are those of
-/// [`ad_sequence`] at each point (`==`; see [`crate::compiled`] for the sign of zeros), and a
-/// point where that fails fails the batch with its error.
+/// [`ad_sequence`] at each point (`==`: a zero may differ in sign), and a point where that
+/// fails fails the batch with the error [`ad_sequence`] gives there.
 ///
 /// On the nested path the nested-dual computation is recorded once, at the first point, and
-/// compiled to a straight-line program that runs on eight points at a time (the model must
-/// not look at its values — comparisons, `abs` — for this; otherwise the points go one by
-/// one). On the Taylor path the points go one by one.
+/// compiled to a straight-line `f64` program: constants folded (with the exact zeros of the
+/// dual parts: 0·a → 0 when a is finite, which the program checks), repeated operations
+/// merged, what no result needs dropped. The program then runs on 32 points at a time, and a
+/// point where a check fails, or a result is not finite, is recomputed alone. Recording and
+/// compiling cost about a hundred single-point calls, so batches of fewer than 256 points go
+/// point by point, as do the batches of a model that looks at its values (comparisons, `abs`,
+/// `atan2`). On the Taylor path the points go one by one.
 pub fn ad_sequence_batch<Sys: ControlAffine>(
     system: &Sys,
     points: &[f64],
@@ -184,9 +187,7 @@ pub fn ad_sequence_batch<Sys: ControlAffine>(
                 .collect::<Result<Vec<_>>>()?;
             let f = Drift(system);
             let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                let mut fx = vec![Trace::zero(); n];
-                f.eval(x, &mut fx);
-                checked.extend(fx);
+                check_drift(&f, x, checked);
                 results.resize(width, Trace::zero());
                 let mut series = vec![Trace::zero(); (order + 1) * n];
                 for (j, g) in fields.iter().enumerate() {
@@ -204,8 +205,9 @@ pub fn ad_sequence_batch<Sys: ControlAffine>(
 /// [`mixed_lie_derivatives`] at many points: `points` holds N states one after the other
 /// (length N·n), and block p of the result (length (order+1)·p·m) holds the tables at state
 /// p, entry k row-major: value `k·p·m + i·m + j` is L_gⱼ L_f^k hᵢ at state p. The values are
-/// those of [`mixed_lie_derivatives`] at each point (`==`; see [`crate::compiled`] for the
-/// sign of zeros), and a point where that fails fails the batch with its error.
+/// those of [`mixed_lie_derivatives`] at each point (`==`: a zero may differ in sign), and a
+/// point where that fails fails the batch with the error [`mixed_lie_derivatives`] gives
+/// there.
 ///
 /// On the nested path the computation is recorded once and compiled, as in
 /// [`ad_sequence_batch`]; on the Taylor path the points go one by one.
@@ -232,9 +234,7 @@ pub fn mixed_lie_derivatives_batch<Sys: ControlAffine>(
         Path::Nested => {
             let (f, h) = (Drift(system), Output(system));
             let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                let mut fx = vec![Trace::zero(); n];
-                f.eval(x, &mut fx);
-                checked.extend(fx);
+                check_drift(&f, x, checked);
                 let mut g = vec![Trace::zero(); n * m];
                 system.input_fields(x, &mut g);
                 checked.extend_from_slice(&g);
@@ -254,6 +254,14 @@ pub fn mixed_lie_derivatives_batch<Sys: ControlAffine>(
             compiled::batch(n, width, points, body, single)
         }
     }
+}
+
+/// Adds f(x) to the values a compiled batch checks: the single-point functions check the
+/// drift first.
+fn check_drift(f: &impl SmoothMap, x: &[Trace], checked: &mut Checked) {
+    let mut fx = vec![Trace::zero(); x.len()];
+    f.eval(x, &mut fx);
+    checked.extend(fx);
 }
 
 /// Checks that `points` is a whole number of states of dimension n.

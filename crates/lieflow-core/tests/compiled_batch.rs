@@ -1,10 +1,11 @@
-//! The batch functions whose nested path runs a compiled program (`ad_sequence_batch`,
-//! `mixed_lie_derivatives_batch`) against their single-point functions at every point: the
+//! The batch functions whose nested path runs a compiled program (`lie_derivatives_batch`,
+//! `ad_sequence_batch`, `mixed_lie_derivatives_batch`) against their single-point functions at every point: the
 //! same values, the same errors, the same behaviour on models that branch.
 
 use lieflow_core::{
     ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64, ad_sequence,
-    ad_sequence_batch, mixed_lie_derivatives, mixed_lie_derivatives_batch,
+    ad_sequence_batch, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+    mixed_lie_derivatives_batch,
 };
 
 type Result<T> = lieflow_core::Result<T>;
@@ -18,8 +19,9 @@ enum Kind {
     /// [`Kind::Smooth`] plus a branch and `abs`: the model reads values, and the batch goes
     /// point by point.
     Branching,
-    /// h₂ = x₁ + 1/x₂: at x₂ = 0 the output is infinite and its derivative along g₁ = e₁ is
-    /// 1 + (−∞)·0 = NaN on `f64`, while a folded program would give 1.
+    /// h₁ = x₃ + 0·x₁/(x₂ − 1/2) (a parameter set to zero) and h₂ = x₁ + 1/x₂. At x₂ = 1/2,
+    /// h₁ is 0/0 = NaN on `f64`, and so is its derivative along g₁ = e₁; at x₂ = 0 the
+    /// derivative of h₂ is 1 + (−∞)·0 = NaN. A folded program would give x₃, 0 and 1.
     Pole,
 }
 
@@ -83,7 +85,7 @@ impl ControlAffine for Model {
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
         match self.kind {
             Kind::Pole => {
-                y[0] = x[2];
+                y[0] = x[2] + x[0] * 0.0 / (x[1] - 0.5);
                 y[1] = x[0] + x[1].recip();
             }
             _ => {
@@ -139,9 +141,14 @@ fn assert_equal(batch: &[f64], single: &[f64], what: &str) {
 
 #[test]
 fn compiled_batches_equal_single_points() -> Result<()> {
-    // 37 points: four groups of eight and a remainder of five.
-    let xs = points(37, 11);
-    for kind in [Kind::Smooth, Kind::Branching] {
+    // 300 points: nine groups of 32 and a remainder of 12 (a batch compiles from 256 points
+    // on); 37 points go one by one.
+    for (count, kind) in [
+        (300, Kind::Smooth),
+        (300, Kind::Branching),
+        (37, Kind::Smooth),
+    ] {
+        let xs = points(count, 11);
         let model = Model::new(kind)?;
         for order in 0..=4 {
             let batch = ad_sequence_batch(&model, &xs, order, Path::Nested)?;
@@ -152,6 +159,15 @@ fn compiled_batches_equal_single_points() -> Result<()> {
                 &mixed_one_by_one(&model, &xs, order)?,
                 "L_g L_f^k h",
             );
+        }
+        for order in [0, 1, 3, 6] {
+            let batch = lie_derivatives_batch(&model, &xs, order, Path::Nested)?;
+            let mut single = Vec::new();
+            for x in xs.chunks(3) {
+                let table = lie_derivatives(&model, x, order, Path::Nested)?;
+                single.extend_from_slice(table.transpose().as_slice());
+            }
+            assert_equal(&batch, &single, "L_f^k h");
         }
     }
     Ok(())
@@ -182,15 +198,20 @@ fn taylor_batches_are_the_single_point_taylor_values() -> Result<()> {
 #[test]
 fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     let model = Model::new(Kind::Pole)?;
-    let mut xs = points(20, 13);
-    // Point 11 (in the second group of eight) has x₂ = 0.
-    xs[11 * 3 + 1] = 0.0;
-    let alone = mixed_lie_derivatives(&model, &xs[33..36], 0, Path::Nested).unwrap_err();
-    assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
-    let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
-    assert_eq!(batch, alone);
-    // Without the pole, the same batch is computed, and L_g₁ h₂ = 1 everywhere.
-    xs[11 * 3 + 1] = 0.25;
+    let mut xs = points(300, 13);
+    // Point 40 (in the second group of 32) on either pole.
+    for pole in [0.5, 0.0] {
+        xs[40 * 3 + 1] = pole;
+        let alone = mixed_lie_derivatives(&model, &xs[120..123], 0, Path::Nested).unwrap_err();
+        assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
+        let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
+        assert_eq!(batch, alone);
+        let alone = lie_derivatives(&model, &xs[120..123], 0, Path::Nested).unwrap_err();
+        let batch = lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
+        assert_eq!(batch, alone);
+    }
+    // Without the poles, the same batch is computed, and L_g₁ h₂ = 1 everywhere.
+    xs[40 * 3 + 1] = 0.25;
     let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested)?;
     assert_equal(
         &batch,
@@ -204,7 +225,7 @@ fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
 #[test]
 fn bad_batches_are_errors() -> Result<()> {
     let model = Model::new(Kind::Smooth)?;
-    let mut xs = points(10, 14);
+    let mut xs = points(300, 14);
     let short = &xs[..29];
     for path in [Path::Nested, Path::Taylor] {
         assert!(matches!(
@@ -225,9 +246,9 @@ fn bad_batches_are_errors() -> Result<()> {
             vec![]
         );
     }
-    // A NaN in point 9 (the remainder after one group of eight), and in point 0 (where the
-    // program is recorded).
-    for at in [9 * 3 + 2, 1] {
+    // A NaN in point 295 (in the remainder after nine groups of 32), and in point 0 (where
+    // the program is recorded).
+    for at in [295 * 3 + 2, 1] {
         xs[at] = f64::NAN;
         let expected = LieError::NonFinitePoint {
             index: at % 3,
