@@ -307,12 +307,13 @@ impl Bench {
             let robot = robot?;
             let mut outs = Vec::new();
             for path in self.paths.clone() {
+                let (compile_s, work) = workloads::w1(&robot, path, points.point(0))?;
                 let job = Job {
                     model: Some(model),
                     parallel: true,
-                    ..Job::new(Workload::W1, path, 2 * W1_ORDER, setup_s)
+                    ..Job::new(Workload::W1, path, 2 * W1_ORDER, setup_s + compile_s)
                 };
-                let out = self.measure(job, &workloads::w1(&robot, path), points)?;
+                let out = self.measure(job, &work, points)?;
                 self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
                 outs.push(out);
             }
@@ -334,7 +335,7 @@ impl Bench {
         let start = Instant::now();
         let model = ExprModel::parse(KIN_LOOK_MODEL_FILE, "kin_look.toml")?;
         let setup_s = start.elapsed().as_secs_f64();
-        let work = workloads::w1(&model, Path::Taylor);
+        let (_, work) = workloads::w1(&model, Path::Taylor, points.point(0))?;
         let width = 2 * W1_ORDER;
         let (batch_s, out) = time_call(|| batch(&work, points, width, None))?;
         let head = &out[..REFERENCE_POINTS * width];
@@ -373,12 +374,13 @@ impl Bench {
                     .into_iter()
                     .filter(|p| k <= p.max_order())
                 {
+                    let (compile_s, work) = workloads::w1_k(&robot, k, path, points.point(0))?;
                     let job = Job {
                         model: Some(model),
                         k: Some(k),
-                        ..Job::new(Workload::W1k, path, 2, setup_s)
+                        ..Job::new(Workload::W1k, path, 2, setup_s + compile_s)
                     };
-                    let out = self.measure(job, &workloads::w1_k(&robot, k, path), points)?;
+                    let out = self.measure(job, &work, points)?;
                     if k <= W1_ORDER {
                         let reference = columns(&w1_reference, 2 * W1_ORDER, 2 * (k - 1)..2 * k);
                         self.check_reference(&job, &key, &out, 0..2, &reference, 2)?;
@@ -454,11 +456,12 @@ impl Bench {
             let width = workloads::W2_ORDER * 2 * 6;
             let mut outs = Vec::new();
             for path in self.paths.clone() {
+                let (compile_s, work) = workloads::w2(&robot, path, points.point(0))?;
                 let job = Job {
                     model: Some(model),
-                    ..Job::new(Workload::W2, path, width, setup_s)
+                    ..Job::new(Workload::W2, path, width, setup_s + compile_s)
                 };
-                let out = self.measure(job, &workloads::w2(&robot, path), points)?;
+                let out = self.measure(job, &work, points)?;
                 self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
                 outs.push(out);
             }
@@ -512,12 +515,13 @@ impl Bench {
                 let robot = robot?;
                 let mut outs = Vec::new();
                 for path in self.paths.clone() {
+                    let (compile_s, work) = workloads::w3(&robot, path, points.point(0))?;
                     let job = Job {
                         model: Some(model),
                         output: Some(output),
-                        ..Job::new(Workload::W3, path, 5, setup_s)
+                        ..Job::new(Workload::W3, path, 5, setup_s + compile_s)
                     };
-                    let out = self.measure(job, &workloads::w3(&robot, path), points)?;
+                    let out = self.measure(job, &work, points)?;
                     self.check_reference(&job, &format!("{key}/A"), &out, 0..4, &a_ref, 4)?;
                     let label = format!("{key}/det [{}]", path_key(path));
                     // The reference A (5-wide, det last) for the scale of the first points.
@@ -627,13 +631,14 @@ impl Bench {
                 let key = format!("W5/{n}/{k}");
                 let mut outs = Vec::new();
                 for path in self.paths.clone() {
+                    let (compile_s, work) = workloads::w5(&family, k, path, points.point(0))?;
                     let job = Job {
                         k: Some(k),
                         n: Some(n),
                         parallel: true,
-                        ..Job::new(Workload::W5, path, 1, setup_s)
+                        ..Job::new(Workload::W5, path, 1, setup_s + compile_s)
                     };
-                    let out = self.measure(job, &workloads::w5(&family, k, path), &points)?;
+                    let out = self.measure(job, &work, &points)?;
                     let per_k = columns(&reference, 6, k - 1..k);
                     self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
                     outs.push(out);

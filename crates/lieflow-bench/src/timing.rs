@@ -25,17 +25,15 @@ pub fn median(mut times: Vec<f64>) -> f64 {
     }
 }
 
-/// Points per task of a parallel batch of `len` points on `threads` threads: one task per
-/// thread (a batch call on the nested path compiles its program once per call), rounded up
-/// to a multiple of the Taylor sweep's lanes.
-fn chunk(len: usize, threads: usize) -> usize {
-    let lanes = lieflow_core::taylor::BATCH_LANES;
-    len.div_ceil(threads.max(1)).div_ceil(lanes).max(1) * lanes
-}
+/// Points per task of a parallel batch: a multiple of the Taylor sweep's lanes and of the
+/// compiled programs' 32, small enough for the two threads to balance a 1 000-point batch.
+const CHUNK: usize = 128;
+const _: () = assert!(CHUNK.is_multiple_of(lieflow_core::taylor::BATCH_LANES));
 
 /// One batch call: computes the quantity at every point into a fresh output array
 /// (`width` values per point), serially (one call with all points) or on the pool's threads
-/// (one call per thread, on a [`chunk`] of the points).
+/// (one call per chunk of [`CHUNK`] points; a prepared `CompiledBatch` is shared by the
+/// threads).
 pub fn batch(
     work: &PointFn<'_>,
     points: &PointSet,
@@ -46,9 +44,8 @@ pub fn batch(
     match pool {
         None => work(&points.data, &mut out)?,
         Some(pool) => pool.install(|| {
-            let chunk = chunk(points.len(), pool.current_num_threads());
-            out.par_chunks_mut(width * chunk)
-                .zip(points.data.par_chunks(points.n * chunk))
+            out.par_chunks_mut(width * CHUNK)
+                .zip(points.data.par_chunks(points.n * CHUNK))
                 .try_for_each(|(o, x)| work(x, o))
         })?,
     }

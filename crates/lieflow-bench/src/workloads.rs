@@ -6,9 +6,8 @@
 
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
-    ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap, SystemFields,
-    ad_sequence, ad_sequence_batch, eval_at, lie_derivatives, lie_derivatives_batch,
-    mixed_lie_derivatives, mixed_lie_derivatives_batch,
+    CompiledBatch, ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap,
+    SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
 
@@ -50,32 +49,49 @@ fn per_point<'a>(
     })
 }
 
+/// A prepared computation: the seconds its preparation took (compiling a [`CompiledBatch`],
+/// part of the setup), and the [`PointFn`].
+pub type Prepared<'a> = (f64, PointFn<'a>);
+
+/// `prepare()` and the seconds it took.
+fn timed_prepare<T>(
+    prepare: impl FnOnce() -> lieflow_core::Result<T>,
+) -> lieflow_core::Result<(f64, T)> {
+    let start = std::time::Instant::now();
+    let prepared = prepare()?;
+    Ok((start.elapsed().as_secs_f64(), prepared))
+}
+
 /// A [`PointFn`] computing L_f^0..order h of `system` at all its points with one
-/// [`lie_derivatives_batch`] call (one point, as in the latency, through the single-point
-/// [`lie_derivatives`]), and keeping of each point's table the entries `select` copies into
-/// that point's `width` results (`select` reads entry (k, i) of the table through its first
-/// argument).
+/// [`CompiledBatch::eval`] of the table prepared at `at` (one point, as in the latency,
+/// through the single-point [`lie_derivatives`]), and keeping of each point's table the
+/// entries `select` copies into that point's `width` results (`select` reads entry (k, i) of
+/// the table through its first argument).
 fn lie_batch<'a, Sys: ControlAffine + Sync>(
     system: &'a Sys,
     order: usize,
     path: Path,
+    at: &[f64],
     width: usize,
     select: impl Fn(&dyn Fn(usize, usize) -> f64, &mut [f64]) + Sync + Send + 'a,
-) -> PointFn<'a> {
+) -> lieflow_core::Result<Prepared<'a>> {
     let (n, p) = (system.signature().n(), system.signature().p());
     let table = (order + 1) * p;
-    Box::new(move |xs, out| {
+    let (setup_s, prepared) =
+        timed_prepare(|| CompiledBatch::lie_derivatives(system, order, path, at))?;
+    let work: PointFn<'a> = Box::new(move |xs, out| {
         if xs.len() == n {
             let single = lie_derivatives(system, xs, order, path)?;
             select(&|k, i| single[(k, i)], out);
             return Ok(());
         }
-        let all = lie_derivatives_batch(system, xs, order, path)?;
+        let all = prepared.eval(xs)?;
         for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
             select(&|k, i| t[k * p + i], o);
         }
         Ok(())
-    })
+    });
+    Ok((setup_s, work))
 }
 
 /// The lowercase name of an engine path, as in the records.
@@ -88,9 +104,13 @@ pub fn path_key(path: Path) -> &'static str {
 
 /// W1: L_f^k h_i for k = 1..8, layout `[k-1][i]` (16 values), of the robot or of the same
 /// model read from a model file; the points of a call go through one
-/// [`lie_derivatives_batch`].
-pub fn w1<Sys: ControlAffine + Sync>(robot: &Sys, path: Path) -> PointFn<'_> {
-    lie_batch(robot, W1_ORDER, path, 2 * W1_ORDER, |t, o| {
+/// [`CompiledBatch`].
+pub fn w1<'a, Sys: ControlAffine + Sync>(
+    robot: &'a Sys,
+    path: Path,
+    at: &[f64],
+) -> lieflow_core::Result<Prepared<'a>> {
+    lie_batch(robot, W1_ORDER, path, at, 2 * W1_ORDER, |t, o| {
         for k in 1..=W1_ORDER {
             for i in 0..2 {
                 o[(k - 1) * 2 + i] = t(k, i);
@@ -109,9 +129,14 @@ pub fn f_and_h(robot: &Robot) -> PointFn<'_> {
     })
 }
 
-/// W1_k: L_f^k h_i for one k, layout `[i]` (2 values), through [`lie_derivatives_batch`].
-pub fn w1_k(robot: &Robot, k: usize, path: Path) -> PointFn<'_> {
-    lie_batch(robot, k, path, 2, move |t, o| {
+/// W1_k: L_f^k h_i for one k, layout `[i]` (2 values), through a [`CompiledBatch`].
+pub fn w1_k<'a>(
+    robot: &'a Robot,
+    k: usize,
+    path: Path,
+    at: &[f64],
+) -> lieflow_core::Result<Prepared<'a>> {
+    lie_batch(robot, k, path, at, 2, move |t, o| {
         o[0] = t(k, 0);
         o[1] = t(k, 1);
     })
@@ -136,8 +161,8 @@ fn batched<'a, Sys: ControlAffine + Sync>(
 }
 
 /// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values), through
-/// [`ad_sequence_batch`] (one point through [`ad_sequence`]).
-pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
+/// a [`CompiledBatch`] prepared at `at` (one point through [`ad_sequence`]).
+pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<Prepared<'a>> {
     let single = move |x: &[f64], out: &mut [f64]| {
         let tables = ad_sequence(robot, x, W2_ORDER, path)?;
         for (k, table) in tables.iter().enumerate().skip(1) {
@@ -145,15 +170,17 @@ pub fn w2(robot: &Robot, path: Path) -> PointFn<'_> {
         }
         Ok(())
     };
+    let (setup_s, prepared) =
+        timed_prepare(|| CompiledBatch::ad_sequence(robot, W2_ORDER, path, at))?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0..=4, column-major: drop k = 0 (the fields themselves).
-        let all = ad_sequence_batch(robot, xs, W2_ORDER, path)?;
+        let all = prepared.eval(xs)?;
         for (t, o) in all.chunks(60).zip(out.chunks_mut(48)) {
             o.copy_from_slice(&t[12..]);
         }
         Ok(())
     };
-    batched(robot, 48, single, batch)
+    Ok((setup_s, batched(robot, 48, single, batch)))
 }
 
 /// The decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major, 4 values of `a`) and det A
@@ -164,23 +191,25 @@ fn decoupling_into(a: &[f64], out: &mut [f64]) {
 }
 
 /// W3: the decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major) and det A (5 values),
-/// through [`mixed_lie_derivatives_batch`] (one point through [`mixed_lie_derivatives`]).
-pub fn w3(robot: &Robot, path: Path) -> PointFn<'_> {
+/// through a [`CompiledBatch`] prepared at `at` (one point through [`mixed_lie_derivatives`]).
+pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<Prepared<'a>> {
     let single = move |x: &[f64], out: &mut [f64]| {
         let tables = mixed_lie_derivatives(robot, x, 1, path)?;
         let a = &tables[1];
         decoupling_into(&[a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]], out);
         Ok(())
     };
+    let (setup_s, prepared) =
+        timed_prepare(|| CompiledBatch::mixed_lie_derivatives(robot, 1, path, at))?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0, 1, row-major: A is k = 1.
-        let all = mixed_lie_derivatives_batch(robot, xs, 1, path)?;
+        let all = prepared.eval(xs)?;
         for (t, o) in all.chunks(8).zip(out.chunks_mut(5)) {
             decoupling_into(&t[4..], o);
         }
         Ok(())
     };
-    batched(robot, 5, single, batch)
+    Ok((setup_s, batched(robot, 5, single, batch)))
 }
 
 /// The Lie words of W4 in the family (f, g1, g2): v = (g1, g2, ad_f g1, ad_f g2) and the
@@ -263,10 +292,14 @@ pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
     }))
 }
 
-/// W5: L_f^k h of the family member, for one k (1 value), through
-/// [`lie_derivatives_batch`].
-pub fn w5(family: &Family, k: usize, path: Path) -> PointFn<'_> {
-    lie_batch(family, k, path, 1, move |t, o| o[0] = t(k, 0))
+/// W5: L_f^k h of the family member, for one k (1 value), through a [`CompiledBatch`].
+pub fn w5<'a>(
+    family: &'a Family,
+    k: usize,
+    path: Path,
+    at: &[f64],
+) -> lieflow_core::Result<Prepared<'a>> {
+    lie_batch(family, k, path, at, 1, move |t, o| o[0] = t(k, 0))
 }
 
 /// The key of a robot workload in `lieflow_arrays.json`, e.g. `W1/kin`.

@@ -135,7 +135,7 @@ pub(crate) type Checked = Vec<Trace>;
 /// A compiled computation: n inputs, a list of instructions over slots, and where each result
 /// is (see the module notes).
 #[derive(Debug, Clone)]
-struct Program {
+pub(crate) struct Program {
     inputs: usize,
     instrs: Vec<Instr>,
     slots: usize,
@@ -469,7 +469,7 @@ impl Program {
     }
 
     /// The number of results.
-    fn results(&self) -> usize {
+    pub(crate) fn results(&self) -> usize {
         self.results.len()
     }
 
@@ -567,40 +567,18 @@ fn lanes<const L: usize>(o: Arith, a: [f64; L], b: [f64; L]) -> [f64; L] {
 /// Points a program runs on at once.
 const LANES: usize = 32;
 
-/// The fewest points a batch compiles its computation for. Recording and compiling cost
-/// some 70–150 evaluations at one point (the robot's L_g L_f h and L_f^0..8 h), so a smaller
-/// batch goes point by point.
-pub(crate) const MIN_COMPILED_POINTS: usize = 256;
-
-/// `width` results at every point of `points` (n values per point, one after the other),
-/// point by point: the computation `body` — which writes its results and the values it must
-/// find finite (see [`Checked`]) — recorded once at the first point and compiled, then run
-/// on [`LANES`] points at a time. A point the program reports as not computed, and every
-/// point when the recording cannot be compiled (the computation looked at a value) or the
-/// batch has fewer than [`MIN_COMPILED_POINTS`] points, goes to `single`, the ordinary
-/// computation at one point, whose error is returned.
-pub(crate) fn batch<E>(
+/// Runs `program` at every point of `points` (n values per point, one after the other) into
+/// `out` (`results()` values per point), [`LANES`] points at a time. A point the program
+/// reports as not computed goes to `single`, the ordinary computation at one point, whose
+/// error is returned.
+pub(crate) fn run_batch<E>(
+    program: &Program,
     n: usize,
-    width: usize,
     points: &[f64],
-    body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
+    out: &mut [f64],
     mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
-) -> Result<Vec<f64>, E> {
-    let count = points.len() / n.max(1);
-    let mut out = vec![0.0; count * width];
-    let Some(first) = points.get(..n).filter(|_| n > 0) else {
-        return Ok(out);
-    };
-    let program = (count >= MIN_COMPILED_POINTS)
-        .then(|| compile_at(first, body))
-        .flatten()
-        .filter(|p| p.results() == width);
-    let Some(program) = program else {
-        for (x, o) in points.chunks(n).zip(out.chunks_mut(width)) {
-            single(x, o)?;
-        }
-        return Ok(out);
-    };
+) -> Result<(), E> {
+    let width = program.results();
     let mut slots = Vec::new();
     let groups = points.chunks_exact(n * LANES);
     let rest = groups.remainder();
@@ -618,7 +596,7 @@ pub(crate) fn batch<E>(
             single(x, o)?;
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The buffers of a compilation, kept per thread: a recording of a high order fills a tape of
@@ -635,8 +613,9 @@ thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
-/// `body` recorded at `x` and compiled, if it can be.
-fn compile_at(
+/// `body` — which writes its results and the values it must find finite (see [`Checked`]) —
+/// recorded at `x` and compiled, if it can be (the computation did not look at a value).
+pub(crate) fn compile_at(
     x: &[f64],
     body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
 ) -> Option<Program> {

@@ -3,15 +3,11 @@
 
 use nalgebra::DMatrix;
 
-use crate::compiled::{self, Checked};
+use crate::compiled_batch::{Table, batch_of};
 use crate::map::{check_finite, check_point, check_value_at};
-use crate::nested::{MaxNesting, Nesting};
 use crate::scratch::with_zeros;
-use crate::trace::Trace;
 use crate::{ControlAffine, Drift, InputField, Output, Result, Scalar, SmoothMap};
 use crate::{nested, taylor};
-use num_dual::Dual;
-use num_traits::Zero;
 
 /// Which engine computes derivatives of order k.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -49,27 +45,7 @@ pub fn lie_derivatives_batch<Sys: ControlAffine>(
     order: usize,
     path: Path,
 ) -> Result<Vec<f64>> {
-    let (f, h) = (Drift(system), Output(system));
-    match path {
-        Path::Taylor => taylor::lie_derivatives_batch(&f, &h, points, order),
-        Path::Nested => {
-            let (n, p) = (system.signature().n(), h.dim_out());
-            check_batch(points, n)?;
-            path.check_order(order)?;
-            let width = (order + 1) * p;
-            let single = |x: &[f64], out: &mut [f64]| {
-                let table = nested::lie_derivatives_nested(&f, &h, x, order)?;
-                out.copy_from_slice(table.transpose().as_slice());
-                Ok(())
-            };
-            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                check_drift(&f, x, checked);
-                results.resize(width, Trace::zero());
-                MaxNesting::lie(&f, &h, order, x, results);
-            };
-            compiled::batch(n, width, points, body, single)
-        }
-    }
+    batch_of(system, Table::Lie, order, path, points)
 }
 
 /// L_gⱼ L_f^k hᵢ(x) for k = 0..=order: entry k of the result is the p × m matrix
@@ -167,39 +143,7 @@ pub fn ad_sequence_batch<Sys: ControlAffine>(
     order: usize,
     path: Path,
 ) -> Result<Vec<f64>> {
-    let signature = system.signature();
-    let (n, m) = (signature.n(), signature.m());
-    check_batch(points, n)?;
-    path.check_order(order)?;
-    let width = (order + 1) * n * m;
-    let single = |x: &[f64], out: &mut [f64]| {
-        let tables = ad_sequence(system, x, order, path)?;
-        for (block, table) in out.chunks_mut((n * m).max(1)).zip(&tables) {
-            block.copy_from_slice(table.as_slice());
-        }
-        Ok(())
-    };
-    match path {
-        Path::Taylor => one_by_one(points, n, width, single),
-        Path::Nested => {
-            let fields = (0..m)
-                .map(|j| InputField::new(system, j))
-                .collect::<Result<Vec<_>>>()?;
-            let f = Drift(system);
-            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                check_drift(&f, x, checked);
-                results.resize(width, Trace::zero());
-                let mut series = vec![Trace::zero(); (order + 1) * n];
-                for (j, g) in fields.iter().enumerate() {
-                    MaxNesting::ad(&f, g, order, x, &mut series);
-                    for (k, block) in series.chunks(n).enumerate() {
-                        results[k * n * m + j * n..][..n].copy_from_slice(block);
-                    }
-                }
-            };
-            compiled::batch(n, width, points, body, single)
-        }
-    }
+    batch_of(system, Table::Ad, order, path, points)
 }
 
 /// [`mixed_lie_derivatives`] at many points: `points` holds N states one after the other
@@ -217,77 +161,7 @@ pub fn mixed_lie_derivatives_batch<Sys: ControlAffine>(
     order: usize,
     path: Path,
 ) -> Result<Vec<f64>> {
-    let signature = system.signature();
-    let (n, p, m) = (signature.n(), signature.p(), signature.m());
-    check_batch(points, n)?;
-    path.check_order(order)?;
-    let width = (order + 1) * p * m;
-    let single = |x: &[f64], out: &mut [f64]| {
-        let tables = mixed_lie_derivatives(system, x, order, path)?;
-        for (block, table) in out.chunks_mut((p * m).max(1)).zip(&tables) {
-            block.copy_from_slice(table.transpose().as_slice());
-        }
-        Ok(())
-    };
-    match path {
-        Path::Taylor => one_by_one(points, n, width, single),
-        Path::Nested => {
-            let (f, h) = (Drift(system), Output(system));
-            let body = |x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked| {
-                check_drift(&f, x, checked);
-                let mut g = vec![Trace::zero(); n * m];
-                system.input_fields(x, &mut g);
-                checked.extend_from_slice(&g);
-                results.resize(width, Trace::zero());
-                let mut seeded = vec![Dual::<Trace>::zero(); n];
-                let mut values = vec![Dual::<Trace>::zero(); (order + 1) * p];
-                for (j, gj) in g.chunks(n).enumerate() {
-                    for ((s, &xi), &gi) in seeded.iter_mut().zip(x).zip(gj) {
-                        *s = Dual::new(xi, gi);
-                    }
-                    MaxNesting::lie(&f, &h, order, &seeded, &mut values);
-                    for (at, v) in values.iter().enumerate() {
-                        results[at * m + j] = v.eps;
-                    }
-                }
-            };
-            compiled::batch(n, width, points, body, single)
-        }
-    }
-}
-
-/// Adds f(x) to the values a compiled batch checks: the single-point functions check the
-/// drift first.
-fn check_drift(f: &impl SmoothMap, x: &[Trace], checked: &mut Checked) {
-    let mut fx = vec![Trace::zero(); x.len()];
-    f.eval(x, &mut fx);
-    checked.extend(fx);
-}
-
-/// Checks that `points` is a whole number of states of dimension n.
-fn check_batch(points: &[f64], n: usize) -> Result<()> {
-    if (n == 0 && !points.is_empty()) || !points.len().is_multiple_of(n.max(1)) {
-        return Err(crate::LieError::DimensionMismatch {
-            what: "batch of points",
-            expected: n,
-            found: points.len(),
-        });
-    }
-    Ok(())
-}
-
-/// `width` results per point by `single` at each point of `points` in turn.
-fn one_by_one(
-    points: &[f64],
-    n: usize,
-    width: usize,
-    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
-) -> Result<Vec<f64>> {
-    let mut out = vec![0.0; points.len() / n.max(1) * width];
-    for (x, o) in points.chunks(n.max(1)).zip(out.chunks_mut(width.max(1))) {
-        single(x, o)?;
-    }
-    Ok(out)
+    batch_of(system, Table::Mixed, order, path, points)
 }
 
 impl Path {
@@ -299,7 +173,7 @@ impl Path {
         }
     }
 
-    fn check_order(self, order: usize) -> Result<()> {
+    pub(crate) fn check_order(self, order: usize) -> Result<()> {
         let path = match self {
             Path::Taylor => "taylor",
             Path::Nested => "nested",

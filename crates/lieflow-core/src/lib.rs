@@ -76,6 +76,7 @@ mod accessibility;
 mod bracket;
 mod closure;
 mod compiled;
+mod compiled_batch;
 mod derivatives;
 mod distribution;
 mod domain;
@@ -102,6 +103,7 @@ pub use closure::{
     ClosureReport, InvolutivityReport, MIN_GOOD_FRACTION, enough_samples, ideal_closure,
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
+pub use compiled_batch::CompiledBatch;
 pub use derivatives::{
     Path, ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
     mixed_lie_derivatives, mixed_lie_derivatives_batch,

@@ -3,8 +3,8 @@
 //! same values, the same errors, the same behaviour on models that branch.
 
 use lieflow_core::{
-    ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64, ad_sequence,
-    ad_sequence_batch, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+    CompiledBatch, ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64,
+    ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
     mixed_lie_derivatives_batch,
 };
 
@@ -266,5 +266,53 @@ fn bad_batches_are_errors() -> Result<()> {
         }
         xs[at] = 0.5;
     }
+    Ok(())
+}
+
+#[test]
+fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
+    let xs = points(40, 15);
+    for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
+        let model = Model::new(kind)?;
+        let table = CompiledBatch::ad_sequence(&model, 3, Path::Nested, &xs[..3])?;
+        assert_eq!(table.is_compiled(), compiled);
+        assert_eq!(table.width(), 4 * 3 * 2);
+        // Prepared explicitly, it is compiled for 40 points too; the values are the
+        // single-point ones.
+        let serial = table.eval(&xs)?;
+        assert_equal(
+            &serial,
+            &ad_one_by_one(&model, &xs, 3)?,
+            "prepared ad_f^k g",
+        );
+        let halves = std::thread::scope(|s| {
+            let (a, b) = xs.split_at(20 * 3);
+            let first = s.spawn(|| table.eval(a));
+            let second = s.spawn(|| table.eval(b));
+            [first.join(), second.join()]
+        });
+        let mut parallel = Vec::new();
+        for half in halves {
+            parallel.extend(half.expect("no panic")?);
+        }
+        assert_equal(&parallel, &serial, "two threads");
+        let mixed = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
+        assert_eq!(mixed.is_compiled(), compiled);
+        assert_equal(
+            &mixed.eval(&xs)?,
+            &mixed_one_by_one(&model, &xs, 2)?,
+            "prepared L_g L_f^k h",
+        );
+    }
+    // The point it is prepared at is checked.
+    let model = Model::new(Kind::Smooth)?;
+    assert!(matches!(
+        CompiledBatch::lie_derivatives(&model, 2, Path::Nested, &[0.0, f64::INFINITY, 0.0]),
+        Err(LieError::NonFinitePoint { index: 1, .. })
+    ));
+    assert!(matches!(
+        CompiledBatch::lie_derivatives(&model, 2, Path::Nested, &[0.0; 2]),
+        Err(LieError::DimensionMismatch { .. })
+    ));
     Ok(())
 }

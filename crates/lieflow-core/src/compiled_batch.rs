@@ -1,0 +1,299 @@
+//! [`CompiledBatch`]: one of a system's derivative tables, prepared once and then evaluated at
+//! any number of points, from any number of threads.
+
+use num_dual::Dual;
+use num_traits::Zero;
+
+use crate::compiled::{self, Checked, Program};
+use crate::derivatives::{ad_sequence, lie_derivatives, mixed_lie_derivatives};
+use crate::map::check_point;
+use crate::nested::{MaxNesting, Nesting};
+use crate::trace::Trace;
+use crate::{ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, taylor};
+
+/// The fewest points for which the batch functions ([`crate::lie_derivatives_batch`], …)
+/// compile their computation: recording and compiling cost some 70–150 evaluations at one
+/// point (the robot's L_g L_f h and L_f^0..8 h), so a smaller batch goes point by point.
+const MIN_COMPILED_POINTS: usize = 256;
+
+/// Which table a [`CompiledBatch`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Table {
+    /// L_f^k hᵢ, k = 0..=order: [`lie_derivatives`].
+    Lie,
+    /// L_gⱼ L_f^k hᵢ: [`mixed_lie_derivatives`].
+    Mixed,
+    /// ad_f^k gⱼ: [`ad_sequence`].
+    Ad,
+}
+
+/// A derivative table of a system — [`lie_derivatives`], [`mixed_lie_derivatives`] or
+/// [`ad_sequence`] up to an order, on one [`Path`] — prepared once, then evaluated at many
+/// points with [`CompiledBatch::eval`]. It is `Sync`: threads can share one and evaluate
+/// disjoint chunks of a batch.
+///
+/// On the nested path the nested-dual computation is recorded once, on tracing scalars at the
+/// point given, and compiled to a straight-line `f64` program:
+/// - constants are folded, with the exact zeros that the dual parts of constants are full of
+///   (0·a → 0 for a finite a, which the program checks; 1·a → a; a ± 0 → a);
+/// - repeated operations are merged (value numbering), since the dual levels evaluate the model
+///   again and again on the same values;
+/// - what no result needs is dropped.
+///
+/// The program runs on 32 points at a time, one operation over all of them. For the robot of
+/// the paper, L_g L_f h compiles to 26 instructions, ad_f^1..4 g to 130, and the 52 850
+/// recorded operations of L_f^0..8 h (2⁸ dual parts) to 149.
+///
+/// **Values and errors.** Every value is computed by the `f64` operations of the single-point
+/// function, in its order, so it equals (`==`) that function's value at that point; a zero
+/// may differ in sign. A point where a folded operand is not finite, or whose point, f(x) or
+/// results are not finite, is recomputed by the single-point function, and its error is the
+/// error of the batch.
+///
+/// A model that looks at its values (comparisons, `abs`, `atan2`, `re()`) may compute
+/// different operations at other points, so it is not compiled ([`CompiledBatch::is_compiled`]
+/// is `false`), and its points go one by one. On the Taylor path, L_f^k h goes through the
+/// coefficient sweep of [`taylor::lie_derivatives_batch`], the other tables point by point.
+///
+/// ```
+/// # use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
+/// # struct Unicycle(Signature);
+/// # impl ControlAffine for Unicycle {
+/// #     fn signature(&self) -> &Signature { &self.0 }
+/// #     fn drift<S: Scalar>(&self, _x: &[S], f: &mut [S]) { f.fill(S::zero()) }
+/// #     fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+/// #         let (s, c) = x[2].sin_cos();
+/// #         g.copy_from_slice(&[c, s, S::zero(), S::zero(), S::zero(), S::one()]);
+/// #     }
+/// #     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) { y.copy_from_slice(&x[..2]) }
+/// # }
+/// # fn main() -> lieflow_core::Result<()> {
+/// # let unicycle = Unicycle(Signature::new("unicycle", &["x", "y", "theta"], &["v", "omega"],
+/// #                                        &["x", "y"], Domain::cube(3, 3.0)?)?);
+/// use lieflow_core::CompiledBatch;
+///
+/// // The decoupling matrix [L_gj h_i] of the unicycle, compiled at the origin.
+/// let table = CompiledBatch::mixed_lie_derivatives(&unicycle, 0, Path::Nested, &[0.0; 3])?;
+/// assert!(table.is_compiled());
+/// let points = [0.0, 0.0, 0.5, 1.0, 2.0, -0.25];
+/// let a = table.eval(&points)?;
+/// // Per point p × m = 2 × 2 values, row-major: (cos θ, 0; sin θ, 0).
+/// assert_eq!(a[..4], [0.5f64.cos(), 0.0, 0.5f64.sin(), 0.0]);
+/// assert_eq!(a[4..], [(-0.25f64).cos(), 0.0, (-0.25f64).sin(), 0.0]);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug)]
+pub struct CompiledBatch<'a, Sys> {
+    system: &'a Sys,
+    table: Table,
+    order: usize,
+    path: Path,
+    program: Option<Program>,
+}
+
+impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
+    /// L_f^k hᵢ for k = 0..=order ([`lie_derivatives`]), compiled at `at` on the nested path.
+    /// Per point (order+1)·p values, row-major: value `k·p + i` is L_f^k hᵢ.
+    pub fn lie_derivatives(system: &'a Sys, order: usize, path: Path, at: &[f64]) -> Result<Self> {
+        Self::new(system, Table::Lie, order, path, Some(at))
+    }
+
+    /// L_gⱼ L_f^k hᵢ for k = 0..=order ([`mixed_lie_derivatives`]), compiled at `at` on the
+    /// nested path. Per point (order+1)·p·m values, table k row-major: value `k·p·m + i·m + j`
+    /// is L_gⱼ L_f^k hᵢ (at k = rᵢ − 1, row i of the decoupling matrix).
+    pub fn mixed_lie_derivatives(
+        system: &'a Sys,
+        order: usize,
+        path: Path,
+        at: &[f64],
+    ) -> Result<Self> {
+        Self::new(system, Table::Mixed, order, path, Some(at))
+    }
+
+    /// ad_f^k gⱼ for k = 0..=order ([`ad_sequence`]), compiled at `at` on the nested path. Per
+    /// point (order+1)·n·m values, table k column-major: value `k·n·m + j·n + i` is
+    /// (ad_f^k gⱼ)ᵢ.
+    pub fn ad_sequence(system: &'a Sys, order: usize, path: Path, at: &[f64]) -> Result<Self> {
+        Self::new(system, Table::Ad, order, path, Some(at))
+    }
+
+    /// The table for the batch `points` of the batch functions: compiled at the first point
+    /// when there are at least [`MIN_COMPILED_POINTS`].
+    pub(crate) fn for_batch(
+        system: &'a Sys,
+        table: Table,
+        order: usize,
+        path: Path,
+        points: &[f64],
+    ) -> Result<Self> {
+        let n = system.signature().n();
+        let count = points.len() / n.max(1);
+        let at = points.get(..n).filter(|_| count >= MIN_COMPILED_POINTS);
+        Self::new(system, table, order, path, at)
+    }
+
+    fn new(
+        system: &'a Sys,
+        table: Table,
+        order: usize,
+        path: Path,
+        at: Option<&[f64]>,
+    ) -> Result<Self> {
+        path.check_order(order)?;
+        let mut batch = Self {
+            system,
+            table,
+            order,
+            path,
+            program: None,
+        };
+        if let Some(x) = at {
+            check_point(x, system.signature().n())?;
+            if path == Path::Nested {
+                batch.program = compiled::compile_at(x, |x, results, checked| {
+                    batch.record(x, results, checked);
+                })
+                .filter(|p| p.results() == batch.width());
+            }
+        }
+        Ok(batch)
+    }
+
+    /// Values per point.
+    pub fn width(&self) -> usize {
+        let s = self.system.signature();
+        let per_order = match self.table {
+            Table::Lie => s.p(),
+            Table::Mixed => s.p() * s.m(),
+            Table::Ad => s.n() * s.m(),
+        };
+        (self.order + 1) * per_order
+    }
+
+    /// Whether the computation was compiled (otherwise [`CompiledBatch::eval`] goes point by
+    /// point, or through the Taylor sweep).
+    pub fn is_compiled(&self) -> bool {
+        self.program.is_some()
+    }
+
+    /// The table at every point of `points` (N states one after the other, length N·n):
+    /// [`CompiledBatch::width`] values per point, point by point.
+    pub fn eval(&self, points: &[f64]) -> Result<Vec<f64>> {
+        if self.table == Table::Lie && self.path == Path::Taylor {
+            let (f, h) = (Drift(self.system), Output(self.system));
+            return taylor::lie_derivatives_batch(&f, &h, points, self.order);
+        }
+        let n = self.system.signature().n();
+        check_batch(points, n)?;
+        let width = self.width();
+        let mut out = vec![0.0; points.len() / n.max(1) * width];
+        let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
+        match &self.program {
+            Some(program) => compiled::run_batch(program, n, points, &mut out, single)?,
+            None => {
+                for (x, o) in points.chunks(n.max(1)).zip(out.chunks_mut(width.max(1))) {
+                    single(x, o)?;
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The table at one point by the single-point function, in the layout of a batch.
+    fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
+        let (system, order, path) = (self.system, self.order, self.path);
+        match self.table {
+            Table::Lie => {
+                let table = lie_derivatives(system, x, order, path)?;
+                out.copy_from_slice(table.transpose().as_slice());
+            }
+            Table::Mixed => {
+                let tables = mixed_lie_derivatives(system, x, order, path)?;
+                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables) {
+                    block.copy_from_slice(t.transpose().as_slice());
+                }
+            }
+            Table::Ad => {
+                let tables = ad_sequence(system, x, order, path)?;
+                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables) {
+                    block.copy_from_slice(t.as_slice());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The nested-dual computation of the table on traces at `x`: its results, and f(x) (and
+    /// g(x)) among the values to check, as the single-point functions check them.
+    fn record(&self, x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked) {
+        let (system, order) = (self.system, self.order);
+        let signature = system.signature();
+        let (n, p, m) = (signature.n(), signature.p(), signature.m());
+        let (f, h) = (Drift(system), Output(system));
+        let mut fx = vec![Trace::zero(); n];
+        f.eval(x, &mut fx);
+        checked.extend(fx);
+        results.resize(self.width(), Trace::zero());
+        match self.table {
+            Table::Lie => MaxNesting::lie(&f, &h, order, x, results),
+            Table::Mixed => {
+                let mut g = vec![Trace::zero(); n * m];
+                system.input_fields(x, &mut g);
+                checked.extend_from_slice(&g);
+                // L_gⱼ L_f^k h(x) = d/dε L_f^k h(x + ε gⱼ(x)).
+                let mut seeded = vec![Dual::<Trace>::zero(); n];
+                let mut values = vec![Dual::<Trace>::zero(); (order + 1) * p];
+                for (j, gj) in g.chunks(n).enumerate() {
+                    for ((s, &xi), &gi) in seeded.iter_mut().zip(x).zip(gj) {
+                        *s = Dual::new(xi, gi);
+                    }
+                    MaxNesting::lie(&f, &h, order, &seeded, &mut values);
+                    for (at, v) in values.iter().enumerate() {
+                        results[at * m + j] = v.eps;
+                    }
+                }
+            }
+            Table::Ad => {
+                let mut series = vec![Trace::zero(); (order + 1) * n];
+                for j in 0..m {
+                    let Ok(g) = InputField::new(system, j) else {
+                        continue;
+                    };
+                    MaxNesting::ad(&f, &g, order, x, &mut series);
+                    for (k, block) in series.chunks(n).enumerate() {
+                        results[k * n * m + j * n..][..n].copy_from_slice(block);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The entries of one table of a sequence (at least 1, for `chunks_mut`).
+fn t_len(tables: &[nalgebra::DMatrix<f64>]) -> usize {
+    tables.first().map_or(1, |t| t.len().max(1))
+}
+
+/// Checks that `points` is a whole number of states of dimension n.
+fn check_batch(points: &[f64], n: usize) -> Result<()> {
+    if (n == 0 && !points.is_empty()) || !points.len().is_multiple_of(n.max(1)) {
+        return Err(LieError::DimensionMismatch {
+            what: "batch of points",
+            expected: n,
+            found: points.len(),
+        });
+    }
+    Ok(())
+}
+
+/// The batch functions' tables: [`CompiledBatch`] for `points`, evaluated there.
+pub(crate) fn batch_of<Sys: ControlAffine>(
+    system: &Sys,
+    table: Table,
+    order: usize,
+    path: Path,
+    points: &[f64],
+) -> Result<Vec<f64>> {
+    CompiledBatch::for_batch(system, table, order, path, points)?.eval(points)
+}
