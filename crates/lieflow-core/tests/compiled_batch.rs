@@ -8,6 +8,9 @@ use lieflow_core::{
     mixed_lie_derivatives_batch,
 };
 
+mod common;
+use common::elementary_terms;
+
 type Result<T> = lieflow_core::Result<T>;
 
 /// Which drift a [`Model`] has.
@@ -51,14 +54,7 @@ impl ControlAffine for Model {
             f.copy_from_slice(&[b, S::from(0.5), -a]);
             return;
         }
-        let s = (a * 0.7).sin() + b.cos() * a.tan() - (c * 0.3).tanh() + b.sinh() * 0.1;
-        let e = (a - b).exp() * 0.2 + c.exp2() * 0.1 - (b * 0.5).exp_m1();
-        let l = (c * c + 1.5).ln() + (a * a + 2.0).log(3.0) + (b * b + 1.0).log2()
-            - (c * c + 1.0).log10()
-            + (a * 0.5).ln_1p();
-        let r = (a * a + 1.0).sqrt() + (b * b + 2.0).cbrt() + (c * c + 1.0).powf(-1.5)
-            - (a * 0.5).powi(3)
-            + (b * b + 1.0).powi(-2);
+        let [s, e, l, r] = elementary_terms(a, b, c);
         let t = (a * 0.4).asin() + (b * 0.3).acos() + c.atan() + c.asinh() - (c * c + 2.0).acosh()
             + (a * 0.3).atanh()
             + b.cosh();

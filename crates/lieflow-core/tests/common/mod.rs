@@ -1,0 +1,18 @@
+//! Model code shared by the engine's integration tests.
+
+use lieflow_core::Scalar;
+
+/// Terms of the test models on ℝ³ (`taylor_sweep`'s `Everything` and `Smooth`,
+/// `compiled_batch`'s `Model`): trigonometric and hyperbolic, exponential,
+/// logarithmic, and power functions of the states.
+pub fn elementary_terms<S: Scalar>(a: S, b: S, c: S) -> [S; 4] {
+    let s = (a * 0.7).sin() + b.cos() * a.tan() - (c * 0.3).tanh() + b.sinh() * 0.1;
+    let e = (a - b).exp() * 0.2 + c.exp2() * 0.1 - (b * 0.5).exp_m1();
+    let l = (c * c + 1.5).ln() + (a * a + 2.0).log(3.0) + (b * b + 1.0).log2()
+        - (c * c + 1.0).log10()
+        + (a * 0.5).ln_1p();
+    let r = (a * a + 1.0).sqrt() + (b * b + 2.0).cbrt() + (c * c + 1.0).powf(-1.5)
+        - (a * 0.5).powi(3)
+        + (b * b + 1.0).powi(-2);
+    [s, e, l, r]
+}
