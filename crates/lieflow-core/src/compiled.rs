@@ -601,13 +601,17 @@ pub(crate) fn run_batch<E>(
 
 /// The buffers of a compilation, kept per thread: a recording of a high order fills a tape of
 /// some megabytes, whose fresh allocation per call cost more in page faults than the
-/// compilation.
+/// compilation. Buffers of more than [`KEPT_NODES`] tape nodes are freed after use.
 #[derive(Default)]
 struct Scratch {
     tape: Tape,
     states: Vec<Trace>,
     map: Vec<Val>,
 }
+
+/// The largest tape a thread keeps between compilations: 2¹⁸ nodes, about 16 MB with their
+/// rules (L_f^0..8 h of the robot's kinematics records 52 850).
+const KEPT_NODES: usize = 1 << 18;
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
@@ -630,6 +634,8 @@ pub(crate) fn compile_at(
     let program = ok
         .then(|| Program::compile(tape, x.len(), &results, &checked, map))
         .flatten();
-    SCRATCH.with_borrow_mut(|s| *s = scratch);
+    if scratch.tape.primal().len() <= KEPT_NODES {
+        SCRATCH.with_borrow_mut(|s| *s = scratch);
+    }
     program
 }
