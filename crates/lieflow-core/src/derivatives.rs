@@ -124,8 +124,8 @@ pub fn ad_sequence<Sys: ControlAffine>(
 }
 
 /// [`ad_sequence`] at many points: `points` holds N states one after the other (length N·n),
-/// and block p of the result (length (order+1)·n·m) holds the tables at state p, entry k
-/// column-major: value `k·n·m + j·n + i` is (ad_f^k gⱼ)ᵢ at state p. The values are those of
+/// and block s of the result (length (order+1)·n·m) holds the tables at state s, entry k
+/// column-major: value `k·n·m + j·n + i` of the block is (ad_f^k gⱼ)ᵢ at state s. The values are those of
 /// [`ad_sequence`] at each point (`==`: a zero may differ in sign), and a point where that
 /// fails fails the batch with the error [`ad_sequence`] gives there.
 ///
@@ -147,8 +147,8 @@ pub fn ad_sequence_batch<Sys: ControlAffine>(
 }
 
 /// [`mixed_lie_derivatives`] at many points: `points` holds N states one after the other
-/// (length N·n), and block p of the result (length (order+1)·p·m) holds the tables at state
-/// p, entry k row-major: value `k·p·m + i·m + j` is L_gⱼ L_f^k hᵢ at state p. The values are
+/// (length N·n), and block s of the result (length (order+1)·p·m) holds the tables at state
+/// s, entry k row-major: value `k·p·m + i·m + j` of the block is L_gⱼ L_f^k hᵢ at state s. The values are
 /// those of [`mixed_lie_derivatives`] at each point (`==`: a zero may differ in sign), and a
 /// point where that fails fails the batch with the error [`mixed_lie_derivatives`] gives
 /// there.
