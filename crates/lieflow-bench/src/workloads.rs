@@ -10,6 +10,7 @@ use lieflow_core::{
     SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
+use std::cell::RefCell;
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
 
@@ -62,6 +63,28 @@ fn timed_prepare<T>(
     Ok((start.elapsed().as_secs_f64(), prepared))
 }
 
+thread_local! {
+    /// Each thread's buffer for the whole tables of a batch, of which a workload keeps some
+    /// entries in its output (the output array itself is fresh per call, as §10 asks).
+    static TABLES: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The tables of `prepared` at the points `xs`, handed to `keep`, through
+/// [`CompiledBatch::eval_into`] and this thread's [`TABLES`].
+fn with_tables<Sys: ControlAffine>(
+    prepared: &CompiledBatch<'_, Sys>,
+    xs: &[f64],
+    keep: impl FnOnce(&[f64]),
+) -> lieflow_core::Result<()> {
+    let n = prepared.system().signature().n();
+    TABLES.with_borrow_mut(|tables| {
+        tables.resize(xs.len() / n.max(1) * prepared.width(), 0.0);
+        prepared.eval_into(xs, tables)?;
+        keep(tables);
+        Ok(())
+    })
+}
+
 /// A [`PointFn`] computing L_f^0..order h of `system` at all its points with one
 /// [`CompiledBatch::eval`] of the table prepared at `at` (one point, as in the latency,
 /// through the single-point [`lie_derivatives`]), and keeping of each point's table the
@@ -85,11 +108,11 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
             select(&|k, i| single[(k, i)], out);
             return Ok(());
         }
-        let all = prepared.eval(xs)?;
-        for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
-            select(&|k, i| t[k * p + i], o);
-        }
-        Ok(())
+        with_tables(&prepared, xs, |all| {
+            for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
+                select(&|k, i| t[k * p + i], o);
+            }
+        })
     });
     Ok((setup_s, work))
 }
@@ -174,11 +197,11 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         timed_prepare(|| CompiledBatch::ad_sequence(robot, W2_ORDER, path, at))?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0..=4, column-major: drop k = 0 (the fields themselves).
-        let all = prepared.eval(xs)?;
-        for (t, o) in all.chunks(60).zip(out.chunks_mut(48)) {
-            o.copy_from_slice(&t[12..]);
-        }
-        Ok(())
+        with_tables(&prepared, xs, |all| {
+            for (t, o) in all.chunks(60).zip(out.chunks_mut(48)) {
+                o.copy_from_slice(&t[12..]);
+            }
+        })
     };
     Ok((setup_s, batched(robot, 48, single, batch)))
 }
@@ -203,11 +226,11 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         timed_prepare(|| CompiledBatch::mixed_lie_derivatives(robot, 1, path, at))?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0, 1, row-major: A is k = 1.
-        let all = prepared.eval(xs)?;
-        for (t, o) in all.chunks(8).zip(out.chunks_mut(5)) {
-            decoupling_into(&t[4..], o);
-        }
-        Ok(())
+        with_tables(&prepared, xs, |all| {
+            for (t, o) in all.chunks(8).zip(out.chunks_mut(5)) {
+                decoupling_into(&t[4..], o);
+            }
+        })
     };
     Ok((setup_s, batched(robot, 5, single, batch)))
 }

@@ -160,6 +160,11 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         Ok(batch)
     }
 
+    /// The system.
+    pub fn system(&self) -> &'a Sys {
+        self.system
+    }
+
     /// Values per point.
     pub fn width(&self) -> usize {
         let s = self.system.signature();
@@ -180,24 +185,40 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     /// The table at every point of `points` (N states one after the other, length N·n):
     /// [`CompiledBatch::width`] values per point, point by point.
     pub fn eval(&self, points: &[f64]) -> Result<Vec<f64>> {
+        let n = self.system.signature().n();
+        let mut out = vec![0.0; points.len() / n.max(1) * self.width()];
+        self.eval_into(points, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`CompiledBatch::eval`] into `out`, of length N·[`width`](CompiledBatch::width), so
+    /// that repeated batches need not allocate.
+    pub fn eval_into(&self, points: &[f64], out: &mut [f64]) -> Result<()> {
+        let n = self.system.signature().n();
+        let width = self.width();
+        let expected = points.len() / n.max(1) * width;
+        if out.len() != expected {
+            return Err(LieError::DimensionMismatch {
+                what: "batch output",
+                expected,
+                found: out.len(),
+            });
+        }
         if self.table == Table::Lie && self.path == Path::Taylor {
             let (f, h) = (Drift(self.system), Output(self.system));
-            return taylor::lie_derivatives_batch(&f, &h, points, self.order);
+            return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);
         }
-        let n = self.system.signature().n();
         check_batch(points, n)?;
-        let width = self.width();
-        let mut out = vec![0.0; points.len() / n.max(1) * width];
         let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
         match &self.program {
-            Some(program) => compiled::run_batch(program, n, points, &mut out, single)?,
+            Some(program) => compiled::run_batch(program, n, points, out, single),
             None => {
                 for (x, o) in points.chunks(n.max(1)).zip(out.chunks_mut(width.max(1))) {
                     single(x, o)?;
                 }
+                Ok(())
             }
         }
-        Ok(out)
     }
 
     /// The table at one point by the single-point function, in the layout of a batch.

@@ -326,6 +326,21 @@ pub fn lie_derivatives_batch(
     points: &[f64],
     order: usize,
 ) -> Result<Vec<f64>> {
+    let n = f.dim_in();
+    let width = (order + 1) * h.dim_out();
+    let mut out = vec![0.0; points.len() / n.max(1) * width];
+    lie_derivatives_batch_into(f, h, points, order, &mut out)?;
+    Ok(out)
+}
+
+/// [`lie_derivatives_batch`] into `out`, which has the length of its result.
+pub(crate) fn lie_derivatives_batch_into(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    points: &[f64],
+    order: usize,
+    out: &mut [f64],
+) -> Result<()> {
     let n = check_field_and_map(f, h, "the drift")?;
     check_order(order)?;
     let width = (order + 1) * h.dim_out();
@@ -336,7 +351,6 @@ pub fn lie_derivatives_batch(
             found: points.len(),
         });
     }
-    let mut out = vec![0.0; points.len() / n * width];
     for x in points.chunks(n) {
         check_point(x, n)?;
     }
@@ -345,7 +359,7 @@ pub fn lie_derivatives_batch(
         for x in points.chunks(n) {
             check_value_at(f, x, "drift")?;
         }
-        return Ok(out);
+        return Ok(());
     }
     const L: usize = BATCH_LANES;
     let mut drift = [0.0; L].repeat(n);
@@ -373,7 +387,7 @@ pub fn lie_derivatives_batch(
     {
         values.copy_from_slice(&checked_lie_series(f, h, x, order)?);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// L_g L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_g L_f^k hᵢ(x).

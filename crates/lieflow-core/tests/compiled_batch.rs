@@ -281,6 +281,13 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
             &ad_one_by_one(&model, &xs, 3)?,
             "prepared ad_f^k g",
         );
+        let mut into = vec![f64::NAN; serial.len()];
+        table.eval_into(&xs, &mut into)?;
+        assert_equal(&into, &serial, "eval_into");
+        assert!(matches!(
+            table.eval_into(&xs, &mut into[1..]),
+            Err(LieError::DimensionMismatch { .. })
+        ));
         let halves = std::thread::scope(|s| {
             let (a, b) = xs.split_at(20 * 3);
             let first = s.spawn(|| table.eval(a));
