@@ -579,6 +579,10 @@ pub(crate) fn run_batch<E>(
     mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
 ) -> Result<(), E> {
     let width = program.results();
+    if n == 0 || points.is_empty() {
+        // No states: no point (the caller has checked the batch).
+        return Ok(());
+    }
     let mut slots = Vec::new();
     let groups = points.chunks_exact(n * LANES);
     let rest = groups.remainder();

@@ -319,3 +319,40 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
     ));
     Ok(())
 }
+
+/// A system without states or inputs: y = 1/2.
+struct Empty(Signature);
+
+impl ControlAffine for Empty {
+    fn signature(&self) -> &Signature {
+        &self.0
+    }
+    fn drift<S: Scalar>(&self, _x: &[S], _f: &mut [S]) {}
+    fn input_fields<S: Scalar>(&self, _x: &[S], _g: &mut [S]) {}
+    fn output<S: Scalar>(&self, _x: &[S], y: &mut [S]) {
+        y.fill(S::from(0.5));
+    }
+}
+
+#[test]
+fn a_system_without_states_has_empty_batches() -> Result<()> {
+    let Ok(signature) = Signature::new("empty", &[], &[], &["y"], Domain::cube(0, 1.0)?) else {
+        // Signatures need a state: nothing to batch.
+        return Ok(());
+    };
+    let empty = Empty(signature);
+    for path in [Path::Nested, Path::Taylor] {
+        let table = CompiledBatch::lie_derivatives(&empty, 2, path, &[])?;
+        match path {
+            Path::Nested => assert_eq!(table.eval(&[])?, vec![]),
+            // The Taylor batch needs n ≥ 1 (the number of points is undefined).
+            Path::Taylor => assert!(matches!(
+                table.eval(&[]),
+                Err(LieError::DimensionMismatch { .. })
+            )),
+        }
+        assert_eq!(ad_sequence_batch(&empty, &[], 2, path)?, vec![]);
+        assert_eq!(mixed_lie_derivatives_batch(&empty, &[], 1, path)?, vec![]);
+    }
+    Ok(())
+}
