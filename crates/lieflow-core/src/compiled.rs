@@ -584,18 +584,24 @@ pub(crate) fn run_batch<E>(
         return Ok(());
     }
     let mut slots = Vec::new();
-    let groups = points.chunks_exact(n * LANES);
-    let rest = groups.remainder();
-    let mut blocks = out.chunks_mut(width * LANES);
-    for (xs, o) in groups.zip(&mut blocks) {
+    // Indices rather than chunks of `out`: a table may have no entries (width 0), and its
+    // points are still checked.
+    let count = points.len() / n;
+    let groups = count / LANES;
+    for g in 0..groups {
+        let xs = &points[g * n * LANES..(g + 1) * n * LANES];
+        let o = &mut out[g * width * LANES..(g + 1) * width * LANES];
         let computed = program.run::<LANES>(xs, &mut slots, o);
         for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
             single(&xs[l * n..(l + 1) * n], &mut o[l * width..(l + 1) * width])?;
         }
     }
     let mut one = Vec::new();
-    let tail = blocks.next().unwrap_or_default();
-    for (x, o) in rest.chunks(n).zip(tail.chunks_mut(width)) {
+    for p in groups * LANES..count {
+        let (x, o) = (
+            &points[p * n..(p + 1) * n],
+            &mut out[p * width..(p + 1) * width],
+        );
         if !program.run::<1>(x, &mut one, o)[0] {
             single(x, o)?;
         }

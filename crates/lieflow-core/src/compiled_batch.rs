@@ -213,8 +213,12 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         match &self.program {
             Some(program) => compiled::run_batch(program, n, points, out, single),
             None => {
-                for (x, o) in points.chunks(n.max(1)).zip(out.chunks_mut(width.max(1))) {
-                    single(x, o)?;
+                // Indices rather than chunks of `out`: a table may have no entries.
+                for p in 0..points.len() / n.max(1) {
+                    single(
+                        &points[p * n..(p + 1) * n],
+                        &mut out[p * width..(p + 1) * width],
+                    )?;
                 }
                 Ok(())
             }

@@ -356,3 +356,51 @@ fn a_system_without_states_has_empty_batches() -> Result<()> {
     }
     Ok(())
 }
+
+/// A system on ℝ with no input: ẋ = sin x, y = x².
+struct NoInput(Signature);
+
+impl ControlAffine for NoInput {
+    fn signature(&self) -> &Signature {
+        &self.0
+    }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        f[0] = x[0].sin();
+    }
+    fn input_fields<S: Scalar>(&self, _x: &[S], _g: &mut [S]) {}
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        y[0] = x[0] * x[0];
+    }
+}
+
+#[test]
+fn empty_tables_still_check_their_points() -> Result<()> {
+    let system = NoInput(Signature::new(
+        "no input",
+        &["x"],
+        &[],
+        &["y"],
+        Domain::cube(1, 1.0)?,
+    )?);
+    // L_g L_f^k h and ad_f^k g have no entries without inputs, but a NaN point is still an
+    // error, as at a single point (300 points: compiled).
+    let mut xs: Vec<f64> = (0..300).map(|i| f64::from(i) / 300.0).collect();
+    assert_eq!(
+        mixed_lie_derivatives_batch(&system, &xs, 2, Path::Nested)?,
+        vec![]
+    );
+    assert_eq!(ad_sequence_batch(&system, &xs, 2, Path::Nested)?, vec![]);
+    xs[290] = f64::NAN;
+    // The errors carry the NaN, so they are compared as text.
+    let text = |e: LieError| format!("{e:?}");
+    for path in [Path::Nested, Path::Taylor] {
+        let alone = mixed_lie_derivatives(&system, &xs[290..291], 2, path).unwrap_err();
+        let batch = mixed_lie_derivatives_batch(&system, &xs, 2, path).unwrap_err();
+        assert!(matches!(batch, LieError::NonFinitePoint { index: 0, .. }));
+        assert_eq!(text(batch), text(alone));
+        let alone = ad_sequence(&system, &xs[290..291], 2, path).unwrap_err();
+        let batch = ad_sequence_batch(&system, &xs, 2, path).unwrap_err();
+        assert_eq!(text(batch), text(alone));
+    }
+    Ok(())
+}
