@@ -12,7 +12,7 @@ use crate::trace::Trace;
 use crate::{ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, taylor};
 
 /// The fewest points for which the batch functions ([`crate::lie_derivatives_batch`], …)
-/// compile their computation: recording and compiling cost some 70–150 evaluations at one
+/// compile their computation: recording and compiling cost some 60–300 evaluations at one
 /// point (the robot's L_g L_f h and L_f^0..8 h), so a smaller batch goes point by point.
 const MIN_COMPILED_POINTS: usize = 256;
 
