@@ -172,7 +172,7 @@ struct Bench {
 }
 
 /// Seconds taken by `build`, and its value.
-fn timed<T>(build: impl FnOnce() -> T) -> (f64, T) {
+pub(crate) fn timed<T>(build: impl FnOnce() -> T) -> (f64, T) {
     let start = Instant::now();
     let value = build();
     (start.elapsed().as_secs_f64(), value)

@@ -10,6 +10,8 @@ use lieflow_core::{
     SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
+
+use crate::runner::timed;
 use std::cell::RefCell;
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
@@ -54,15 +56,6 @@ fn per_point<'a>(
 /// part of the setup), and the [`PointFn`].
 pub type Prepared<'a> = (f64, PointFn<'a>);
 
-/// `prepare()` and the seconds it took.
-fn timed_prepare<T>(
-    prepare: impl FnOnce() -> lieflow_core::Result<T>,
-) -> lieflow_core::Result<(f64, T)> {
-    let start = std::time::Instant::now();
-    let prepared = prepare()?;
-    Ok((start.elapsed().as_secs_f64(), prepared))
-}
-
 thread_local! {
     /// Each thread's buffer for the whole tables of a batch, of which a workload keeps some
     /// entries in its output (the output array itself is fresh per call, as §10 asks).
@@ -100,8 +93,8 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
 ) -> lieflow_core::Result<Prepared<'a>> {
     let (n, p) = (system.signature().n(), system.signature().p());
     let table = (order + 1) * p;
-    let (setup_s, prepared) =
-        timed_prepare(|| CompiledBatch::lie_derivatives(system, order, path, at))?;
+    let (setup_s, prepared) = timed(|| CompiledBatch::lie_derivatives(system, order, path, at));
+    let prepared = prepared?;
     let work: PointFn<'a> = Box::new(move |xs, out| {
         if xs.len() == n {
             let single = lie_derivatives(system, xs, order, path)?;
@@ -193,8 +186,8 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         }
         Ok(())
     };
-    let (setup_s, prepared) =
-        timed_prepare(|| CompiledBatch::ad_sequence(robot, W2_ORDER, path, at))?;
+    let (setup_s, prepared) = timed(|| CompiledBatch::ad_sequence(robot, W2_ORDER, path, at));
+    let prepared = prepared?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0..=4, column-major: drop k = 0 (the fields themselves).
         with_tables(&prepared, xs, |all| {
@@ -222,8 +215,8 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         decoupling_into(&[a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]], out);
         Ok(())
     };
-    let (setup_s, prepared) =
-        timed_prepare(|| CompiledBatch::mixed_lie_derivatives(robot, 1, path, at))?;
+    let (setup_s, prepared) = timed(|| CompiledBatch::mixed_lie_derivatives(robot, 1, path, at));
+    let prepared = prepared?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
         // Per point the tables k = 0, 1, row-major: A is k = 1.
         with_tables(&prepared, xs, |all| {
