@@ -16,8 +16,9 @@
 //!   stays small.
 //!
 //! [`Program::run`] then executes the program on `L` points at once, one operation over all
-//! lanes (a loop the compiler vectorizes), so the dispatch of an operation is paid once per
-//! `L` points.
+//! lanes, so the dispatch of an operation is paid once per `L` points. An operation reads and
+//! writes its slots in place, a few lanes at a time (a loop the compiler vectorizes in
+//! registers), and the checks below are arithmetic, not branches.
 //!
 //! **What equals what.** Every result is computed by the `f64` operations of the computation
 //! itself, in the same order, so it equals (`==`) the value the computation gives on `f64`
@@ -476,38 +477,43 @@ impl Program {
     /// Runs the program at the `L` points `xs` (n values each, one after the other) and writes
     /// each point's results to its block of `out` (`results()` values per point). Returns,
     /// per lane, whether the point was computed: its inputs, checks and results are finite.
-    /// `slots` is scratch space, reused between calls.
-    fn run<const L: usize>(
+    /// `slots` is scratch space, reused between calls. Each instruction works on `W` lanes at
+    /// a time, few enough for registers.
+    fn run<const L: usize, const W: usize>(
         &self,
         xs: &[f64],
         slots: &mut Vec<[f64; L]>,
         out: &mut [f64],
     ) -> [bool; L] {
+        const { assert!(W > 0 && L.is_multiple_of(W)) };
         let n = self.inputs;
-        slots.clear();
+        // Every slot is written before it is read: no need to clear the scratch.
         slots.resize(self.slots, [0.0; L]);
-        let mut bad = [false; L];
+        let slots = slots.as_mut_slice();
+        // NaN in a lane once a check fails there (see `poison_where`).
+        let mut poison = [0.0; L];
         for instr in &self.instrs {
             match *instr {
-                Instr::Load(i, d) => {
-                    slots[d as usize] = std::array::from_fn(|l| xs[l * n + i]);
-                }
-                Instr::Arith(o, a, b, d) => {
-                    let (a, b) = (slots[a as usize], slots[b as usize]);
-                    slots[d as usize] = lanes(o, a, b);
-                }
-                Instr::ArithConst(o, a, c, d) => {
-                    let a = slots[a as usize];
-                    slots[d as usize] = lanes(o, a, [c; L]);
-                }
-                Instr::ConstArith(o, c, b, d) => {
-                    let b = slots[b as usize];
-                    slots[d as usize] = lanes(o, [c; L], b);
-                }
-                Instr::Unary(phi, a, d) => {
-                    let a = slots[a as usize];
-                    slots[d as usize] = a.map(phi);
-                }
+                Instr::Load(i, d) => slots[d as usize] = std::array::from_fn(|l| xs[l * n + i]),
+                Instr::Arith(o, a, b, d) => match o {
+                    Arith::Add => zip::<L, W>(slots, a, b, d, |x, y| x + y),
+                    Arith::Sub => zip::<L, W>(slots, a, b, d, |x, y| x - y),
+                    Arith::Mul => zip::<L, W>(slots, a, b, d, |x, y| x * y),
+                    Arith::Div => zip::<L, W>(slots, a, b, d, |x, y| x / y),
+                },
+                Instr::ArithConst(o, a, c, d) => match o {
+                    Arith::Add => map::<L, W>(slots, a, d, |x| x + c),
+                    Arith::Sub => map::<L, W>(slots, a, d, |x| x - c),
+                    Arith::Mul => map::<L, W>(slots, a, d, |x| x * c),
+                    Arith::Div => map::<L, W>(slots, a, d, |x| x / c),
+                },
+                Instr::ConstArith(o, c, b, d) => match o {
+                    Arith::Add => map::<L, W>(slots, b, d, |y| c + y),
+                    Arith::Sub => map::<L, W>(slots, b, d, |y| c - y),
+                    Arith::Mul => map::<L, W>(slots, b, d, |y| c * y),
+                    Arith::Div => map::<L, W>(slots, b, d, |y| c / y),
+                },
+                Instr::Unary(phi, a, d) => map::<L, W>(slots, a, d, phi),
                 Instr::Binary(phi, a, b, d) => {
                     let get = |v: Operand, l: usize| match v {
                         Operand::Slot(s) => slots[s as usize][l],
@@ -517,30 +523,89 @@ impl Program {
                     slots[d as usize] = v;
                 }
                 Instr::Pair(phi, a, d, e) => {
-                    let a = slots[a as usize];
-                    let pairs = a.map(phi);
+                    let pairs = slots[a as usize].map(phi);
                     slots[d as usize] = pairs.map(|p| p.0);
                     slots[e as usize] = pairs.map(|p| p.1);
                 }
-                Instr::Check(check, s) => {
-                    for (b, v) in bad.iter_mut().zip(slots[s as usize]) {
-                        *b |= !v.is_finite() || (check == Check::FiniteNonzero && v == 0.0);
-                    }
-                }
+                Instr::Check(check, s) => poison_where(&mut poison, check, &slots[s as usize]),
+            }
+        }
+        for result in &self.results {
+            match *result {
+                Operand::Slot(s) => poison_where(&mut poison, Check::Finite, &slots[s as usize]),
+                Operand::Const(c) => poison_where(&mut poison, Check::Finite, &[c; L]),
             }
         }
         let width = self.results.len();
-        for (r, result) in self.results.iter().enumerate() {
-            let values = match *result {
-                Operand::Slot(s) => slots[s as usize],
-                Operand::Const(c) => [c; L],
-            };
-            for (l, v) in values.into_iter().enumerate() {
-                out[l * width + r] = v;
-                bad[l] |= !v.is_finite();
+        if width > 0 {
+            for (l, point) in out.chunks_exact_mut(width).take(L).enumerate() {
+                for (o, result) in point.iter_mut().zip(&self.results) {
+                    *o = match *result {
+                        Operand::Slot(s) => slots[s as usize][l],
+                        Operand::Const(c) => c,
+                    };
+                }
             }
         }
-        bad.map(|b| !b)
+        poison.map(|p| p == 0.0)
+    }
+}
+
+/// Makes `poison` NaN in the lanes where `v` fails `check`, and leaves it alone elsewhere:
+/// v·0 is ±0 for a finite v and NaN for ±∞ and NaN, and 0/v is ±0 for a nonzero v (∞
+/// included) and NaN for ±0 and NaN. A lane's poison is thus 0 while every check holds there,
+/// and NaN ever after — a test without branches, over all lanes at once.
+#[inline(always)]
+fn poison_where<const L: usize>(poison: &mut [f64; L], check: Check, v: &[f64; L]) {
+    match check {
+        Check::Finite => {
+            for (p, v) in poison.iter_mut().zip(v) {
+                *p += v * 0.0;
+            }
+        }
+        Check::FiniteNonzero => {
+            for (p, v) in poison.iter_mut().zip(v) {
+                *p += v * 0.0 + 0.0 / v;
+            }
+        }
+    }
+}
+
+/// `W` lanes of slot `s` from lane `c` on.
+#[inline(always)]
+fn part<const L: usize, const W: usize>(s: &[f64; L], c: usize) -> [f64; W] {
+    std::array::from_fn(|l| s[c + l])
+}
+
+/// dst = φ(a) lane by lane, `W` lanes at a time (each read before it is written, so `dst`
+/// may be `a`).
+#[inline(always)]
+fn map<const L: usize, const W: usize>(
+    slots: &mut [[f64; L]],
+    a: Slot,
+    dst: Slot,
+    phi: impl Fn(f64) -> f64,
+) {
+    for c in (0..L).step_by(W) {
+        let x: [f64; W] = part(&slots[a as usize], c);
+        slots[dst as usize][c..c + W].copy_from_slice(&x.map(&phi));
+    }
+}
+
+/// dst = φ(a, b) lane by lane, `W` lanes at a time (`dst` may be `a` or `b`).
+#[inline(always)]
+fn zip<const L: usize, const W: usize>(
+    slots: &mut [[f64; L]],
+    a: Slot,
+    b: Slot,
+    dst: Slot,
+    phi: impl Fn(f64, f64) -> f64,
+) {
+    for c in (0..L).step_by(W) {
+        let x: [f64; W] = part(&slots[a as usize], c);
+        let y: [f64; W] = part(&slots[b as usize], c);
+        let v: [f64; W] = std::array::from_fn(|l| phi(x[l], y[l]));
+        slots[dst as usize][c..c + W].copy_from_slice(&v);
     }
 }
 
@@ -553,19 +618,11 @@ fn slot(v: Operand) -> Slot {
     }
 }
 
-/// a ∘ b lane by lane.
-#[inline(always)]
-fn lanes<const L: usize>(o: Arith, a: [f64; L], b: [f64; L]) -> [f64; L] {
-    match o {
-        Arith::Add => std::array::from_fn(|l| a[l] + b[l]),
-        Arith::Sub => std::array::from_fn(|l| a[l] - b[l]),
-        Arith::Mul => std::array::from_fn(|l| a[l] * b[l]),
-        Arith::Div => std::array::from_fn(|l| a[l] / b[l]),
-    }
-}
-
 /// Points a program runs on at once.
 const LANES: usize = 32;
+
+/// Lanes an instruction computes at a time: 8 `f64` fill four SSE registers.
+const REGISTER_LANES: usize = 8;
 
 /// Runs `program` at every point of `points` (n values per point, one after the other) into
 /// `out` (`results()` values per point), [`LANES`] points at a time. A point the program
@@ -591,7 +648,7 @@ pub(crate) fn run_batch<E>(
     for g in 0..groups {
         let xs = &points[g * n * LANES..(g + 1) * n * LANES];
         let o = &mut out[g * width * LANES..(g + 1) * width * LANES];
-        let computed = program.run::<LANES>(xs, &mut slots, o);
+        let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots, o);
         for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
             single(&xs[l * n..(l + 1) * n], &mut o[l * width..(l + 1) * width])?;
         }
@@ -602,7 +659,7 @@ pub(crate) fn run_batch<E>(
             &points[p * n..(p + 1) * n],
             &mut out[p * width..(p + 1) * width],
         );
-        if !program.run::<1>(x, &mut one, o)[0] {
+        if !program.run::<1, 1>(x, &mut one, o)[0] {
             single(x, o)?;
         }
     }
