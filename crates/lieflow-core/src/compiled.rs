@@ -35,7 +35,7 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
-use crate::trace::{Arith, Primal, Tape, Trace, Traced};
+use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
 
 /// An operand after folding: a value of the program (by its index) or a constant (by its
 /// bits, so that −0 and +0 stay apart).
@@ -326,6 +326,13 @@ impl Program {
         let results: Vec<Val> = results.iter().map(of).collect();
         for v in checked.iter().map(of) {
             numbering.require(v, Check::Finite);
+        }
+        for (node, zero) in tape.zero_factors() {
+            let check = match zero {
+                ZeroFactor::Factor => Check::Finite,
+                ZeroFactor::Divisor => Check::FiniteNonzero,
+            };
+            numbering.require(map[node as usize], check);
         }
         for i in 0..numbering.defs.len() {
             if let Def::Var(_) = numbering.defs[i] {
@@ -695,7 +702,7 @@ pub(crate) fn compile_at(
     let mut scratch = SCRATCH.with_borrow_mut(std::mem::take);
     let (mut results, mut checked) = (Vec::new(), Vec::new());
     let Scratch { tape, states, map } = &mut scratch;
-    let ok = crate::trace::record(tape, states, x, true, |x| {
+    let ok = crate::trace::record(tape, states, x, Purpose::Compile, |x| {
         body(x, &mut results, &mut checked);
     });
     let program = ok

@@ -20,7 +20,7 @@ use std::cell::RefCell;
 use num_traits::Zero;
 
 use crate::SmoothMap;
-use crate::trace::{Op, Tape, Trace, Traced, record};
+use crate::trace::{Op, Purpose, Tape, Trace, Traced, record};
 
 /// Points swept together by [`lie_series_swept_batch`]: every coefficient rule runs on this
 /// many lanes at once, which the compiler vectorizes.
@@ -73,7 +73,12 @@ impl Recording {
         ft.resize(x.len(), Trace::zero());
         ht.clear();
         ht.resize(h.dim_out(), Trace::zero());
-        let ok = record(tape, states, x, to_replay, |x| {
+        let purpose = if to_replay {
+            Purpose::Replay
+        } else {
+            Purpose::Sweep
+        };
+        let ok = record(tape, states, x, purpose, |x| {
             f.eval(x, ft);
             h.eval(x, ht);
         });

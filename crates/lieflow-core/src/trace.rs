@@ -135,8 +135,14 @@ pub(crate) struct Tape {
     pub(crate) nodes: Vec<(Op, f64)>,
     /// The rule of each node's primal value, if the recording keeps them.
     primal: Vec<Primal>,
-    /// Whether the recording keeps the rules (only a recording to be replayed needs them).
+    /// Whether the recording keeps the rules (only a recording to be replayed or compiled
+    /// needs them).
     keeps_rules: bool,
+    /// Whether products with an exact zero are folded ([`Purpose::Compile`]).
+    folds_zeros: bool,
+    /// Per node, what the folded products with it as an operand need of it (indexed by
+    /// node, and only as long as the last such node).
+    zero_factors: Vec<Option<ZeroFactor>>,
     /// Whether an operation without a rule was recorded.
     pub(crate) unsupported: bool,
     /// Whether the model looked at a value (a comparison, `abs`, `re()`, …): its operations
@@ -156,10 +162,18 @@ impl Tape {
         &self.primal
     }
 
+    /// The operands of the products with an exact zero that a [`Purpose::Compile`] recording
+    /// folded, and what each fold needs of its operand.
+    pub(crate) fn zero_factors(&self) -> impl Iterator<Item = (u32, ZeroFactor)> {
+        (0..)
+            .zip(&self.zero_factors)
+            .filter_map(|(node, z)| Some((node, (*z)?)))
+    }
+
     /// Writes into `nodes` this recording's nodes replayed at `x` (of the recorded dimension):
     /// the same operations, with the primal values the rules give at `x`. For a
-    /// [`replayable`](Tape::replayable) tape those are the nodes of the recording at `x`, bit
-    /// for bit.
+    /// [`replayable`](Tape::replayable) tape recorded for [`Purpose::Replay`] those are the
+    /// nodes of the recording at `x`, bit for bit.
     pub(crate) fn replay_into(&self, x: &[f64], nodes: &mut Vec<(Op, f64)>) {
         nodes.clear();
         // The second value of the last `Pair`, for its `Partner`.
@@ -193,6 +207,8 @@ thread_local! {
             nodes: Vec::new(),
             primal: Vec::new(),
             keeps_rules: false,
+            folds_zeros: false,
+            zero_factors: Vec::new(),
             unsupported: false,
             value_read: false,
         })
@@ -210,17 +226,43 @@ impl Drop for RecordingGuard {
     }
 }
 
+/// What a recording is for, which decides what it keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Purpose {
+    /// Sweeping this point's Taylor coefficients: the tape's [`Op`]s only.
+    Sweep,
+    /// Replaying at other points ([`Tape::replay_into`]): the primal rules too, exactly.
+    Replay,
+    /// Compiling ([`crate::compiled`]): the primal rules, with every product with an exact
+    /// zero (0·a, a·0, 0/a) recorded as the constant 0 and its operand a in
+    /// [`Tape::zero_factors`], and a ± 0 as a (exact up to the sign of a zero). The product
+    /// fold is exact only for a finite a (a finite nonzero divisor), which the compiled
+    /// program checks. The nested duals of a high order consist mostly of such operations
+    /// (on the dual parts of constants): folding them as they are recorded keeps them, and
+    /// all that follows from them, off the tape.
+    Compile,
+}
+
+/// What the products with an exact zero that a [`Purpose::Compile`] recording folded need of
+/// their operand a.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum ZeroFactor {
+    /// a is finite (0·a and a·0 are then ±0).
+    Factor,
+    /// a is finite and nonzero (0/a is then ±0).
+    Divisor,
+}
+
 /// Records `body` on fresh traces of the states `x` (nodes 0..n are the states, [`Op::Var`])
 /// into `tape`, whose buffers are reused (`states` is a buffer for the traces of x), keeping
-/// the primal rules if `keep_rules` (for [`Tape::replay_into`]). Returns `false` if a
-/// recording is already in progress on this thread — a model that calls the engine on `f64`
-/// inside its own `eval` — (then `body` is not run) or if the body used an operation without
-/// a rule.
+/// what `purpose` needs. Returns `false` if a recording is already in progress on this thread
+/// — a model that calls the engine on `f64` inside its own `eval` — (then `body` is not run)
+/// or if the body used an operation without a rule.
 pub(crate) fn record(
     tape: &mut Tape,
     states: &mut Vec<Trace>,
     x: &[f64],
-    keep_rules: bool,
+    purpose: Purpose,
     body: impl FnOnce(&[Trace]),
 ) -> bool {
     if RECORDING.with(|r| r.replace(true)) {
@@ -229,7 +271,9 @@ pub(crate) fn record(
     let _guard = RecordingGuard;
     tape.nodes.clear();
     tape.primal.clear();
-    tape.keeps_rules = keep_rules;
+    tape.zero_factors.clear();
+    tape.keeps_rules = purpose != Purpose::Sweep;
+    tape.folds_zeros = purpose == Purpose::Compile;
     tape.unsupported = false;
     tape.value_read = false;
     TAPE.with(|t| std::mem::swap(&mut *t.borrow_mut(), tape));
@@ -517,8 +561,8 @@ impl Trace {
         let v = self.arith(Arith::Add, b);
         match (self.is_const(), b.is_const()) {
             (true, true) => Self::constant(v.val),
-            (true, false) => b.with_val(v),
-            (false, true) => self.with_val(v),
+            (true, false) => b.plus_const(self.val, v),
+            (false, true) => self.plus_const(b.val, v),
             (false, false) => Self::push(Op::Add(self.node, b.node), v),
         }
     }
@@ -530,7 +574,7 @@ impl Trace {
         match (self.is_const(), b.is_const()) {
             (true, true) => Self::constant(v.val),
             (true, false) => b.scaled(-1.0, v),
-            (false, true) => self.with_val(v),
+            (false, true) => self.plus_const(b.val, v),
             (false, false) => Self::push(Op::Sub(self.node, b.node), v),
         }
     }
@@ -541,8 +585,8 @@ impl Trace {
         let v = self.arith(Arith::Mul, b);
         match (self.is_const(), b.is_const()) {
             (true, true) => Self::constant(v.val),
-            (true, false) => b.scaled(self.val, v),
-            (false, true) => self.scaled(b.val, v),
+            (true, false) => b.times_const(self.val, v),
+            (false, true) => self.times_const(b.val, v),
             (false, false) => Self::push(Op::Mul(self.node, b.node), v),
         }
     }
@@ -554,6 +598,11 @@ impl Trace {
         match (self.is_const(), b.is_const()) {
             (true, true) => Self::constant(v.val),
             (true, false) => {
+                if self.val == 0.0
+                    && let Some(zero) = b.folded_zero(ZeroFactor::Divisor)
+                {
+                    return zero;
+                }
                 let r = Self::push(Op::Recip(b.node), b.apply(f64::recip));
                 r.scaled(self.val, v)
             }
@@ -573,19 +622,69 @@ impl Trace {
     /// a + s.
     #[inline]
     fn add_f(self, s: f64) -> Self {
-        self.with_val(self.arith_f(Arith::Add, s))
+        self.plus_const(s, self.arith_f(Arith::Add, s))
     }
 
     /// a − s.
     #[inline]
     fn sub_f(self, s: f64) -> Self {
-        self.with_val(self.arith_f(Arith::Sub, s))
+        self.plus_const(s, self.arith_f(Arith::Sub, s))
+    }
+
+    /// a ± c with the primal value `v`: a itself if c is an exact zero and the recording folds
+    /// such sums ([`Purpose::Compile`]; a ± 0 = a up to the sign of a zero).
+    #[inline]
+    fn plus_const(self, c: f64, v: Valued) -> Self {
+        if c == 0.0 && !self.is_const() && Self::folds_zeros() {
+            return self;
+        }
+        self.with_val(v)
     }
 
     /// a·s.
     #[inline]
     fn mul_f(self, s: f64) -> Self {
-        self.scaled(s, self.arith_f(Arith::Mul, s))
+        self.times_const(s, self.arith_f(Arith::Mul, s))
+    }
+
+    /// a·c with the primal value `v` (a product with a constant): the constant 0 if c is an
+    /// exact zero and the recording folds such products ([`Purpose::Compile`]).
+    #[inline]
+    fn times_const(self, c: f64, v: Valued) -> Self {
+        if c == 0.0
+            && let Some(zero) = self.folded_zero(ZeroFactor::Factor)
+        {
+            return zero;
+        }
+        self.scaled(c, v)
+    }
+
+    /// Whether the recording folds sums and products with an exact zero
+    /// ([`Purpose::Compile`]).
+    #[cold]
+    fn folds_zeros() -> bool {
+        TAPE.with_borrow(|t| t.folds_zeros)
+    }
+
+    /// The constant 0 for the product `zero` with a this value, if the recording folds such
+    /// products: a is then kept in [`Tape::zero_factors`], for the compiled program to check.
+    /// `None` for other recordings, and for a constant a (folded as a constant anyway).
+    #[cold]
+    fn folded_zero(self, zero: ZeroFactor) -> Option<Self> {
+        if self.is_const() {
+            return None;
+        }
+        TAPE.with_borrow_mut(|t| {
+            t.folds_zeros.then(|| {
+                let node = self.node as usize;
+                if t.zero_factors.len() <= node {
+                    t.zero_factors.resize(t.nodes.len(), None);
+                }
+                let need = &mut t.zero_factors[node];
+                *need = (*need).max(Some(zero));
+                Self::constant(0.0)
+            })
+        })
     }
 
     /// a/s.
