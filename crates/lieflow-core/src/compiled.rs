@@ -378,6 +378,29 @@ impl Program {
                 live[j as usize] = true;
             }
         }
+        // Values finite wherever the checks and results are, backwards: a sum, difference or
+        // product of a value that is not finite is not finite (∞·0 is NaN), nor is a quotient
+        // of one (but a/∞ = 0). Their own finiteness check is redundant.
+        let mut finite_by_use = vec![false; count];
+        let mut finite = finite_by_use.clone();
+        for v in results {
+            if let Val::Node(i) = v {
+                finite[*i as usize] = true;
+            }
+        }
+        for i in (0..count).rev() {
+            if !(finite[i] || finite_by_use[i] || checks[i].is_some()) {
+                continue;
+            }
+            if let Def::Arith(o, a, b) = defs[i] {
+                let dividend_only = matches!(o, Arith::Div);
+                for (v, implied) in [(a, true), (b, !dividend_only)] {
+                    if let (Val::Node(j), true) = (v, implied) {
+                        finite_by_use[j as usize] = true;
+                    }
+                }
+            }
+        }
         // The last instruction reading each value (results are read at the end).
         let mut last_use = vec![None; count];
         for i in (0..count).filter(|&i| live[i]) {
@@ -440,8 +463,10 @@ impl Program {
                     instrs.push(Self::instr(def, a, b, dst));
                 }
             }
-            if let Some(check) = checks[i] {
-                instrs.push(Instr::Check(check, slot_of[i]));
+            match checks[i] {
+                Some(Check::Finite) if finite_by_use[i] => {}
+                Some(check) => instrs.push(Instr::Check(check, slot_of[i])),
+                None => {}
             }
             // A value nothing reads (only checked, or an unread pair half) frees its slot.
             if last_use[i].is_none() && slot_of[i] != Slot::MAX {
@@ -712,4 +737,55 @@ pub(crate) fn compile_at(
         SCRATCH.with_borrow_mut(|s| *s = scratch);
     }
     program
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::DualNum;
+
+    /// The points of `xs` (two states each) at which `program` falls back to the single-point
+    /// computation, and what it wrote elsewhere.
+    fn fallbacks(program: &Program, xs: &[f64]) -> (Vec<usize>, Vec<f64>) {
+        let mut out = vec![0.0; xs.len() / 2 * program.results()];
+        let mut fell_back = Vec::new();
+        let result: Result<(), ()> = run_batch(program, 2, xs, &mut out, |x, _| {
+            fell_back.push(xs.chunks(2).position(|p| p == x).unwrap_or(usize::MAX));
+            Ok(())
+        });
+        assert_eq!(result, Ok(()));
+        (fell_back, out)
+    }
+
+    /// A checked value whose only use is as a divisor keeps its check (a/∞ = 0 is finite),
+    /// and one used as a factor may leave it to the result's (a·∞ is not finite).
+    #[test]
+    fn a_divisor_keeps_its_check_and_a_factor_leaves_it_to_the_result() {
+        // e^1000 = ∞ at the second point; x₁/∞ = 0 and x₁·∞ = ∞.
+        let xs = [0.5, 2.0, 1000.0, 2.0];
+        for divide in [true, false] {
+            let program = compile_at(&xs[..2], |x, results, checked| {
+                let e = x[0].exp();
+                results.push(if divide { x[1] / e } else { x[1] * e });
+                checked.push(e);
+            });
+            let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
+            let checks = program
+                .instrs
+                .iter()
+                .filter(|i| matches!(i, Instr::Check(..)))
+                .count();
+            // The result implies x₁ (and for the product e); x₀ keeps its check, because
+            // e^x₀ is finite also for x₀ = −∞.
+            assert_eq!(checks, if divide { 2 } else { 1 }, "divide = {divide}");
+            let (fell_back, out) = fallbacks(&program, &xs);
+            assert_eq!(fell_back, [1], "divide = {divide}");
+            let first = if divide {
+                2.0 / 0.5f64.exp()
+            } else {
+                2.0 * 0.5f64.exp()
+            };
+            assert_eq!(out[0], first);
+        }
+    }
 }
