@@ -32,10 +32,9 @@
 //! the ordinary way, with its ordinary error.
 
 use std::cell::RefCell;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
+use crate::word_hash::WordMap;
 
 /// An operand after folding: a value of the program (by its index) or a constant (by its
 /// bits, so that −0 and +0 stay apart).
@@ -143,50 +142,13 @@ pub(crate) struct Program {
     results: Vec<Operand>,
 }
 
-/// The multiply-rotate hash of rustc's `FxHasher`, for the value numbering's keys of a few
-/// words: the standard SipHash, made to resist adversarial keys, took a third of a
-/// compilation.
-#[derive(Default)]
-struct WordHasher(u64);
-
-impl WordHasher {
-    fn add(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-impl Hasher for WordHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.add(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u8(&mut self, i: u8) {
-        self.add(u64::from(i));
-    }
-    fn write_u32(&mut self, i: u32) {
-        self.add(u64::from(i));
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-    fn write_usize(&mut self, i: usize) {
-        self.add(i as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
 /// The value numbering of [`Program::compile`]: the values so far, and the index of each
 /// distinct computation.
 #[derive(Default)]
 struct Numbering {
     defs: Vec<Def>,
     checks: Vec<Option<Check>>,
-    known: HashMap<Key, u32, BuildHasherDefault<WordHasher>>,
+    known: WordMap<Key, u32>,
 }
 
 impl Numbering {

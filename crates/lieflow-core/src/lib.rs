@@ -96,6 +96,7 @@ mod sweep;
 mod system;
 pub mod taylor;
 mod trace;
+mod word_hash;
 
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
 pub use bracket::{LieBracket, bracket_with_terms};

@@ -25,14 +25,17 @@ use num_dual::{DualNum, DualStruct, Mappable};
 use num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
 use std::cell::{Cell, RefCell};
 use std::cmp::Ordering;
+use std::collections::hash_map::Entry;
 use std::f64::consts::LN_2;
 use std::fmt;
+use std::hash::BuildHasherDefault;
 use std::iter::{Product, Sum};
 use std::ops::{
     Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
 };
 
 use crate::taylor::TAYLOR_MAX_ORDER;
+use crate::word_hash::WordMap;
 
 /// The node index of a constant (no node).
 const CONST: u32 = u32::MAX;
@@ -143,6 +146,11 @@ pub(crate) struct Tape {
     /// Per node, what the folded products with it as an operand need of it (indexed by
     /// node, and only as long as the last such node).
     zero_factors: Vec<Option<ZeroFactor>>,
+    /// The node of every distinct operation so far, in a [`Purpose::Compile`] recording,
+    /// which records a repeated operation only once (see [`keep_rule`]).
+    distinct: WordMap<RuleKey, u32>,
+    /// The partner of the last pair, if that pair was merged with an earlier one.
+    merged_partner: Option<u32>,
     /// Whether an operation without a rule was recorded.
     pub(crate) unsupported: bool,
     /// Whether the model looked at a value (a comparison, `abs`, `re()`, …): its operations
@@ -209,6 +217,8 @@ thread_local! {
             keeps_rules: false,
             folds_zeros: false,
             zero_factors: Vec::new(),
+            distinct: WordMap::with_hasher(BuildHasherDefault::new()),
+            merged_partner: None,
             unsupported: false,
             value_read: false,
         })
@@ -237,9 +247,11 @@ pub(crate) enum Purpose {
     /// zero (0·a, a·0, 0/a) recorded as the constant 0 and its operand a in
     /// [`Tape::zero_factors`], and a ± 0 as a (exact up to the sign of a zero). The product
     /// fold is exact only for a finite a (a finite nonzero divisor), which the compiled
-    /// program checks. The nested duals of a high order consist mostly of such operations
-    /// (on the dual parts of constants): folding them as they are recorded keeps them, and
-    /// all that follows from them, off the tape.
+    /// program checks. A repeated operation (the same rule on the same operands) is recorded
+    /// once. The nested duals of a high order consist mostly of such operations (on the
+    /// dual parts of constants, and the same model evaluated again at each level): folding
+    /// and merging them as they are recorded keeps them, and all that follows from them, off
+    /// the tape. The tape's [`Op`]s are then not a sweepable recording.
     Compile,
 }
 
@@ -272,6 +284,8 @@ pub(crate) fn record(
     tape.nodes.clear();
     tape.primal.clear();
     tape.zero_factors.clear();
+    tape.distinct.clear();
+    tape.merged_partner = None;
     tape.keeps_rules = purpose != Purpose::Sweep;
     tape.folds_zeros = purpose == Purpose::Compile;
     tape.unsupported = false;
@@ -287,11 +301,75 @@ pub(crate) fn record(
     !tape.unsupported
 }
 
-/// Appends a node's rule to the tape being recorded, out of line (see [`Trace::push_with`]).
+/// Appends the rule of the node just pushed, `node`, to the tape being recorded, out of line
+/// (see [`Trace::push_with`]), and returns the node. A [`Purpose::Compile`] recording drops
+/// the node instead if an earlier one has the same rule, and returns that one.
 #[cold]
 #[inline(never)]
-fn keep_rule(rule: Primal) {
-    TAPE.with_borrow_mut(|t| t.primal.push(rule));
+fn keep_rule(rule: Primal, node: u32) -> u32 {
+    TAPE.with_borrow_mut(|t| {
+        if t.folds_zeros
+            && let Some(earlier) = t.earlier(rule, node)
+        {
+            t.nodes.pop();
+            return earlier;
+        }
+        t.primal.push(rule);
+        node
+    })
+}
+
+/// An operand as [`RuleKey`] compares it: a node, or [`CONST`] and a constant's bits.
+type KeyOperand = (u32, u64);
+
+/// A primal rule as merging compares them: the operation (functions by address) and the
+/// operands (constants by their bits, so that −0 and +0 stay apart).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum RuleKey {
+    Arith(u8, KeyOperand, KeyOperand),
+    Unary(usize, KeyOperand),
+    Binary(usize, KeyOperand, KeyOperand),
+    Pair(usize, KeyOperand),
+}
+
+impl Tape {
+    /// The earlier node computed by `rule`, if there is one; otherwise `node` (just pushed)
+    /// becomes the node of `rule`. The partner of a merged pair is the earlier pair's.
+    fn earlier(&mut self, rule: Primal, node: u32) -> Option<u32> {
+        let operand = |t: Traced| match t {
+            Traced::Node(i) => (i, 0),
+            Traced::Const(c) => (CONST, c.to_bits()),
+        };
+        let key = match rule {
+            Primal::Var(_) => return None,
+            Primal::Partner => return self.merged_partner.take(),
+            Primal::Arith(o, a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                // a + b and a·b are exactly commutative: one order for both.
+                let (a, b) = match o {
+                    Arith::Add | Arith::Mul if b < a => (b, a),
+                    _ => (a, b),
+                };
+                RuleKey::Arith(o as u8, a, b)
+            }
+            Primal::Unary(phi, a) => RuleKey::Unary(phi as usize, operand(a)),
+            Primal::Binary(phi, a, b) => RuleKey::Binary(phi as usize, operand(a), operand(b)),
+            Primal::Pair(phi, a) => RuleKey::Pair(phi as usize, operand(a)),
+        };
+        match self.distinct.entry(key) {
+            Entry::Occupied(e) => {
+                let earlier = *e.get();
+                if let RuleKey::Pair(..) = key {
+                    self.merged_partner = Some(earlier + 1);
+                }
+                Some(earlier)
+            }
+            Entry::Vacant(e) => {
+                e.insert(node);
+                None
+            }
+        }
+    }
 }
 
 /// A recorded number: its primal value and the tape node that computed it.
@@ -334,9 +412,11 @@ impl Trace {
             t.nodes.push((make(node), v.val));
             (node, t.keeps_rules)
         });
-        if keeps_rules {
-            keep_rule(v.rule);
-        }
+        let node = if keeps_rules {
+            keep_rule(v.rule, node)
+        } else {
+            node
+        };
         Self { val: v.val, node }
     }
 

@@ -59,7 +59,11 @@ impl ControlAffine for Model {
             + (a * 0.3).atanh()
             + b.cosh();
         f[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() - S::from(3.0) / (a * a + 1.0);
-        f[1] = l * 0.3 - r * 0.1 + S::from(2.0) - a / 4.0;
+        // Operations that do not commute, also on swapped operands (a − b is in e): merging
+        // them would be wrong.
+        let (p, q) = (a * a + 1.0, b * b + 1.0);
+        let swapped = (b - a) * 0.25 + (p / q - q / p) * 0.1;
+        f[1] = l * 0.3 - r * 0.1 + S::from(2.0) - a / 4.0 + swapped;
         f[2] = -(t * 0.2) - c + S::from(0.5) - (S::from(1.5) - b);
         if self.kind == Kind::Branching {
             let branch = if a > b { a - b } else { (b - a) * 2.0 };
