@@ -671,7 +671,8 @@ struct Scratch {
 }
 
 /// The largest tape a thread keeps between compilations: 2¹⁸ nodes, about 16 MB with their
-/// rules (L_f^0..8 h of the robot's kinematics records 52 850).
+/// rules (a compile recording keeps only distinct values: L_f^0..8 h of the robot's
+/// kinematics records 105).
 const KEPT_NODES: usize = 1 << 18;
 
 thread_local! {

@@ -12,8 +12,9 @@ use crate::trace::Trace;
 use crate::{ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, taylor};
 
 /// The fewest points for which the batch functions ([`crate::lie_derivatives_batch`], …)
-/// compile their computation: recording and compiling cost some 60–300 evaluations at one
-/// point (the robot's L_g L_f h and L_f^0..8 h), so a smaller batch goes point by point.
+/// compile their computation: recording and compiling cost some 40–150 evaluations at one
+/// point (the robot's L_g L_f h, ad_f^0..4 g and L_f^0..8 h), so a smaller batch goes point by
+/// point.
 const MIN_COMPILED_POINTS: usize = 256;
 
 /// Which table a [`CompiledBatch`] computes.
@@ -41,8 +42,9 @@ pub(crate) enum Table {
 /// - what no result needs is dropped.
 ///
 /// The program runs on 32 points at a time, one operation over all of them. For the robot of
-/// the paper, L_g L_f h compiles to 26 instructions, ad_f^1..4 g to 130, and the 52 850
-/// recorded operations of L_f^0..8 h (2⁸ dual parts) to 149.
+/// the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39 instructions,
+/// ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000 operations,
+/// of which the recording keeps the 105 distinct ones that are not folded.
 ///
 /// **Values and errors.** Every value is computed by the `f64` operations of the single-point
 /// function, in its order, so it equals (`==`) that function's value at that point; a zero

@@ -134,7 +134,7 @@ pub fn ad_sequence<Sys: ControlAffine>(
 /// dual parts: 0·a → 0 when a is finite, which the program checks), repeated operations
 /// merged, what no result needs dropped. The program then runs on 32 points at a time, and a
 /// point where a check fails, or a result is not finite, is recomputed alone. Recording and
-/// compiling cost 60–300 single-point calls, so batches of fewer than 256 points go
+/// compiling cost 40–150 single-point calls, so batches of fewer than 256 points go
 /// point by point, as do the batches of a model that looks at its values (comparisons, `abs`,
 /// `atan2`). On the Taylor path the points go one by one.
 pub fn ad_sequence_batch<Sys: ControlAffine>(
