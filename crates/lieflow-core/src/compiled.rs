@@ -344,14 +344,14 @@ impl Program {
         // product of a value that is not finite is not finite (∞·0 is NaN), nor is a quotient
         // of one (but a/∞ = 0). Their own finiteness check is redundant.
         let mut finite_by_use = vec![false; count];
-        let mut finite = finite_by_use.clone();
+        let mut is_result = finite_by_use.clone();
         for v in results {
             if let Val::Node(i) = v {
-                finite[*i as usize] = true;
+                is_result[*i as usize] = true;
             }
         }
         for i in (0..count).rev() {
-            if !(finite[i] || finite_by_use[i] || checks[i].is_some()) {
+            if !(is_result[i] || finite_by_use[i] || checks[i].is_some()) {
                 continue;
             }
             if let Def::Arith(o, a, b) = defs[i] {
