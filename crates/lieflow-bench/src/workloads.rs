@@ -10,11 +10,10 @@ use lieflow_core::{
     SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
-
-use crate::runner::timed;
 use std::cell::RefCell;
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
+use crate::runner::timed;
 
 /// The rank threshold of §9: singular values `> 1e-9 · σ_max` count.
 pub const RANK_RTOL: f64 = 1e-9;

@@ -6,8 +6,10 @@
 //! [replayable](crate::trace::Tape::replayable)), those operations are the whole computation
 //! at any point, and [`Program::compile`] turns them into a short program:
 //!
-//! - **constants are folded**, and with them the products with an exact zero that nested
-//!   duals are full of (the dual part of a constant): 0·a → 0, 0/a → 0, a ± 0 → a, 1·a → a;
+//! - **constants are folded**, and 1·a → a, a/1 → a. The products with an exact zero that
+//!   nested duals are full of (the dual part of a constant), 0·a → 0, 0/a → 0 and a ± 0 → a,
+//!   the recording has already folded ([`Purpose::Compile`]), listing their operands as
+//!   [`ZeroFactor`]s;
 //! - **repeated operations are merged** (value numbering): the same operation on the same
 //!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too — the
 //!   nested levels evaluate the model again and again on the same values;
@@ -200,20 +202,11 @@ impl Numbering {
         let is = |v: Val, c: f64| v.as_const().is_some_and(|x| x == c);
         match (a.as_const(), b.as_const()) {
             (Some(x), Some(y)) => return Val::constant(o.apply(x, y)),
+            // Sums and products with an exact zero never get here: the recording folded them
+            // (`Purpose::Compile`).
             _ => match o {
-                Arith::Mul if is(a, 0.0) || is(b, 0.0) => {
-                    self.require(a, Check::Finite);
-                    self.require(b, Check::Finite);
-                    return Val::constant(0.0);
-                }
                 Arith::Mul if is(a, 1.0) => return b,
                 Arith::Mul | Arith::Div if is(b, 1.0) => return a,
-                Arith::Add if is(a, 0.0) => return b,
-                Arith::Add | Arith::Sub if is(b, 0.0) => return a,
-                Arith::Div if is(a, 0.0) => {
-                    self.require(b, Check::FiniteNonzero);
-                    return Val::constant(0.0);
-                }
                 _ => {}
             },
         }
