@@ -1,17 +1,17 @@
 //! Cost per point of the engine's two paths as the order grows.
 //!
-//! `cargo bench --bench lie_orders` prints one JSON document: for the robot's reduced system
-//! (30) with the look-ahead output (46), the median time per point of L_f^0..k h on the nested
-//! path (k = 1..8) and on the Taylor path (k = 1..24), and of ad_f^0..k g (k = 1..12 Taylor,
-//! 1..8 nested), over points drawn as in `shared/bench/WORKLOADS.md` §7. The summary gives
-//! the growth t(16)/t(8) of the Taylor path (polynomial: at most 8 for cubic growth; the
-//! nested path doubles per order) and the speed-up of the Taylor path at k = 8.
+//! `cargo bench -p lieflow-bench --bench lie_orders` prints one JSON document: for the robot's
+//! reduced system (30) with the look-ahead output (46), the median time per point of L_f^0..k h
+//! on the nested path (k = 1..8) and on the Taylor path (k = 1..24), and of ad_f^0..k g
+//! (k = 1..12 Taylor, 1..8 nested), over points drawn as in `shared/bench/WORKLOADS.md` §7. The
+//! summary gives the growth t(16)/t(8) of the Taylor path (polynomial: at most 8 for cubic
+//! growth; the nested path doubles per order) and the speed-up of the Taylor path at k = 8.
 
 use std::hint::black_box;
 use std::time::Instant;
 
-use lieflow::core::{Domain, Path, Result, ad_sequence, lie_derivatives};
-use lieflow::models::{ReducedRobot, RobotOutput, RobotParams};
+use lieflow_core::{Domain, Path, Result, ad_sequence, lie_derivatives};
+use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 
 const POINTS: usize = 200;
 const REPEATS: usize = 7;
