@@ -15,7 +15,8 @@ use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
 use crate::report::{Array, Record, Summary, write_arrays, write_summary};
 use crate::timing::{batch, time_call};
 use crate::workloads::{
-    self, PointFn, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key, robot_key,
+    self, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
+    robot_key,
 };
 
 /// Points of the robot set (W1–W3).
@@ -178,6 +179,17 @@ pub(crate) fn timed<T>(build: impl FnOnce() -> T) -> (f64, T) {
     (start.elapsed().as_secs_f64(), value)
 }
 
+/// The median time (s) of one call of `work` (`width` results) at point 0 of `points`.
+fn latency(work: &PointFn<'_>, points: &PointSet, width: usize) -> Result<f64> {
+    let x0 = points.point(0);
+    let (latency_s, _) = time_call(|| {
+        let mut o = vec![0.0; width];
+        work(x0, &mut o)?;
+        Ok(o)
+    })?;
+    Ok(latency_s)
+}
+
 /// Rows `rows` of every point's `width` values, `[point][row][..]` → the chosen part.
 fn columns(data: &[f64], width: usize, range: std::ops::Range<usize>) -> Vec<f64> {
     data.chunks(width)
@@ -186,16 +198,32 @@ fn columns(data: &[f64], width: usize, range: std::ops::Range<usize>) -> Vec<f64
 }
 
 impl Bench {
+    /// [`Bench::measure_with`] the prepared computation and its single-point call.
+    fn measure(
+        &mut self,
+        job: Job,
+        prepared: &Prepared<'_>,
+        points: &PointSet,
+    ) -> Result<Vec<f64>> {
+        self.measure_with(job, &prepared.work, Some(&prepared.single), points)
+    }
+
     /// Times `work` over `points` (batch on one thread, latency at point 0, and the batch on
-    /// the pool if the job is parallel), records the results, and returns the warm-up output.
-    fn measure(&mut self, job: Job, work: &PointFn<'_>, points: &PointSet) -> Result<Vec<f64>> {
+    /// the pool if the job is parallel) and `single` at point 0 (`work` again when it is
+    /// `None`: nothing to prepare), records the results, and returns the warm-up output.
+    fn measure_with(
+        &mut self,
+        job: Job,
+        work: &PointFn<'_>,
+        single: Option<&PointFn<'_>>,
+        points: &PointSet,
+    ) -> Result<Vec<f64>> {
         let (batch_s, out) = time_call(|| batch(work, points, job.width, None))?;
-        let x0 = points.point(0);
-        let (latency_s, _) = time_call(|| {
-            let mut o = vec![0.0; job.width];
-            work(x0, &mut o)?;
-            Ok(o)
-        })?;
+        let latency_s = latency(work, points, job.width)?;
+        let single_call_s = match single {
+            Some(single) => latency(single, points, job.width)?,
+            None => latency_s,
+        };
         let npts = points.len();
         let record = Record {
             workload: job.workload.key(),
@@ -209,13 +237,15 @@ impl Bench {
             batch_s,
             per_point_s: batch_s / npts as f64,
             latency_s,
+            single_call_s,
             npts,
         };
         eprintln!(
-            "{:<28} 1 thread : {:>10.1} ns/point, latency {:>10.1} ns",
+            "{:<28} 1 thread : {:>10.1} ns/point, latency {:>10.1} ns (single-point API {:>10.1} ns)",
             job.label(),
             record.per_point_s * 1e9,
-            latency_s * 1e9
+            latency_s * 1e9,
+            single_call_s * 1e9
         );
         self.records.push(record.clone());
         if let (true, Some((threads, pool))) = (job.parallel, &self.pool) {
@@ -307,13 +337,13 @@ impl Bench {
             let robot = robot?;
             let mut outs = Vec::new();
             for path in self.paths.clone() {
-                let (compile_s, work) = workloads::w1(&robot, path, points.point(0))?;
+                let prepared = workloads::w1(&robot, path, points.point(0))?;
                 let job = Job {
                     model: Some(model),
                     parallel: true,
-                    ..Job::new(Workload::W1, path, 2 * W1_ORDER, setup_s + compile_s)
+                    ..Job::new(Workload::W1, path, 2 * W1_ORDER, setup_s + prepared.setup_s)
                 };
-                let out = self.measure(job, &work, points)?;
+                let out = self.measure(job, &prepared, points)?;
                 self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
                 outs.push(out);
             }
@@ -335,7 +365,7 @@ impl Bench {
         let start = Instant::now();
         let model = ExprModel::parse(KIN_LOOK_MODEL_FILE, "kin_look.toml")?;
         let setup_s = start.elapsed().as_secs_f64();
-        let (_, work) = workloads::w1(&model, Path::Taylor, points.point(0))?;
+        let work = workloads::w1(&model, Path::Taylor, points.point(0))?.work;
         let width = 2 * W1_ORDER;
         let (batch_s, out) = time_call(|| batch(&work, points, width, None))?;
         let head = &out[..REFERENCE_POINTS * width];
@@ -374,13 +404,13 @@ impl Bench {
                     .into_iter()
                     .filter(|p| k <= p.max_order())
                 {
-                    let (compile_s, work) = workloads::w1_k(&robot, k, path, points.point(0))?;
+                    let prepared = workloads::w1_k(&robot, k, path, points.point(0))?;
                     let job = Job {
                         model: Some(model),
                         k: Some(k),
-                        ..Job::new(Workload::W1k, path, 2, setup_s + compile_s)
+                        ..Job::new(Workload::W1k, path, 2, setup_s + prepared.setup_s)
                     };
-                    let out = self.measure(job, &work, points)?;
+                    let out = self.measure(job, &prepared, points)?;
                     if k <= W1_ORDER {
                         let reference = columns(&w1_reference, 2 * W1_ORDER, 2 * (k - 1)..2 * k);
                         self.check_reference(&job, &key, &out, 0..2, &reference, 2)?;
@@ -456,12 +486,12 @@ impl Bench {
             let width = workloads::W2_ORDER * 2 * 6;
             let mut outs = Vec::new();
             for path in self.paths.clone() {
-                let (compile_s, work) = workloads::w2(&robot, path, points.point(0))?;
+                let prepared = workloads::w2(&robot, path, points.point(0))?;
                 let job = Job {
                     model: Some(model),
-                    ..Job::new(Workload::W2, path, width, setup_s + compile_s)
+                    ..Job::new(Workload::W2, path, width, setup_s + prepared.setup_s)
                 };
-                let out = self.measure(job, &work, points)?;
+                let out = self.measure(job, &prepared, points)?;
                 self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
                 outs.push(out);
             }
@@ -515,13 +545,13 @@ impl Bench {
                 let robot = robot?;
                 let mut outs = Vec::new();
                 for path in self.paths.clone() {
-                    let (compile_s, work) = workloads::w3(&robot, path, points.point(0))?;
+                    let prepared = workloads::w3(&robot, path, points.point(0))?;
                     let job = Job {
                         model: Some(model),
                         output: Some(output),
-                        ..Job::new(Workload::W3, path, 5, setup_s + compile_s)
+                        ..Job::new(Workload::W3, path, 5, setup_s + prepared.setup_s)
                     };
-                    let out = self.measure(job, &work, points)?;
+                    let out = self.measure(job, &prepared, points)?;
                     self.check_reference(&job, &format!("{key}/A"), &out, 0..4, &a_ref, 4)?;
                     let label = format!("{key}/det [{}]", path_key(path));
                     // The reference A (5-wide, det last) for the scale of the first points.
@@ -584,7 +614,8 @@ impl Bench {
                     model: Some(model),
                     ..Job::new(Workload::W4, path, W4_WIDTH, setup_s + build_s)
                 };
-                let out = self.measure(job, &work, points)?;
+                // Nothing to prepare: the computation is the single-point API's.
+                let out = self.measure_with(job, &work, None, points)?;
                 self.check_reference(&job, &format!("{key}/sv_d2"), &out, 0..4, &sv_d2_ref, 4)?;
                 self.check_reference(&job, &format!("{key}/sv_aug"), &out, 4..10, &sv_aug_ref, 6)?;
                 for (point, o) in out.chunks(W4_WIDTH).enumerate() {
@@ -631,14 +662,14 @@ impl Bench {
                 let key = format!("W5/{n}/{k}");
                 let mut outs = Vec::new();
                 for path in self.paths.clone() {
-                    let (compile_s, work) = workloads::w5(&family, k, path, points.point(0))?;
+                    let prepared = workloads::w5(&family, k, path, points.point(0))?;
                     let job = Job {
                         k: Some(k),
                         n: Some(n),
                         parallel: true,
-                        ..Job::new(Workload::W5, path, 1, setup_s + compile_s)
+                        ..Job::new(Workload::W5, path, 1, setup_s + prepared.setup_s)
                     };
-                    let out = self.measure(job, &work, &points)?;
+                    let out = self.measure(job, &prepared, &points)?;
                     let per_k = columns(&reference, 6, k - 1..k);
                     self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
                     outs.push(out);
@@ -690,7 +721,7 @@ pub fn run(options: Options) -> Result<()> {
         "All results were checked against expected_values.json (first 3 points, normwise relative error <= 1e-9, §9) and the nested path against the Taylor path at every point; the program stops with a nonzero exit status on any mismatch.".to_string(),
         format!("Arrays are those of the {} path.", path_key(options.paths[0])),
         "setup_s is the run-time construction of the model and the computation; the models are Rust code compiled ahead of time, so code generation is the crate's build (see docs/performance.md).".to_string(),
-        "latency_s is always the single-thread latency at point 0 through the single-point API (lie_derivatives, ad_sequence, mixed_lie_derivatives, LieWord::eval_at, LieBracket), including its checks and allocations.".to_string(),
+        "latency_s is the single-thread latency of one call at point 0 of the prepared computation (CompiledBatch::eval_into with one point, as one calls a lambdified or jitted function after its setup; W4 has nothing to prepare and calls LieWord::eval_at and LieBracket); single_call_s is one call at point 0 through the single-point API (lie_derivatives, ad_sequence, mixed_lie_derivatives), which prepares nothing and records the computation at every call. Both include their checks and allocations.".to_string(),
         "W1_k with k > 8 runs on the Taylor path only (the nested path stops at order 8).".to_string(),
         "W4 [taylor]: D2 from ad_sequence on the Taylor path, brackets as LieBracket of InputField and taylor::IteratedBracket; W4 [nested]: every column a LieWord; singular values by nalgebra's SVD, unscaled as §8 defines them.".to_string(),
     ]);

@@ -51,9 +51,17 @@ fn per_point<'a>(
     })
 }
 
-/// A prepared computation: the seconds its preparation took (compiling a [`CompiledBatch`],
-/// part of the setup), and the [`PointFn`].
-pub type Prepared<'a> = (f64, PointFn<'a>);
+/// A prepared computation, and the same computation without preparation.
+pub struct Prepared<'a> {
+    /// The seconds the preparation took (compiling a [`CompiledBatch`], part of the setup).
+    pub setup_s: f64,
+    /// The prepared computation at a run of points, one point included (the latency of §10,
+    /// like a lambdified or jitted function's).
+    pub work: PointFn<'a>,
+    /// One point through the single-point API (`lie_derivatives`, …), which prepares nothing
+    /// and records the computation again at every call.
+    pub single: PointFn<'a>,
+}
 
 thread_local! {
     /// Each thread's buffer for the whole tables of a batch, of which a workload keeps some
@@ -77,36 +85,39 @@ fn with_tables<Sys: ControlAffine>(
     })
 }
 
-/// A [`PointFn`] computing L_f^0..order h of `system` at all its points with one
-/// [`CompiledBatch::eval`] of the table prepared at `at` (one point, as in the latency,
-/// through the single-point [`lie_derivatives`]), and keeping of each point's table the
-/// entries `select` copies into that point's `width` results (`select` reads entry (k, i) of
-/// the table through its first argument).
+/// L_f^0..order h of `system` at all points of a call with one [`CompiledBatch::eval_into`]
+/// of the table prepared at `at` (and one point through the single-point [`lie_derivatives`]),
+/// keeping of each point's table the entries `select` copies into that point's `width`
+/// results (`select` reads entry (k, i) of the table through its first argument).
 fn lie_batch<'a, Sys: ControlAffine + Sync>(
     system: &'a Sys,
     order: usize,
     path: Path,
     at: &[f64],
     width: usize,
-    select: impl Fn(&dyn Fn(usize, usize) -> f64, &mut [f64]) + Sync + Send + 'a,
+    select: impl Fn(&dyn Fn(usize, usize) -> f64, &mut [f64]) + Copy + Sync + Send + 'a,
 ) -> lieflow_core::Result<Prepared<'a>> {
-    let (n, p) = (system.signature().n(), system.signature().p());
+    let p = system.signature().p();
     let table = (order + 1) * p;
     let (setup_s, prepared) = timed(|| CompiledBatch::lie_derivatives(system, order, path, at));
     let prepared = prepared?;
+    let single: PointFn<'a> = Box::new(move |x, out| {
+        let table = lie_derivatives(system, x, order, path)?;
+        select(&|k, i| table[(k, i)], &mut out[..width]);
+        Ok(())
+    });
     let work: PointFn<'a> = Box::new(move |xs, out| {
-        if xs.len() == n {
-            let single = lie_derivatives(system, xs, order, path)?;
-            select(&|k, i| single[(k, i)], out);
-            return Ok(());
-        }
         with_tables(&prepared, xs, |all| {
             for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
                 select(&|k, i| t[k * p + i], o);
             }
         })
     });
-    Ok((setup_s, work))
+    Ok(Prepared {
+        setup_s,
+        work,
+        single,
+    })
 }
 
 /// The lowercase name of an engine path, as in the records.
@@ -157,24 +168,6 @@ pub fn w1_k<'a>(
     })
 }
 
-/// A [`PointFn`] computing `width` values per point of `system` with `batch` at all its
-/// points in one call (one point, as in the latency, through `single`).
-fn batched<'a, Sys: ControlAffine + Sync>(
-    system: &'a Sys,
-    width: usize,
-    single: impl Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a,
-    batch: impl Fn(&[f64], &mut [f64]) -> lieflow_core::Result<()> + Sync + Send + 'a,
-) -> PointFn<'a> {
-    let n = system.signature().n();
-    Box::new(move |xs, out| {
-        if xs.len() == n {
-            single(xs, &mut out[..width])
-        } else {
-            batch(xs, out)
-        }
-    })
-}
-
 /// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values), through
 /// a [`CompiledBatch`] prepared at `at` (one point through [`ad_sequence`]).
 pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<Prepared<'a>> {
@@ -195,7 +188,11 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
             }
         })
     };
-    Ok((setup_s, batched(robot, 48, single, batch)))
+    Ok(Prepared {
+        setup_s,
+        work: Box::new(batch),
+        single: Box::new(single),
+    })
 }
 
 /// The decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major, 4 values of `a`) and det A
@@ -224,7 +221,11 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
             }
         })
     };
-    Ok((setup_s, batched(robot, 5, single, batch)))
+    Ok(Prepared {
+        setup_s,
+        work: Box::new(batch),
+        single: Box::new(single),
+    })
 }
 
 /// The Lie words of W4 in the family (f, g1, g2): v = (g1, g2, ad_f g1, ad_f g2) and the

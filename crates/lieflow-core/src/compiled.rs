@@ -611,6 +611,19 @@ const LANES: usize = 32;
 /// Lanes an instruction computes at a time: 8 `f64` fill four SSE registers.
 const REGISTER_LANES: usize = 8;
 
+/// The slots of the programs run on a thread, kept between batches: [`LANES`] lanes for the
+/// groups of a batch, one for the points after the last group (and for a batch of one point,
+/// which then allocates nothing).
+#[derive(Default)]
+struct Slots {
+    groups: Vec<[f64; LANES]>,
+    one: Vec<[f64; 1]>,
+}
+
+thread_local! {
+    static SLOTS: RefCell<Slots> = RefCell::new(Slots::default());
+}
+
 /// Runs `program` at every point of `points` (n values per point, one after the other) into
 /// `out` (`results()` values per point), [`LANES`] points at a time. A point the program
 /// reports as not computed goes to `single`, the ordinary computation at one point, whose
@@ -620,14 +633,30 @@ pub(crate) fn run_batch<E>(
     n: usize,
     points: &[f64],
     out: &mut [f64],
-    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+    single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
 ) -> Result<(), E> {
-    let width = program.results();
     if n == 0 || points.is_empty() {
         // No states: no point (the caller has checked the batch).
         return Ok(());
     }
-    let mut slots = Vec::new();
+    // Taken, not borrowed: a fallback to `single` may run a batch of its own (it then finds
+    // empty slots).
+    let mut slots = SLOTS.with_borrow_mut(std::mem::take);
+    let result = run_groups(program, n, points, out, &mut slots, single);
+    SLOTS.with_borrow_mut(|s| *s = slots);
+    result
+}
+
+/// [`run_batch`] with the thread's `slots`.
+fn run_groups<E>(
+    program: &Program,
+    n: usize,
+    points: &[f64],
+    out: &mut [f64],
+    slots: &mut Slots,
+    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let width = program.results();
     // Indices rather than chunks of `out`: a table may have no entries (width 0), and its
     // points are still checked.
     let count = points.len() / n;
@@ -635,18 +664,17 @@ pub(crate) fn run_batch<E>(
     for g in 0..groups {
         let xs = &points[g * n * LANES..(g + 1) * n * LANES];
         let o = &mut out[g * width * LANES..(g + 1) * width * LANES];
-        let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots, o);
+        let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots.groups, o);
         for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
             single(&xs[l * n..(l + 1) * n], &mut o[l * width..(l + 1) * width])?;
         }
     }
-    let mut one = Vec::new();
     for p in groups * LANES..count {
         let (x, o) = (
             &points[p * n..(p + 1) * n],
             &mut out[p * width..(p + 1) * width],
         );
-        if !program.run::<1, 1>(x, &mut one, o)[0] {
+        if !program.run::<1, 1>(x, &mut slots.one, o)[0] {
             single(x, o)?;
         }
     }

@@ -41,10 +41,14 @@ pub(crate) enum Table {
 ///   again and again on the same values;
 /// - what no result needs is dropped.
 ///
-/// The program runs on 32 points at a time, one operation over all of them. For the robot of
-/// the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39 instructions,
-/// ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000 operations,
-/// of which the recording keeps the 105 distinct ones that are not folded.
+/// The program runs on 32 points at a time, one operation over all of them, and on the points
+/// after the last 32 one by one. Its working slots are kept per thread between calls, so a
+/// prepared table evaluated at one point at a time (a controller's step, say) costs one pass
+/// of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids even
+/// that), where the single-point [`lie_derivatives`] records the computation again at every
+/// call. For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles
+/// to 39 instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some
+/// 50 000 operations, of which the recording keeps the 105 distinct ones that are not folded.
 ///
 /// **Values and errors.** Every value is computed by the `f64` operations of the single-point
 /// function, in its order, so it equals (`==`) that function's value at that point; a zero
