@@ -38,7 +38,7 @@ pub struct Record {
     /// One call at point 0 of the prepared computation, s (median, one thread).
     pub latency_s: f64,
     /// One call at point 0 through the single-point API, which prepares nothing, s (median,
-    /// one thread; for W4, which has nothing to prepare, `latency_s` again).
+    /// one thread).
     pub single_call_s: f64,
     /// Points in the batch.
     pub npts: usize,

@@ -198,32 +198,19 @@ fn columns(data: &[f64], width: usize, range: std::ops::Range<usize>) -> Vec<f64
 }
 
 impl Bench {
-    /// [`Bench::measure_with`] the prepared computation and its single-point call.
+    /// Times the prepared computation over `points` (batch on one thread, latency at point
+    /// 0, and the batch on the pool if the job is parallel) and its single-point call at
+    /// point 0, records the results, and returns the warm-up output.
     fn measure(
         &mut self,
         job: Job,
         prepared: &Prepared<'_>,
         points: &PointSet,
     ) -> Result<Vec<f64>> {
-        self.measure_with(job, &prepared.work, Some(&prepared.single), points)
-    }
-
-    /// Times `work` over `points` (batch on one thread, latency at point 0, and the batch on
-    /// the pool if the job is parallel) and `single` at point 0 (`work` again when it is
-    /// `None`: nothing to prepare), records the results, and returns the warm-up output.
-    fn measure_with(
-        &mut self,
-        job: Job,
-        work: &PointFn<'_>,
-        single: Option<&PointFn<'_>>,
-        points: &PointSet,
-    ) -> Result<Vec<f64>> {
+        let work = &prepared.work;
         let (batch_s, out) = time_call(|| batch(work, points, job.width, None))?;
         let latency_s = latency(work, points, job.width)?;
-        let single_call_s = match single {
-            Some(single) => latency(single, points, job.width)?,
-            None => latency_s,
-        };
+        let single_call_s = latency(&prepared.single, points, job.width)?;
         let npts = points.len();
         let record = Record {
             workload: job.workload.key(),
@@ -608,14 +595,12 @@ impl Bench {
             let robot = robot?;
             let mut outs = Vec::new();
             for path in self.paths.clone() {
-                let (build_s, work) = timed(|| workloads::w4(&robot, path));
-                let work = work?;
+                let prepared = workloads::w4(&robot, path, points.point(0))?;
                 let job = Job {
                     model: Some(model),
-                    ..Job::new(Workload::W4, path, W4_WIDTH, setup_s + build_s)
+                    ..Job::new(Workload::W4, path, W4_WIDTH, setup_s + prepared.setup_s)
                 };
-                // Nothing to prepare: the computation is the single-point API's.
-                let out = self.measure_with(job, &work, None, points)?;
+                let out = self.measure(job, &prepared, points)?;
                 self.check_reference(&job, &format!("{key}/sv_d2"), &out, 0..4, &sv_d2_ref, 4)?;
                 self.check_reference(&job, &format!("{key}/sv_aug"), &out, 4..10, &sv_aug_ref, 6)?;
                 for (point, o) in out.chunks(W4_WIDTH).enumerate() {

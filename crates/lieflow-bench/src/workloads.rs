@@ -6,8 +6,8 @@
 
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
-    CompiledBatch, ControlAffine, Drift, InputField, LieBracket, LieWord, Path, SmoothMap,
-    SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+    CompiledBatch, CompiledWords, ControlAffine, Drift, InputField, LieBracket, LieWord, Path,
+    SmoothMap, SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
 use std::cell::RefCell;
@@ -77,9 +77,19 @@ fn with_tables<Sys: ControlAffine>(
     keep: impl FnOnce(&[f64]),
 ) -> lieflow_core::Result<()> {
     let n = prepared.system().signature().n();
+    let len = xs.len() / n.max(1) * prepared.width();
+    with_buffer(len, |tables| prepared.eval_into(xs, tables), keep)
+}
+
+/// The `len` values `fill` writes, handed to `keep`, through this thread's [`TABLES`].
+fn with_buffer(
+    len: usize,
+    fill: impl FnOnce(&mut [f64]) -> lieflow_core::Result<()>,
+    keep: impl FnOnce(&[f64]),
+) -> lieflow_core::Result<()> {
     TABLES.with_borrow_mut(|tables| {
-        tables.resize(xs.len() / n.max(1) * prepared.width(), 0.0);
-        prepared.eval_into(xs, tables)?;
+        tables.resize(len, 0.0);
+        fill(tables)?;
         keep(tables);
         Ok(())
     })
@@ -256,56 +266,98 @@ fn descending_with_rank(sv: &[f64], out: &mut [f64]) -> usize {
     out.iter().filter(|&&s| s > RANK_RTOL * max).count()
 }
 
-/// The 6 × C matrix with the given columns, on the stack (so that its SVD allocates
-/// nothing).
-fn stacked<const C: usize>(columns: &[Vec<f64>]) -> SMatrix<f64, 6, C> {
-    SMatrix::from_fn(|i, j| columns[j][i])
+/// The 6 × C matrix whose column j is `columns[6j..6j + 6]`, on the stack (so that its SVD
+/// allocates nothing).
+fn stacked<const C: usize>(columns: &[f64]) -> SMatrix<f64, 6, C> {
+    SMatrix::from_column_slice(&columns[..6 * C])
 }
 
-/// W4: D2 = [g1 g2 ad_f g1 ad_f g2] and Maug = [D2 | brackets], their singular values and
-/// ranks; layout sv_d2 (4), sv_aug (6), rank_d2, rank_aug (12 values).
-///
-/// On the nested path every column is a [`LieWord`] of the system's fields; on the Taylor path
-/// ad_f g comes from [`ad_sequence`] and the brackets are [`LieBracket`]s of the input fields
-/// and the Taylor-path [`IteratedBracket`]s (one dual level on top of the Taylor path).
-pub fn w4(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
+/// The singular values and ranks of W4 from the ten columns of D2 and the brackets (60
+/// values, column after column) into `out` (12 values).
+fn w4_from_columns(columns: &[f64], out: &mut [f64]) {
+    let (sv, ranks) = out.split_at_mut(10);
+    let (sv_d2, sv_aug) = sv.split_at_mut(4);
+    let d2 = stacked::<4>(columns).singular_values();
+    let aug = stacked::<10>(columns).singular_values();
+    ranks[0] = descending_with_rank(d2.as_slice(), sv_d2) as f64;
+    ranks[1] = descending_with_rank(aug.as_slice(), sv_aug) as f64;
+}
+
+/// W4 at one point through the single-point API: on the nested path every column is a
+/// [`LieWord`] of the system's fields; on the Taylor path ad_f g comes from [`ad_sequence`]
+/// and the brackets are [`LieBracket`]s of the input fields and the Taylor-path
+/// [`IteratedBracket`]s (one dual level on top of the Taylor path).
+fn w4_single(robot: &Robot, path: Path) -> lieflow_core::Result<PointFn<'_>> {
     let (words, brackets) = w4_words();
     let g1 = InputField::new(robot, 0)?;
     let g2 = InputField::new(robot, 1)?;
     let ad1 = IteratedBracket::new(Drift(robot), InputField::new(robot, 0)?, 1)?;
     let ad2 = IteratedBracket::new(Drift(robot), InputField::new(robot, 1)?, 1)?;
     Ok(per_point(6, W4_WIDTH, move |x, out| {
-        let mut columns: Vec<Vec<f64>> = Vec::with_capacity(10);
+        let mut columns: Vec<f64> = Vec::with_capacity(60);
         match path {
             Path::Nested => {
                 let fields = SystemFields(robot);
                 for word in words.iter().chain(&brackets) {
-                    columns.push(word.eval_at(&fields, x)?);
+                    columns.extend(word.eval_at(&fields, x)?);
                 }
             }
             Path::Taylor => {
                 let tables = ad_sequence(robot, x, 1, Path::Taylor)?;
                 for table in &tables {
-                    for j in 0..2 {
-                        columns.push(table.column(j).iter().copied().collect());
-                    }
+                    columns.extend(table.iter());
                 }
-                columns.push(bracket_at(&g1, &g2, x)?);
-                columns.push(bracket_at(&g1, &ad1, x)?);
-                columns.push(bracket_at(&g1, &ad2, x)?);
-                columns.push(bracket_at(&g2, &ad1, x)?);
-                columns.push(bracket_at(&g2, &ad2, x)?);
-                columns.push(bracket_at(&ad1, &ad2, x)?);
+                for column in [
+                    bracket_at(&g1, &g2, x)?,
+                    bracket_at(&g1, &ad1, x)?,
+                    bracket_at(&g1, &ad2, x)?,
+                    bracket_at(&g2, &ad1, x)?,
+                    bracket_at(&g2, &ad2, x)?,
+                    bracket_at(&ad1, &ad2, x)?,
+                ] {
+                    columns.extend(column);
+                }
             }
         }
-        let (sv, ranks) = out.split_at_mut(10);
-        let (sv_d2, sv_aug) = sv.split_at_mut(4);
-        let d2 = stacked::<4>(&columns[..4]).singular_values();
-        let aug = stacked::<10>(&columns).singular_values();
-        ranks[0] = descending_with_rank(d2.as_slice(), sv_d2) as f64;
-        ranks[1] = descending_with_rank(aug.as_slice(), sv_aug) as f64;
+        w4_from_columns(&columns, out);
         Ok(())
     }))
+}
+
+/// W4: D2 = [g1 g2 ad_f g1 ad_f g2] and Maug = [D2 | brackets], their singular values and
+/// ranks; layout sv_d2 (4), sv_aug (6), rank_d2, rank_aug (12 values).
+///
+/// On the nested path the ten columns are one [`CompiledWords`] prepared at `at`, evaluated
+/// at all points of a call at once; the Taylor path has nothing to prepare and goes point by
+/// point ([`w4_single`]).
+pub fn w4<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<Prepared<'a>> {
+    let (words, brackets) = w4_words();
+    let all: Vec<LieWord> = words.into_iter().chain(brackets).collect();
+    let (setup_s, work) = timed(|| -> lieflow_core::Result<PointFn<'a>> {
+        match path {
+            Path::Taylor => w4_single(robot, path),
+            Path::Nested => {
+                let columns = CompiledWords::new(SystemFields(robot), &all, at)?;
+                Ok(Box::new(move |xs, out| {
+                    let len = xs.len() / 6 * columns.width();
+                    with_buffer(
+                        len,
+                        |values| columns.eval_into(xs, values),
+                        |values| {
+                            for (v, o) in values.chunks(60).zip(out.chunks_mut(W4_WIDTH)) {
+                                w4_from_columns(v, o);
+                            }
+                        },
+                    )
+                }))
+            }
+        }
+    });
+    Ok(Prepared {
+        setup_s,
+        work: work?,
+        single: w4_single(robot, path)?,
+    })
 }
 
 /// W5: L_f^k h of the family member, for one k (1 value), through a [`CompiledBatch`].

@@ -202,14 +202,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     pub fn eval_into(&self, points: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.system.signature().n();
         let width = self.width();
-        let expected = points.len() / n.max(1) * width;
-        if out.len() != expected {
-            return Err(LieError::DimensionMismatch {
-                what: "batch output",
-                expected,
-                found: out.len(),
-            });
-        }
+        check_output(points, n, width, out)?;
         if self.table == Table::Lie && self.path == Path::Taylor {
             let (f, h) = (Drift(self.system), Output(self.system));
             return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);
@@ -306,8 +299,21 @@ fn t_len(tables: &[nalgebra::DMatrix<f64>]) -> usize {
     tables.first().map_or(1, |t| t.len().max(1))
 }
 
+/// Checks that `out` holds `width` values for each state of dimension n in `points`.
+pub(crate) fn check_output(points: &[f64], n: usize, width: usize, out: &[f64]) -> Result<()> {
+    let expected = points.len() / n.max(1) * width;
+    if out.len() != expected {
+        return Err(LieError::DimensionMismatch {
+            what: "batch output",
+            expected,
+            found: out.len(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that `points` is a whole number of states of dimension n.
-fn check_batch(points: &[f64], n: usize) -> Result<()> {
+pub(crate) fn check_batch(points: &[f64], n: usize) -> Result<()> {
     if (n == 0 && !points.is_empty()) || !points.len().is_multiple_of(n.max(1)) {
         return Err(LieError::DimensionMismatch {
             what: "batch of points",

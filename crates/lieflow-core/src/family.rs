@@ -27,6 +27,22 @@ pub trait FieldFamily {
 #[derive(Debug, Clone, Copy)]
 pub struct SystemFields<'a, Sys>(pub &'a Sys);
 
+/// A reference to a family is the family.
+impl<F: FieldFamily + ?Sized> FieldFamily for &F {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn len(&self) -> usize {
+        (**self).len()
+    }
+    fn name(&self, i: usize) -> String {
+        (**self).name(i)
+    }
+    fn eval<S: Scalar>(&self, i: usize, x: &[S], out: &mut [S]) {
+        (**self).eval(i, x, out);
+    }
+}
+
 impl<Sys: ControlAffine> FieldFamily for SystemFields<'_, Sys> {
     fn dim(&self) -> usize {
         self.0.signature().n()

@@ -77,6 +77,7 @@ mod bracket;
 mod closure;
 mod compiled;
 mod compiled_batch;
+mod compiled_words;
 mod derivatives;
 mod distribution;
 mod domain;
@@ -105,6 +106,7 @@ pub use closure::{
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
 pub use compiled_batch::CompiledBatch;
+pub use compiled_words::CompiledWords;
 pub use derivatives::{
     Path, ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
     mixed_lie_derivatives, mixed_lie_derivatives_batch,

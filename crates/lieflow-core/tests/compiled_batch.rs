@@ -1,11 +1,12 @@
 //! The batch functions whose nested path runs a compiled program (`lie_derivatives_batch`,
-//! `ad_sequence_batch`, `mixed_lie_derivatives_batch`) against their single-point functions at every point: the
-//! same values, the same errors, the same behaviour on models that branch.
+//! `ad_sequence_batch`, `mixed_lie_derivatives_batch`, and [`CompiledWords`]) against their
+//! single-point functions at every point: the same values, the same errors, the same
+//! behaviour on models that branch.
 
 use lieflow_core::{
-    CompiledBatch, ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64,
-    ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
-    mixed_lie_derivatives_batch,
+    CompiledBatch, CompiledWords, ControlAffine, Domain, LieError, LieWord, Path, Scalar,
+    Signature, SplitMix64, SystemFields, ad_sequence, ad_sequence_batch, lie_derivatives,
+    lie_derivatives_batch, mixed_lie_derivatives, mixed_lie_derivatives_batch,
 };
 
 mod common;
@@ -321,6 +322,129 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
         CompiledBatch::lie_derivatives(&model, 2, Path::Nested, &[0.0; 2]),
         Err(LieError::DimensionMismatch { .. })
     ));
+    Ok(())
+}
+
+/// Words of depth 0 to 3 in (f, g₁, g₂): the fields, ad_f g₁, [g₁, g₂], ad_f² g₂,
+/// [ad_f g₁, ad_f g₂] and [g₂, [f, [g₁, g₂]]].
+fn words() -> Vec<LieWord> {
+    let (f, g1, g2) = (
+        LieWord::Generator(0),
+        LieWord::Generator(1),
+        LieWord::Generator(2),
+    );
+    vec![
+        f.clone(),
+        g1.clone(),
+        g2.clone(),
+        LieWord::ad(0, 1, 1),
+        LieWord::bracket(g1.clone(), g2.clone()),
+        LieWord::ad(0, 2, 2),
+        LieWord::bracket(LieWord::ad(0, 1, 1), LieWord::ad(0, 1, 2)),
+        LieWord::bracket(g2.clone(), LieWord::bracket(f, LieWord::bracket(g1, g2))),
+    ]
+}
+
+/// The words' values at every point by [`LieWord::eval_at`], laid out as
+/// [`CompiledWords::eval`] says; the first error if there is one.
+fn words_one_by_one(model: &Model, words: &[LieWord], xs: &[f64]) -> Result<Vec<f64>> {
+    let mut all = Vec::new();
+    for x in xs.chunks(3) {
+        for word in words {
+            all.extend(word.eval_at(&SystemFields(model), x)?);
+        }
+    }
+    Ok(all)
+}
+
+#[test]
+fn compiled_words_equal_single_points() -> Result<()> {
+    let words = words();
+    // 300 points: nine groups of 32 and a remainder of 12.
+    let xs = points(300, 16);
+    for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
+        let model = Model::new(kind)?;
+        let fields = SystemFields(&model);
+        let columns = CompiledWords::new(fields, &words, &xs[..3])?;
+        assert_eq!(columns.is_compiled(), compiled);
+        assert_eq!(columns.width(), words.len() * 3);
+        assert_eq!(columns.words(), &words[..]);
+        let serial = columns.eval(&xs)?;
+        assert_equal(&serial, &words_one_by_one(&model, &words, &xs)?, "words");
+        let halves = std::thread::scope(|s| {
+            let (a, b) = xs.split_at(150 * 3);
+            let first = s.spawn(|| columns.eval(a));
+            let second = s.spawn(|| columns.eval(b));
+            [first.join(), second.join()]
+        });
+        let mut parallel = Vec::new();
+        for half in halves {
+            parallel.extend(half.expect("no panic")?);
+        }
+        assert_equal(&parallel, &serial, "words on two threads");
+        // One point at a time, as a control loop calls it.
+        let mut one = vec![f64::NAN; columns.width()];
+        for (x, expected) in xs.chunks(3).zip(serial.chunks(columns.width())).take(5) {
+            columns.eval_into(x, &mut one)?;
+            assert_equal(&one, expected, "words at one point");
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn compiled_words_fail_as_their_single_points_do() -> Result<()> {
+    let model = Model::new(Kind::Smooth)?;
+    let fields = SystemFields(&model);
+    let words = words();
+    let mut xs = points(300, 17);
+    // A reference to a family is a family.
+    let columns = CompiledWords::new(&fields, &words, &xs[..3])?;
+    // asin(0.4 a) is NaN for a = 3 (f is not finite there): point 40 is in the second group
+    // of 32, point 295 in the remainder.
+    for at in [40, 295] {
+        xs[at * 3] = 3.0;
+        let x = xs[at * 3..at * 3 + 3].to_vec();
+        let alone = words[0].eval_at(&fields, &x).unwrap_err();
+        assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
+        assert_eq!(columns.eval(&xs).unwrap_err(), alone);
+        xs[at * 3] = 0.5;
+    }
+    // Points with a NaN, batches of partial points, outputs of the wrong length.
+    xs[100 * 3 + 1] = f64::NAN;
+    assert!(matches!(
+        columns.eval(&xs),
+        Err(LieError::NonFinitePoint { index: 1, .. })
+    ));
+    assert!(matches!(
+        columns.eval(&xs[..29]),
+        Err(LieError::DimensionMismatch { .. })
+    ));
+    let mut out = vec![0.0; columns.width() - 1];
+    assert!(matches!(
+        columns.eval_into(&xs[..3], &mut out),
+        Err(LieError::DimensionMismatch { .. })
+    ));
+    assert_eq!(columns.eval(&[])?, vec![]);
+    // Words the family does not have, or too deep, and bad points to prepare at.
+    let too_deep = (0..9).fold(LieWord::Generator(1), |w, _| {
+        LieWord::bracket(LieWord::Generator(0), w)
+    });
+    for (bad, at) in [
+        (LieWord::Generator(3), &xs[..3]),
+        (too_deep, &xs[..3]),
+        (LieWord::Generator(0), &xs[..2]),
+        (LieWord::Generator(0), &xs[300..303]),
+    ] {
+        let expected =
+            match CompiledWords::new(SystemFields(&model), std::slice::from_ref(&bad), at) {
+                Err(e) => e,
+                Ok(_) => panic!("{bad:?} at {at:?} was accepted"),
+            };
+        // Compared as text: the NaN point's error holds a NaN.
+        let alone = bad.eval_at(&fields, at).unwrap_err();
+        assert_eq!(format!("{alone:?}"), format!("{expected:?}"));
+    }
     Ok(())
 }
 

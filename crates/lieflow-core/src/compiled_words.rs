@@ -1,0 +1,158 @@
+//! [`CompiledWords`]: Lie words of a family of vector fields, prepared once and then evaluated
+//! at any number of points, from any number of threads.
+
+use num_traits::Zero;
+
+use crate::compiled::{self, Program};
+use crate::compiled_batch::{check_batch, check_output};
+use crate::map::check_point;
+use crate::nested::{MaxNesting, Nesting};
+use crate::trace::Trace;
+use crate::{FieldFamily, LieWord, Result};
+
+/// The values of some [`LieWord`]s of a [`FieldFamily`] — the columns of a distribution
+/// whose rank an involutivity or accessibility test needs, say D = span{g₁, g₂, ad_f g₁,
+/// ad_f g₂} and the brackets of its columns — prepared once, then evaluated at many points
+/// with [`CompiledWords::eval`]. Per point, word w's value occupies the values
+/// `w·n..(w+1)·n`: for a bracket [a, b](x) = Db(x)·a(x) − Da(x)·b(x), as
+/// [`LieWord::eval_at`] computes it. The family is kept by value ([`SystemFields`] is a
+/// reference; a reference to any other family is a family too). It is `Sync` when the family
+/// is: threads can share one and evaluate disjoint chunks of a batch.
+///
+/// The nested-dual computation of all the words is recorded once, on tracing scalars at the
+/// point given, and compiled to one straight-line `f64` program, as [`CompiledBatch`] does
+/// (constants folded, repeated operations merged, so that a field that several words
+/// contain is evaluated once per level). For the robot of the paper (kinematic model), the
+/// four columns of D and its six brackets compile to one program for all ten.
+///
+/// **Values and errors.** Every value equals (`==`) [`LieWord::eval_at`]'s at that point; a
+/// zero may differ in sign. A point where a folded operand or a result is not finite is
+/// recomputed word by word by [`LieWord::eval_at`], whose error is the error of the batch. A
+/// family that looks at its values (comparisons, `abs`, `re()`) is not compiled
+/// ([`CompiledWords::is_compiled`] is `false`), and its points go one by one.
+///
+/// [`CompiledBatch`]: crate::CompiledBatch
+/// [`SystemFields`]: crate::SystemFields
+///
+/// ```
+/// # use lieflow_core::{ControlAffine, Domain, Scalar, Signature};
+/// # struct Unicycle(Signature);
+/// # impl ControlAffine for Unicycle {
+/// #     fn signature(&self) -> &Signature { &self.0 }
+/// #     fn drift<S: Scalar>(&self, _x: &[S], f: &mut [S]) { f.fill(S::zero()) }
+/// #     fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+/// #         let (s, c) = x[2].sin_cos();
+/// #         g.copy_from_slice(&[c, s, S::zero(), S::zero(), S::zero(), S::one()]);
+/// #     }
+/// #     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) { y.copy_from_slice(&x[..2]) }
+/// # }
+/// # fn main() -> lieflow_core::Result<()> {
+/// # let unicycle = Unicycle(Signature::new("unicycle", &["x", "y", "theta"], &["v", "omega"],
+/// #                                        &["x", "y"], Domain::cube(3, 3.0)?)?);
+/// use lieflow_core::{CompiledWords, LieWord, SystemFields};
+///
+/// // g₁ = (cos θ, sin θ, 0), g₂ = (0, 0, 1) and [g₁, g₂] = (sin θ, −cos θ, 0).
+/// let words = [
+///     LieWord::Generator(1),
+///     LieWord::Generator(2),
+///     LieWord::bracket(LieWord::Generator(1), LieWord::Generator(2)),
+/// ];
+/// let columns = CompiledWords::new(SystemFields(&unicycle), &words, &[0.0; 3])?;
+/// assert!(columns.is_compiled());
+/// let values = columns.eval(&[0.0, 0.0, 0.5, 1.0, 2.0, -0.25])?;
+/// assert_eq!(values.len(), 2 * 3 * 3);
+/// assert_eq!(values[6..9], [0.5f64.sin(), -0.5f64.cos(), 0.0]);
+/// assert_eq!(values[9..12], [(-0.25f64).cos(), (-0.25f64).sin(), 0.0]);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug)]
+pub struct CompiledWords<F> {
+    family: F,
+    words: Vec<LieWord>,
+    program: Option<Program>,
+}
+
+impl<F: FieldFamily> CompiledWords<F> {
+    /// The values of `words` (each checked as [`LieWord::check`] does), compiled at `at`.
+    pub fn new(family: F, words: &[LieWord], at: &[f64]) -> Result<Self> {
+        for word in words {
+            word.check(&family)?;
+        }
+        let n = family.dim();
+        check_point(at, n)?;
+        let program = compiled::compile_at(at, |x, results, _| {
+            let mut value = vec![Trace::zero(); n];
+            for word in words {
+                MaxNesting::word(&family, word, x, &mut value);
+                results.extend_from_slice(&value);
+            }
+        })
+        .filter(|p| p.results() == words.len() * n);
+        Ok(Self {
+            family,
+            words: words.to_vec(),
+            program,
+        })
+    }
+
+    /// The family.
+    pub fn family(&self) -> &F {
+        &self.family
+    }
+
+    /// The words, in the order of their values.
+    pub fn words(&self) -> &[LieWord] {
+        &self.words
+    }
+
+    /// Values per point: n per word.
+    pub fn width(&self) -> usize {
+        self.words.len() * self.family.dim()
+    }
+
+    /// Whether the computation was compiled (otherwise [`CompiledWords::eval`] goes point by
+    /// point).
+    pub fn is_compiled(&self) -> bool {
+        self.program.is_some()
+    }
+
+    /// The words' values at every point of `points` (N states one after the other, length
+    /// N·n): [`CompiledWords::width`] values per point, point by point.
+    pub fn eval(&self, points: &[f64]) -> Result<Vec<f64>> {
+        let n = self.family.dim();
+        let mut out = vec![0.0; points.len() / n.max(1) * self.width()];
+        self.eval_into(points, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`CompiledWords::eval`] into `out`, of length N·[`width`](CompiledWords::width), so
+    /// that repeated batches need not allocate.
+    pub fn eval_into(&self, points: &[f64], out: &mut [f64]) -> Result<()> {
+        let (n, width) = (self.family.dim(), self.width());
+        check_output(points, n, width, out)?;
+        check_batch(points, n)?;
+        let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
+        match &self.program {
+            Some(program) => compiled::run_batch(program, n, points, out, single),
+            None => {
+                for p in 0..points.len() / n.max(1) {
+                    single(
+                        &points[p * n..(p + 1) * n],
+                        &mut out[p * width..(p + 1) * width],
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The words' values at one point by [`LieWord::eval_at`], one after the other.
+    fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
+        let n = self.family.dim();
+        for (w, word) in self.words.iter().enumerate() {
+            out[w * n..(w + 1) * n].copy_from_slice(&word.eval_at(&self.family, x)?);
+        }
+        Ok(())
+    }
+}
