@@ -147,9 +147,11 @@ impl<F: FieldFamily> CompiledWords<F> {
         }
     }
 
-    /// The words' values at one point by [`LieWord::eval_at`], one after the other.
+    /// The words' values at one point by [`LieWord::eval_at`], one after the other; the point
+    /// is checked also when there are no words.
     fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.family.dim();
+        check_point(x, n)?;
         for (w, word) in self.words.iter().enumerate() {
             out[w * n..(w + 1) * n].copy_from_slice(&word.eval_at(&self.family, x)?);
         }

@@ -426,6 +426,13 @@ fn compiled_words_fail_as_their_single_points_do() -> Result<()> {
         Err(LieError::DimensionMismatch { .. })
     ));
     assert_eq!(columns.eval(&[])?, vec![]);
+    // No words: no values, and the points are still checked.
+    let none = CompiledWords::new(&fields, &[], &xs[..3])?;
+    assert_eq!(none.eval(&xs[..6])?, vec![]);
+    assert!(matches!(
+        none.eval(&xs),
+        Err(LieError::NonFinitePoint { index: 1, .. })
+    ));
     // Words the family does not have, or too deep, and bad points to prepare at.
     let too_deep = (0..9).fold(LieWord::Generator(1), |w, _| {
         LieWord::bracket(LieWord::Generator(0), w)
