@@ -46,9 +46,13 @@ pub(crate) enum Table {
 /// prepared table evaluated at one point at a time (a controller's step, say) costs one pass
 /// of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids even
 /// that), where the single-point [`lie_derivatives`] records the computation again at every
-/// call. For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles
-/// to 39 instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some
-/// 50 000 operations, of which the recording keeps the 105 distinct ones that are not folded.
+/// call. At one point the program pays its dispatch per instruction (a few ns), so it wins
+/// where recording is the cost (L_f^0..8 h of the robot's kinematics: 0.7 against 20 µs) and
+/// loses on long programs at low order (L_f h of its dynamics: 0.66 against 0.22 µs).
+///
+/// For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39
+/// instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000
+/// operations, of which the recording keeps the 105 distinct ones that are not folded.
 ///
 /// **Values and errors.** Every value is computed by the `f64` operations of the single-point
 /// function, in its order, so it equals (`==`) that function's value at that point; a zero

@@ -14,7 +14,7 @@ use crate::{FieldFamily, LieWord, Result};
 /// whose rank an involutivity or accessibility test needs, say D = span{g₁, g₂, ad_f g₁,
 /// ad_f g₂} and the brackets of its columns — prepared once, then evaluated at many points
 /// with [`CompiledWords::eval`]. Per point, word w's value occupies the values
-/// `w·n..(w+1)·n`: for a bracket [a, b](x) = Db(x)·a(x) − Da(x)·b(x), as
+/// `w·n..(w+1)·n`: for a bracket \[a, b\](x) = Db(x)·a(x) − Da(x)·b(x), as
 /// [`LieWord::eval_at`] computes it. The family is kept by value ([`SystemFields`] is a
 /// reference; a reference to any other family is a family too). It is `Sync` when the family
 /// is: threads can share one and evaluate disjoint chunks of a batch.
