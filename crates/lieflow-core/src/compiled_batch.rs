@@ -211,21 +211,8 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
             let (f, h) = (Drift(self.system), Output(self.system));
             return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);
         }
-        check_batch(points, n)?;
         let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
-        match &self.program {
-            Some(program) => compiled::run_batch(program, n, points, out, single),
-            None => {
-                // Indices rather than chunks of `out`: a table may have no entries.
-                for p in 0..points.len() / n.max(1) {
-                    single(
-                        &points[p * n..(p + 1) * n],
-                        &mut out[p * width..(p + 1) * width],
-                    )?;
-                }
-                Ok(())
-            }
-        }
+        eval_prepared(self.program.as_ref(), n, width, points, out, single)
     }
 
     /// The table at one point by the single-point function, in the layout of a batch.
@@ -303,6 +290,33 @@ fn t_len(tables: &[nalgebra::DMatrix<f64>]) -> usize {
     tables.first().map_or(1, |t| t.len().max(1))
 }
 
+/// The values of a prepared computation at the `points` (states of dimension n) into `out`
+/// (`width` per point): through `program` if there is one, whose failed points go to
+/// `single`, otherwise point by point through `single`.
+pub(crate) fn eval_prepared(
+    program: Option<&Program>,
+    n: usize,
+    width: usize,
+    points: &[f64],
+    out: &mut [f64],
+    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+) -> Result<()> {
+    check_batch(points, n)?;
+    match program {
+        Some(program) => compiled::run_batch(program, n, points, out, single),
+        None => {
+            // Indices rather than chunks of `out`: a table may have no entries.
+            for p in 0..points.len() / n.max(1) {
+                single(
+                    &points[p * n..(p + 1) * n],
+                    &mut out[p * width..(p + 1) * width],
+                )?;
+            }
+            Ok(())
+        }
+    }
+}
+
 /// Checks that `out` holds `width` values for each state of dimension n in `points`.
 pub(crate) fn check_output(points: &[f64], n: usize, width: usize, out: &[f64]) -> Result<()> {
     let expected = points.len() / n.max(1) * width;
@@ -317,7 +331,7 @@ pub(crate) fn check_output(points: &[f64], n: usize, width: usize, out: &[f64]) 
 }
 
 /// Checks that `points` is a whole number of states of dimension n.
-pub(crate) fn check_batch(points: &[f64], n: usize) -> Result<()> {
+fn check_batch(points: &[f64], n: usize) -> Result<()> {
     if (n == 0 && !points.is_empty()) || !points.len().is_multiple_of(n.max(1)) {
         return Err(LieError::DimensionMismatch {
             what: "batch of points",

@@ -4,7 +4,7 @@
 use num_traits::Zero;
 
 use crate::compiled::{self, Program};
-use crate::compiled_batch::{check_batch, check_output};
+use crate::compiled_batch::{check_output, eval_prepared};
 use crate::map::check_point;
 use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
@@ -131,20 +131,8 @@ impl<F: FieldFamily> CompiledWords<F> {
     pub fn eval_into(&self, points: &[f64], out: &mut [f64]) -> Result<()> {
         let (n, width) = (self.family.dim(), self.width());
         check_output(points, n, width, out)?;
-        check_batch(points, n)?;
         let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
-        match &self.program {
-            Some(program) => compiled::run_batch(program, n, points, out, single),
-            None => {
-                for p in 0..points.len() / n.max(1) {
-                    single(
-                        &points[p * n..(p + 1) * n],
-                        &mut out[p * width..(p + 1) * width],
-                    )?;
-                }
-                Ok(())
-            }
-        }
+        eval_prepared(self.program.as_ref(), n, width, points, out, single)
     }
 
     /// The words' values at one point by [`LieWord::eval_at`], one after the other; the point

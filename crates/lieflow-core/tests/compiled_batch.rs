@@ -140,6 +140,26 @@ fn assert_equal(batch: &[f64], single: &[f64], what: &str) {
     }
 }
 
+/// `eval` of the points of `xs` (three states each) before point `split` on one thread and of
+/// the others on a second, the results joined.
+fn on_two_threads(
+    xs: &[f64],
+    split: usize,
+    eval: impl Fn(&[f64]) -> Result<Vec<f64>> + Sync,
+) -> Result<Vec<f64>> {
+    let halves = std::thread::scope(|s| {
+        let (a, b) = xs.split_at(split * 3);
+        let first = s.spawn(|| eval(a));
+        let second = s.spawn(|| eval(b));
+        [first.join(), second.join()]
+    });
+    let mut joined = Vec::new();
+    for half in halves {
+        joined.extend(half.unwrap_or_else(|panic| std::panic::resume_unwind(panic))?);
+    }
+    Ok(joined)
+}
+
 #[test]
 fn compiled_batches_equal_single_points() -> Result<()> {
     // 300 points: nine groups of 32 and a remainder of 12 (a batch compiles from 256 points
@@ -293,16 +313,7 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
             table.eval_into(&xs, &mut into[1..]),
             Err(LieError::DimensionMismatch { .. })
         ));
-        let halves = std::thread::scope(|s| {
-            let (a, b) = xs.split_at(20 * 3);
-            let first = s.spawn(|| table.eval(a));
-            let second = s.spawn(|| table.eval(b));
-            [first.join(), second.join()]
-        });
-        let mut parallel = Vec::new();
-        for half in halves {
-            parallel.extend(half.expect("no panic")?);
-        }
+        let parallel = on_two_threads(&xs, 20, |half| table.eval(half))?;
         assert_equal(&parallel, &serial, "two threads");
         let mixed = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
         assert_eq!(mixed.is_compiled(), compiled);
@@ -371,16 +382,7 @@ fn compiled_words_equal_single_points() -> Result<()> {
         assert_eq!(columns.words(), &words[..]);
         let serial = columns.eval(&xs)?;
         assert_equal(&serial, &words_one_by_one(&model, &words, &xs)?, "words");
-        let halves = std::thread::scope(|s| {
-            let (a, b) = xs.split_at(150 * 3);
-            let first = s.spawn(|| columns.eval(a));
-            let second = s.spawn(|| columns.eval(b));
-            [first.join(), second.join()]
-        });
-        let mut parallel = Vec::new();
-        for half in halves {
-            parallel.extend(half.expect("no panic")?);
-        }
+        let parallel = on_two_threads(&xs, 150, |half| columns.eval(half))?;
         assert_equal(&parallel, &serial, "words on two threads");
         // One point at a time, as a control loop calls it.
         let mut one = vec![f64::NAN; columns.width()];
