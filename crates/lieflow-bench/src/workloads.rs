@@ -53,7 +53,8 @@ fn per_point<'a>(
 
 /// A prepared computation, and the same computation without preparation.
 pub struct Prepared<'a> {
-    /// The seconds the preparation took (compiling a [`CompiledBatch`], part of the setup).
+    /// The seconds the preparation took (compiling a [`CompiledBatch`] or [`CompiledWords`],
+    /// part of the setup).
     pub setup_s: f64,
     /// The prepared computation at a run of points, one point included (the latency of §10,
     /// like a lambdified or jitted function's).
@@ -338,8 +339,9 @@ pub fn w4<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
             Path::Taylor => w4_single(robot, path),
             Path::Nested => {
                 let columns = CompiledWords::new(SystemFields(robot), &all, at)?;
+                let n = robot.signature().n();
                 Ok(Box::new(move |xs, out| {
-                    let len = xs.len() / 6 * columns.width();
+                    let len = xs.len() / n * columns.width();
                     with_buffer(
                         len,
                         |values| columns.eval_into(xs, values),
