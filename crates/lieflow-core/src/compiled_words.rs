@@ -23,7 +23,9 @@ use crate::{FieldFamily, LieWord, Result};
 /// point given, and compiled to one straight-line `f64` program, as [`CompiledBatch`] does
 /// (constants folded, repeated operations merged, so that a field that several words
 /// contain is evaluated once per level). For the robot of the paper (kinematic model), the
-/// four columns of D and its six brackets compile to one program for all ten.
+/// four columns of D and their six brackets, with the two SVDs of the involutivity test, take
+/// about 2 µs per point this way, against 3.5 µs word by word with [`LieWord::eval_at`]
+/// (`docs/performance.md`, W4).
 ///
 /// **Values and errors.** Every value equals (`==`) [`LieWord::eval_at`]'s at that point; a
 /// zero may differ in sign. A point where a folded operand or a result is not finite is
