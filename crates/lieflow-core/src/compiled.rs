@@ -612,12 +612,15 @@ const LANES: usize = 32;
 const REGISTER_LANES: usize = 8;
 
 /// The slots of the programs run on a thread, kept between batches: [`LANES`] lanes for the
-/// groups of a batch, one for the points after the last group (and for a batch of one point,
-/// which then allocates nothing).
+/// groups of a batch, [`REGISTER_LANES`] for a short group after them, and one for a last
+/// point alone (and for a batch of one point, which then allocates nothing).
 #[derive(Default)]
 struct Slots {
     groups: Vec<[f64; LANES]>,
+    short: Vec<[f64; REGISTER_LANES]>,
     one: Vec<[f64; 1]>,
+    /// The points of a padded group, and its results.
+    padded: (Vec<f64>, Vec<f64>),
 }
 
 thread_local! {
@@ -665,18 +668,80 @@ fn run_groups<E>(
         let xs = &points[g * n * LANES..(g + 1) * n * LANES];
         let o = &mut out[g * width * LANES..(g + 1) * width * LANES];
         let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots.groups, o);
-        for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
-            single(&xs[l * n..(l + 1) * n], &mut o[l * width..(l + 1) * width])?;
-        }
+        recompute(&computed, n, width, xs, o, &mut single)?;
     }
-    for p in groups * LANES..count {
-        let (x, o) = (
-            &points[p * n..(p + 1) * n],
-            &mut out[p * width..(p + 1) * width],
-        );
-        if !program.run::<1, 1>(x, &mut slots.one, o)[0] {
-            single(x, o)?;
+    // The points after the last groups. An instruction costs about 4 ns plus 0.5 ns per lane
+    // (the robot's L_f^0..8 h: 0.5 µs at one point, 1 µs for 8, 2 µs for 32), so they run as
+    // one padded group of REGISTER_LANES or LANES, and only a last point alone runs alone.
+    let (xs, o) = (
+        &points[groups * LANES * n..],
+        &mut out[groups * LANES * width..],
+    );
+    match count - groups * LANES {
+        0 => Ok(()),
+        1 => {
+            if program.run::<1, 1>(xs, &mut slots.one, o)[0] {
+                Ok(())
+            } else {
+                single(xs, o)
+            }
         }
+        short if short <= REGISTER_LANES => {
+            let lanes = &mut slots.short;
+            run_padded::<REGISTER_LANES, _>(program, n, xs, o, lanes, &mut slots.padded, single)
+        }
+        _ => run_padded::<LANES, _>(
+            program,
+            n,
+            xs,
+            o,
+            &mut slots.groups,
+            &mut slots.padded,
+            single,
+        ),
+    }
+}
+
+/// Runs `program` at the fewer than `L` points `xs` as one group of `L` lanes, the last point
+/// repeated in the lanes after them (whose results are dropped), with `padded` as the
+/// buffers of the group's points and results.
+fn run_padded<const L: usize, E>(
+    program: &Program,
+    n: usize,
+    xs: &[f64],
+    out: &mut [f64],
+    lanes: &mut Vec<[f64; L]>,
+    padded: &mut (Vec<f64>, Vec<f64>),
+    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    let (width, count) = (program.results(), xs.len() / n);
+    let (points, results) = padded;
+    points.clear();
+    points.extend_from_slice(xs);
+    for _ in count..L {
+        points.extend_from_within((count - 1) * n..count * n);
+    }
+    results.resize(L * width, 0.0);
+    let computed = program.run::<L, REGISTER_LANES>(points, lanes, results);
+    out.copy_from_slice(&results[..count * width]);
+    recompute(&computed[..count], n, width, xs, out, &mut single)
+}
+
+/// Recomputes with `single` the points of `xs` the program did not compute (`computed` per
+/// point), into their blocks of `out`.
+fn recompute<E>(
+    computed: &[bool],
+    n: usize,
+    width: usize,
+    xs: &[f64],
+    out: &mut [f64],
+    single: &mut impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<(), E> {
+    for (l, _) in computed.iter().enumerate().filter(|(_, ok)| !**ok) {
+        single(
+            &xs[l * n..(l + 1) * n],
+            &mut out[l * width..(l + 1) * width],
+        )?;
     }
     Ok(())
 }

@@ -291,6 +291,47 @@ fn bad_batches_are_errors() -> Result<()> {
 }
 
 #[test]
+fn batches_of_every_size_equal_single_points() -> Result<()> {
+    // 1 to 70 points: whole groups of 32, then nothing, one point alone, a group of up to 8
+    // or a group of up to 32, the last two padded.
+    let model = Model::new(Kind::Smooth)?;
+    let xs = points(70, 18);
+    let table = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
+    assert!(table.is_compiled());
+    let single = mixed_one_by_one(&model, &xs, 2)?;
+    let width = table.width();
+    for count in 1..=70 {
+        let batch = table.eval(&xs[..3 * count])?;
+        assert_equal(&batch, &single[..count * width], &format!("{count} points"));
+    }
+    // A point on the pole, or NaN, as the last point alone (33 points), in a short group
+    // (37: lane 3 of 5, and its last lane), or in a padded group of 32 (60: lanes 0 and 27 of
+    // 28), fails the batch with its own error.
+    let pole = Model::new(Kind::Pole)?;
+    let table = CompiledBatch::mixed_lie_derivatives(&pole, 0, Path::Nested, &xs[..3])?;
+    assert!(table.is_compiled());
+    for (count, at) in [(33, 32), (37, 35), (37, 36), (60, 32), (60, 59)] {
+        let mut bad = xs[..3 * count].to_vec();
+        for (index, value) in [(1, 0.5), (2, f64::NAN)] {
+            let saved = bad[3 * at + index];
+            bad[3 * at + index] = value;
+            let alone = mixed_lie_derivatives(&pole, &bad[3 * at..3 * at + 3], 0, Path::Nested)
+                .unwrap_err();
+            // Compared as text: the NaN in the error is not equal to itself.
+            let batch = table.eval(&bad).unwrap_err();
+            assert_eq!(format!("{batch:?}"), format!("{alone:?}"), "{count}, {at}");
+            bad[3 * at + index] = saved;
+        }
+        assert_equal(
+            &table.eval(&bad)?,
+            &mixed_one_by_one(&pole, &bad, 0)?,
+            &format!("{count} points without the pole"),
+        );
+    }
+    Ok(())
+}
+
+#[test]
 fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
     let xs = points(40, 15);
     for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
