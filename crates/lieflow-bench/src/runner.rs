@@ -677,9 +677,17 @@ pub fn run(options: Options) -> Result<()> {
         });
     }
     let reference = Reference::load(&options.expected)?;
+    // The calling thread is one of the pool's threads: a parallel batch starts on it at once
+    // and wakes only the others, and it does not sleep while they finish.
     let pool = match options.threads {
         1 => None,
-        t => Some((t, ThreadPoolBuilder::new().num_threads(t).build()?)),
+        t => Some((
+            t,
+            ThreadPoolBuilder::new()
+                .num_threads(t)
+                .use_current_thread()
+                .build()?,
+        )),
     };
     let mut bench = Bench {
         reference,
