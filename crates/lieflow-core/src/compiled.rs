@@ -605,18 +605,25 @@ fn slot(v: Operand) -> Slot {
     }
 }
 
-/// Points a program runs on at once.
-const LANES: usize = 32;
+/// Points a program runs on at once. An instruction costs about 4 ns plus 0.5 ns per lane,
+/// so more lanes amortize more of its dispatch; against 32 lanes, 128 ran the robot's
+/// dynamics (L_f^0..8 h, 27 586 instructions) 1.4 times as fast, and its kinematics (106
+/// instructions) 1.1 times. 256 were no faster.
+const LANES: usize = 128;
+
+/// The lanes of the groups after the last [`LANES`] points of a batch.
+const MID_LANES: usize = 32;
 
 /// Lanes an instruction computes at a time: 8 `f64` fill four SSE registers.
 const REGISTER_LANES: usize = 8;
 
 /// The slots of the programs run on a thread, kept between batches: [`LANES`] lanes for the
-/// groups of a batch, [`REGISTER_LANES`] for a short group after them, and one for a last
-/// point alone (and for a batch of one point, which then allocates nothing).
+/// groups of a batch, [`MID_LANES`] and [`REGISTER_LANES`] for the groups after them, and one
+/// for a last point alone (and for a batch of one point, which then allocates nothing).
 #[derive(Default)]
 struct Slots {
     groups: Vec<[f64; LANES]>,
+    mid: Vec<[f64; MID_LANES]>,
     short: Vec<[f64; REGISTER_LANES]>,
     one: Vec<[f64; 1]>,
     /// The points of a padded group, and its results.
@@ -670,14 +677,20 @@ fn run_groups<E>(
         let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots.groups, o);
         recompute(&computed, n, width, xs, o, &mut single)?;
     }
-    // The points after the last groups. An instruction costs about 4 ns plus 0.5 ns per lane
-    // (the robot's L_f^0..8 h: 0.5 µs at one point, 1 µs for 8, 2 µs for 32), so they run as
-    // one padded group of REGISTER_LANES or LANES, and only a last point alone runs alone.
-    let (xs, o) = (
-        &points[groups * LANES * n..],
-        &mut out[groups * LANES * width..],
-    );
-    match count - groups * LANES {
+    // The points after the last groups: groups of MID_LANES, then one padded group of
+    // REGISTER_LANES or MID_LANES, since one costs about as much as a few points alone (the
+    // robot's L_f^0..8 h: 0.5 µs at one point, 1 µs for 8, 2 µs for 32). Only a last point
+    // alone runs alone.
+    let mut p = groups * LANES;
+    while count - p >= MID_LANES {
+        let xs = &points[p * n..(p + MID_LANES) * n];
+        let o = &mut out[p * width..(p + MID_LANES) * width];
+        let computed = program.run::<MID_LANES, REGISTER_LANES>(xs, &mut slots.mid, o);
+        recompute(&computed, n, width, xs, o, &mut single)?;
+        p += MID_LANES;
+    }
+    let (xs, o) = (&points[p * n..], &mut out[p * width..]);
+    match count - p {
         0 => Ok(()),
         1 => {
             if program.run::<1, 1>(xs, &mut slots.one, o)[0] {
@@ -690,15 +703,9 @@ fn run_groups<E>(
             let lanes = &mut slots.short;
             run_padded::<REGISTER_LANES, _>(program, n, xs, o, lanes, &mut slots.padded, single)
         }
-        _ => run_padded::<LANES, _>(
-            program,
-            n,
-            xs,
-            o,
-            &mut slots.groups,
-            &mut slots.padded,
-            single,
-        ),
+        _ => {
+            run_padded::<MID_LANES, _>(program, n, xs, o, &mut slots.mid, &mut slots.padded, single)
+        }
     }
 }
 
