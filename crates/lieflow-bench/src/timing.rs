@@ -26,7 +26,7 @@ pub fn median(mut times: Vec<f64>) -> f64 {
 }
 
 /// Points per task of a parallel batch: a multiple of the Taylor sweep's lanes and of the
-/// compiled programs' 128, small enough for the two threads to balance a 1 000-point batch.
+/// compiled programs' 32 and 128, small enough for the two threads to balance a 1 000-point batch.
 const CHUNK: usize = 128;
 const _: () = assert!(CHUNK.is_multiple_of(lieflow_core::taylor::BATCH_LANES));
 

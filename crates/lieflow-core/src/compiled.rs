@@ -605,25 +605,30 @@ fn slot(v: Operand) -> Slot {
     }
 }
 
-/// Points a program runs on at once. An instruction costs about 4 ns plus 0.5 ns per lane,
-/// so more lanes amortize more of its dispatch; against 32 lanes, 128 ran the robot's
-/// dynamics (L_f^0..8 h, 27 586 instructions) 1.4 times as fast, and its kinematics (106
-/// instructions) 1.1 times. 256 were no faster.
-const LANES: usize = 128;
+/// Points a program runs on at once.
+const LANES: usize = 32;
 
-/// The lanes of the groups after the last [`LANES`] points of a batch.
-const MID_LANES: usize = 32;
+/// Points a [long](LONG_PROGRAM) program runs on at once. An instruction costs about 4 ns plus
+/// 0.5 ns per lane, so more lanes amortize more of its dispatch: against 32 lanes, 128 ran
+/// the robot's dynamics 1.3–1.5 times as fast (L_f^0..4 h, 1 071 instructions, and L_f^0..8 h,
+/// 27 586), and 256 were no faster. Programs of some hundred instructions ran 5–10 % slower on
+/// 128 lanes in the bench.
+const WIDE_LANES: usize = 128;
+
+/// The fewest instructions of a program that runs on [`WIDE_LANES`].
+const LONG_PROGRAM: usize = 512;
 
 /// Lanes an instruction computes at a time: 8 `f64` fill four SSE registers.
 const REGISTER_LANES: usize = 8;
 
-/// The slots of the programs run on a thread, kept between batches: [`LANES`] lanes for the
-/// groups of a batch, [`MID_LANES`] and [`REGISTER_LANES`] for the groups after them, and one
-/// for a last point alone (and for a batch of one point, which then allocates nothing).
+/// The slots of the programs run on a thread, kept between batches: [`WIDE_LANES`] and
+/// [`LANES`] lanes for the groups of a batch, [`REGISTER_LANES`] for a short group after them,
+/// and one for a last point alone (and for a batch of one point, which then allocates
+/// nothing).
 #[derive(Default)]
 struct Slots {
+    wide: Vec<[f64; WIDE_LANES]>,
     groups: Vec<[f64; LANES]>,
-    mid: Vec<[f64; MID_LANES]>,
     short: Vec<[f64; REGISTER_LANES]>,
     one: Vec<[f64; 1]>,
     /// The points of a padded group, and its results.
@@ -670,25 +675,15 @@ fn run_groups<E>(
     // Indices rather than chunks of `out`: a table may have no entries (width 0), and its
     // points are still checked.
     let count = points.len() / n;
-    let groups = count / LANES;
-    for g in 0..groups {
-        let xs = &points[g * n * LANES..(g + 1) * n * LANES];
-        let o = &mut out[g * width * LANES..(g + 1) * width * LANES];
-        let computed = program.run::<LANES, REGISTER_LANES>(xs, &mut slots.groups, o);
-        recompute(&computed, n, width, xs, o, &mut single)?;
+    let mut p = 0;
+    if program.instrs.len() >= LONG_PROGRAM {
+        p = run_whole::<WIDE_LANES, _>(program, n, points, out, &mut slots.wide, &mut single)?;
     }
-    // The points after the last groups: groups of MID_LANES, then one padded group of
-    // REGISTER_LANES or MID_LANES, since one costs about as much as a few points alone (the
-    // robot's L_f^0..8 h: 0.5 µs at one point, 1 µs for 8, 2 µs for 32). Only a last point
-    // alone runs alone.
-    let mut p = groups * LANES;
-    while count - p >= MID_LANES {
-        let xs = &points[p * n..(p + MID_LANES) * n];
-        let o = &mut out[p * width..(p + MID_LANES) * width];
-        let computed = program.run::<MID_LANES, REGISTER_LANES>(xs, &mut slots.mid, o);
-        recompute(&computed, n, width, xs, o, &mut single)?;
-        p += MID_LANES;
-    }
+    let (xs, o) = (&points[p * n..], &mut out[p * width..]);
+    p += run_whole::<LANES, _>(program, n, xs, o, &mut slots.groups, &mut single)?;
+    // The points after the last group run as one padded group of REGISTER_LANES or LANES,
+    // since one costs about as much as a few points alone (the robot's L_f^0..8 h: 0.5 µs at
+    // one point, 1 µs for 8, 2 µs for 32). Only a last point alone runs alone.
     let (xs, o) = (&points[p * n..], &mut out[p * width..]);
     match count - p {
         0 => Ok(()),
@@ -703,10 +698,37 @@ fn run_groups<E>(
             let lanes = &mut slots.short;
             run_padded::<REGISTER_LANES, _>(program, n, xs, o, lanes, &mut slots.padded, single)
         }
-        _ => {
-            run_padded::<MID_LANES, _>(program, n, xs, o, &mut slots.mid, &mut slots.padded, single)
-        }
+        _ => run_padded::<LANES, _>(
+            program,
+            n,
+            xs,
+            o,
+            &mut slots.groups,
+            &mut slots.padded,
+            single,
+        ),
     }
+}
+
+/// Runs `program` in groups of `L` lanes at the whole groups of `L` points at the start of
+/// `points`, with `lanes` as its slots. Returns how many points that was.
+fn run_whole<const L: usize, E>(
+    program: &Program,
+    n: usize,
+    points: &[f64],
+    out: &mut [f64],
+    lanes: &mut Vec<[f64; L]>,
+    single: &mut impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+) -> Result<usize, E> {
+    let width = program.results();
+    let groups = points.len() / n / L;
+    for g in 0..groups {
+        let xs = &points[g * n * L..(g + 1) * n * L];
+        let o = &mut out[g * width * L..(g + 1) * width * L];
+        let computed = program.run::<L, REGISTER_LANES>(xs, lanes, o);
+        recompute(&computed, n, width, xs, o, single)?;
+    }
+    Ok(groups * L)
 }
 
 /// Runs `program` at the fewer than `L` points `xs` as one group of `L` lanes, the last point
@@ -811,6 +833,59 @@ mod tests {
         });
         assert_eq!(result, Ok(()));
         (fell_back, out)
+    }
+
+    /// A computation of some thousand operations on two states, generic over the scalar:
+    /// sums, products, quotients and sines of x₀ and x₁, one result per 100 steps.
+    fn long<S: crate::Scalar>(x: &[S], results: &mut Vec<S>) {
+        let mut v = x[0];
+        for i in 0..600 {
+            let c = 1.0 + f64::from(i) * 1e-3;
+            v = (v * c + x[1]).sin() / (x[0] * x[0] + c);
+            if i % 100 == 99 {
+                results.push(v);
+            }
+        }
+    }
+
+    /// A long program runs on wide groups, then groups of 32, a padded group and a last point
+    /// alone, each point equal to the computation on `f64` there; a point where x₀ is not
+    /// finite, in a wide group or after it, is left to the single-point computation.
+    #[test]
+    fn a_long_program_runs_on_wide_groups_with_the_f64_values() {
+        let xs: Vec<f64> = (0..2 * 300).map(|i| (f64::from(i) * 0.37).sin()).collect();
+        let program = compile_at(&xs[..2], |x, results, _| long(x, results));
+        let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
+        assert!(
+            program.instrs.len() >= LONG_PROGRAM,
+            "{}",
+            program.instrs.len()
+        );
+        let f64_values: Vec<f64> = xs
+            .chunks(2)
+            .flat_map(|x| {
+                let mut results = Vec::new();
+                long(x, &mut results);
+                results
+            })
+            .collect();
+        // 128 + 32 + 0, 1, 8 or 9 points, and 2·128 + 32 + 12.
+        for count in [160, 161, 168, 169, 300] {
+            let (fell_back, out) = fallbacks(&program, &xs[..2 * count]);
+            assert_eq!(fell_back, [], "{count} points");
+            assert_eq!(out, f64_values[..6 * count], "{count} points");
+        }
+        let mut bad = xs.clone();
+        for at in [5, 140, 299] {
+            bad[2 * at] = f64::INFINITY;
+        }
+        let (fell_back, out) = fallbacks(&program, &bad);
+        assert_eq!(fell_back, [5, 140, 299]);
+        for (p, (o, v)) in out.chunks(6).zip(f64_values.chunks(6)).enumerate() {
+            if ![5, 140, 299].contains(&p) {
+                assert_eq!(o, v, "point {p}");
+            }
+        }
     }
 
     /// A checked value whose only use is as a divisor keeps its check (a/∞ = 0 is finite),

@@ -41,9 +41,9 @@ pub(crate) enum Table {
 ///   again and again on the same values;
 /// - what no result needs is dropped.
 ///
-/// The program runs on 128 points at a time, one operation over all of them; the points after
-/// the last 128 run in groups of 32, then as one group of 8 or 32 padded with copies of their
-/// last point, and a last point alone on its own. Its working slots are kept per thread between calls, so a
+/// The program runs on 32 points at a time (128 if it has 512 instructions or more), one
+/// operation over all of them; the points after the last group run as one group of 8 or 32
+/// padded with copies of their last point, and a last point alone on its own. Its working slots are kept per thread between calls, so a
 /// prepared table evaluated at one point at a time (a controller's step, say) costs one pass
 /// of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids even
 /// that), where the single-point [`lie_derivatives`] records the computation again at every

@@ -162,7 +162,7 @@ fn on_two_threads(
 
 #[test]
 fn compiled_batches_equal_single_points() -> Result<()> {
-    // 300 points: two groups of 128, one of 32 and a remainder of 12 (a batch compiles from 256 points
+    // 300 points: whole groups and a remainder of 12 (a batch compiles from 256 points
     // on); 37 points go one by one.
     for (count, kind) in [
         (300, Kind::Smooth),
@@ -220,7 +220,7 @@ fn taylor_batches_are_the_single_point_taylor_values() -> Result<()> {
 fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     let model = Model::new(Kind::Pole)?;
     let mut xs = points(300, 13);
-    // Point 40 (in the first group of 128) on either pole.
+    // Point 40 (in the second group of 32) on either pole.
     for pole in [0.5, 0.0] {
         xs[40 * 3 + 1] = pole;
         let alone = mixed_lie_derivatives(&model, &xs[120..123], 0, Path::Nested).unwrap_err();
@@ -267,7 +267,7 @@ fn bad_batches_are_errors() -> Result<()> {
             vec![]
         );
     }
-    // A NaN in point 295 (in the remainder after the groups of 128 and 32), and in point 0 (where
+    // A NaN in point 295 (in the remainder after the groups), and in point 0 (where
     // the program is recorded).
     for at in [295 * 3 + 2, 1] {
         xs[at] = f64::NAN;
@@ -292,9 +292,9 @@ fn bad_batches_are_errors() -> Result<()> {
 
 #[test]
 fn batches_of_every_size_equal_single_points() -> Result<()> {
-    // Groups of 128 points, then groups of 32, then nothing, one point alone, a group of up to
-    // 8 or a group of up to 32, the last two padded: 1 to 70 points, and 128 + 32 + 0, 1, 8, 9
-    // or 31.
+    // Groups of 32 points, then nothing, one point alone, a group of up to 8 or a group of up
+    // to 32, the last two padded: 1 to 70 points, and more (long programs, which run on
+    // groups of 128, are tested in `compiled.rs`).
     let model = Model::new(Kind::Smooth)?;
     let xs = points(191, 18);
     let table = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
@@ -413,7 +413,7 @@ fn words_one_by_one(model: &Model, words: &[LieWord], xs: &[f64]) -> Result<Vec<
 #[test]
 fn compiled_words_equal_single_points() -> Result<()> {
     let words = words();
-    // 300 points: two groups of 128, one of 32 and a remainder of 12.
+    // 300 points: whole groups and a remainder of 12.
     let xs = points(300, 16);
     for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
         let model = Model::new(kind)?;
@@ -444,8 +444,8 @@ fn compiled_words_fail_as_their_single_points_do() -> Result<()> {
     let mut xs = points(300, 17);
     // A reference to a family is a family.
     let columns = CompiledWords::new(&fields, &words, &xs[..3])?;
-    // asin(0.4 a) is NaN for a = 3 (f is not finite there): point 40 is in the first group
-    // of 128, point 295 in the remainder.
+    // asin(0.4 a) is NaN for a = 3 (f is not finite there): point 40 is in the second group
+    // of 32, point 295 in the remainder.
     for at in [40, 295] {
         xs[at * 3] = 3.0;
         let x = xs[at * 3..at * 3 + 3].to_vec();
