@@ -685,28 +685,21 @@ fn run_groups<E>(
     // since one costs about as much as a few points alone (the robot's L_f^0..8 h: 0.5 µs at
     // one point, 1 µs for 8, 2 µs for 32). Only a last point alone runs alone.
     let (xs, o) = (&points[p * n..], &mut out[p * width..]);
+    let single = &mut single;
     match count - p {
         0 => Ok(()),
         1 => {
-            if program.run::<1, 1>(xs, &mut slots.one, o)[0] {
-                Ok(())
-            } else {
-                single(xs, o)
-            }
+            let computed = program.run::<1, 1>(xs, &mut slots.one, o);
+            recompute(&computed, n, width, xs, o, single)
         }
         short if short <= REGISTER_LANES => {
             let lanes = &mut slots.short;
             run_padded::<REGISTER_LANES, _>(program, n, xs, o, lanes, &mut slots.padded, single)
         }
-        _ => run_padded::<LANES, _>(
-            program,
-            n,
-            xs,
-            o,
-            &mut slots.groups,
-            &mut slots.padded,
-            single,
-        ),
+        _ => {
+            let lanes = &mut slots.groups;
+            run_padded::<LANES, _>(program, n, xs, o, lanes, &mut slots.padded, single)
+        }
     }
 }
 
@@ -741,7 +734,7 @@ fn run_padded<const L: usize, E>(
     out: &mut [f64],
     lanes: &mut Vec<[f64; L]>,
     padded: &mut (Vec<f64>, Vec<f64>),
-    mut single: impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+    single: &mut impl FnMut(&[f64], &mut [f64]) -> Result<(), E>,
 ) -> Result<(), E> {
     let (width, count) = (program.results(), xs.len() / n);
     let (points, results) = padded;
@@ -753,7 +746,7 @@ fn run_padded<const L: usize, E>(
     results.resize(L * width, 0.0);
     let computed = program.run::<L, REGISTER_LANES>(points, lanes, results);
     out.copy_from_slice(&results[..count * width]);
-    recompute(&computed[..count], n, width, xs, out, &mut single)
+    recompute(&computed[..count], n, width, xs, out, single)
 }
 
 /// Recomputes with `single` the points of `xs` the program did not compute (`computed` per

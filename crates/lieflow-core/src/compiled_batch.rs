@@ -41,15 +41,15 @@ pub(crate) enum Table {
 ///   again and again on the same values;
 /// - what no result needs is dropped.
 ///
-/// The program runs on 32 points at a time (128 if it has 512 instructions or more), one
-/// operation over all of them; the points after the last group run as one group of 8 or 32
-/// padded with copies of their last point, and a last point alone on its own. Its working slots are kept per thread between calls, so a
-/// prepared table evaluated at one point at a time (a controller's step, say) costs one pass
-/// of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids even
-/// that), where the single-point [`lie_derivatives`] records the computation again at every
-/// call. At one point the program pays its dispatch per instruction (a few ns), so it wins
-/// where recording is the cost (L_f^0..8 h of the robot's kinematics: 0.7 against 20 µs) and
-/// loses on long programs at low order (L_f h of its dynamics: 0.66 against 0.22 µs).
+/// The program runs on 32 points at a time (128 if it has 512 instructions or more), one operation
+/// over all of them; the points after the last group run as one group of 8 or 32 padded with copies
+/// of their last point, and a last point alone on its own. Its working slots are kept per thread
+/// between calls, so a prepared table evaluated at one point at a time (a controller's step, say)
+/// costs one pass of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids
+/// even that), where the single-point [`lie_derivatives`] records the computation again at every
+/// call. At one point the program pays its dispatch per instruction (a few ns), so it wins where
+/// recording is the cost (L_f^0..8 h of the robot's kinematics: 0.7 against 20 µs) and loses on
+/// long programs at low order (L_f h of its dynamics: 0.66 against 0.22 µs).
 ///
 /// For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39
 /// instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000
