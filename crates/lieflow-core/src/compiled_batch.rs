@@ -4,8 +4,10 @@
 use num_dual::Dual;
 use num_traits::Zero;
 
+use crate::calls::Calls;
 use crate::compiled::{self, Checked, Program};
 use crate::derivatives::{ad_sequence, lie_derivatives, mixed_lie_derivatives};
+use crate::levels;
 use crate::map::check_point;
 use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
@@ -162,8 +164,9 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         if let Some(x) = at {
             check_point(x, system.signature().n())?;
             if path == Path::Nested {
+                let lower = batch.lower_calls(x);
                 batch.program = compiled::compile_at(x, |x, results, checked| {
-                    batch.record(x, results, checked);
+                    batch.record(x, lower.as_ref(), results, checked);
                 })
                 .filter(|p| p.results() == batch.width());
             }
@@ -240,9 +243,29 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         Ok(())
     }
 
-    /// The nested-dual computation of the table on traces at `x`: its results, and f(x) (and
-    /// g(x)) among the values to check, as the single-point functions check them.
-    fn record(&self, x: &[Trace], results: &mut Vec<Trace>, checked: &mut Checked) {
+    /// The calls of the Lie derivatives the table's recording evaluates on duals, recorded
+    /// level by level at `at` ([`levels`]): L_f^0..k−1 h for L_f^0..k h, L_f^0..k h for
+    /// L_g L_f^0..k h. `None` for the other tables, for L_f^0 h, and where a level's recording
+    /// fails; the recording then runs the nested duals.
+    fn lower_calls(&self, at: &[f64]) -> Option<Calls> {
+        let (f, h) = (Drift(self.system), Output(self.system));
+        match self.table {
+            Table::Lie => levels::lie_calls(&f, &h, self.order.checked_sub(1)?, at),
+            Table::Mixed => levels::lie_calls(&f, &h, self.order, at),
+            Table::Ad => None,
+        }
+    }
+
+    /// The nested-dual computation of the table on traces at `x` — through `lower`, if there
+    /// are such calls ([`CompiledBatch::lower_calls`]) —: its results, and f(x) (and g(x))
+    /// among the values to check, as the single-point functions check them.
+    fn record(
+        &self,
+        x: &[Trace],
+        lower: Option<&Calls>,
+        results: &mut Vec<Trace>,
+        checked: &mut Checked,
+    ) {
         let (system, order) = (self.system, self.order);
         let signature = system.signature();
         let (n, p, m) = (signature.n(), signature.p(), signature.m());
@@ -252,7 +275,10 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         checked.extend(fx);
         results.resize(self.width(), Trace::zero());
         match self.table {
-            Table::Lie => MaxNesting::lie(&f, &h, order, x, results),
+            Table::Lie => match lower {
+                Some(lower) => levels::lie_step(&f, lower, x, results),
+                None => MaxNesting::lie(&f, &h, order, x, results),
+            },
             Table::Mixed => {
                 let mut g = vec![Trace::zero(); n * m];
                 system.input_fields(x, &mut g);
@@ -264,7 +290,10 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
                     for ((s, &xi), &gi) in seeded.iter_mut().zip(x).zip(gj) {
                         *s = Dual::new(xi, gi);
                     }
-                    MaxNesting::lie(&f, &h, order, &seeded, &mut values);
+                    match lower {
+                        Some(lower) => lower.eval(&seeded, &mut values),
+                        None => MaxNesting::lie(&f, &h, order, &seeded, &mut values),
+                    }
                     for (at, v) in values.iter().enumerate() {
                         results[at * m + j] = v.eps;
                     }

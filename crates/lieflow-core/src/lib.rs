@@ -74,6 +74,7 @@
 
 mod accessibility;
 mod bracket;
+mod calls;
 mod closure;
 mod compiled;
 mod compiled_batch;
@@ -85,6 +86,7 @@ mod error;
 mod family;
 mod jacobian;
 mod jet;
+mod levels;
 mod lie_derivative;
 mod lie_word;
 mod map;

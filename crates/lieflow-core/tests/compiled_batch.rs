@@ -221,15 +221,20 @@ fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     let model = Model::new(Kind::Pole)?;
     let mut xs = points(300, 13);
     // Point 40 (in the second group of 32) on either pole.
+    // From order 1 on, the recording evaluates the calls of the order below on duals, and the
+    // folded zeros' checks come from those calls.
     for pole in [0.5, 0.0] {
         xs[40 * 3 + 1] = pole;
-        let alone = mixed_lie_derivatives(&model, &xs[120..123], 0, Path::Nested).unwrap_err();
-        assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
-        let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
-        assert_eq!(batch, alone);
-        let alone = lie_derivatives(&model, &xs[120..123], 0, Path::Nested).unwrap_err();
-        let batch = lie_derivatives_batch(&model, &xs, 0, Path::Nested).unwrap_err();
-        assert_eq!(batch, alone);
+        for order in 0..=3 {
+            let alone =
+                mixed_lie_derivatives(&model, &xs[120..123], order, Path::Nested).unwrap_err();
+            assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
+            let batch = mixed_lie_derivatives_batch(&model, &xs, order, Path::Nested).unwrap_err();
+            assert_eq!(batch, alone, "L_g L_f^k h, order {order}, pole {pole}");
+            let alone = lie_derivatives(&model, &xs[120..123], order, Path::Nested).unwrap_err();
+            let batch = lie_derivatives_batch(&model, &xs, order, Path::Nested).unwrap_err();
+            assert_eq!(batch, alone, "L_f^k h, order {order}, pole {pole}");
+        }
     }
     // Without the poles, the same batch is computed, and L_g₁ h₂ = 1 everywhere.
     xs[40 * 3 + 1] = 0.25;
