@@ -43,6 +43,13 @@ pub(crate) enum Table {
 ///   again and again on the same values;
 /// - what no result needs is dropped.
 ///
+/// L_f^k h and L_g L_f^k h are recorded level by level: the computation of each order is
+/// recorded once as the calls it makes of its scalar (each distinct call once, exact zeros
+/// folded), and the next order evaluates those calls on duals at x + ε f(x), so that only the
+/// last level is traced for the compiler instead of the 2ᵏ dual parts of k nested levels. The
+/// calls a dual number makes of its parts do not depend on their type, so every level is the
+/// nested duals' computation. A model that reads a value is recorded on the nested duals.
+///
 /// The program runs on 32 points at a time (128 if it has 512 instructions or more), one operation
 /// over all of them; the points after the last group run as one group of 8 or 32 padded with copies
 /// of their last point, and a last point alone on its own. Its working slots are kept per thread
@@ -55,7 +62,8 @@ pub(crate) enum Table {
 ///
 /// For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39
 /// instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000
-/// operations, of which the recording keeps the 105 distinct ones that are not folded.
+/// operations, of which 105 are distinct and not folded. Level by level, its preparation takes
+/// 0.2 ms instead of 0.8–2.2 ms.
 ///
 /// **Values and errors.** Every value is computed by the `f64` operations of the single-point
 /// function, in its order, so it equals (`==`) that function's value at that point; a zero
