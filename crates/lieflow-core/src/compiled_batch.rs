@@ -174,7 +174,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
             if path == Path::Nested {
                 let lower = batch.lower_calls(x);
                 batch.program = compiled::compile_at(x, |x, results, checked| {
-                    batch.record(x, lower.as_ref(), results, checked);
+                    batch.record(x, lower.as_deref(), results, checked);
                 })
                 .filter(|p| p.results() == batch.width());
             }
@@ -251,16 +251,28 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         Ok(())
     }
 
-    /// The calls of the Lie derivatives the table's recording evaluates on duals, recorded
-    /// level by level at `at` ([`levels`]): L_f^0..k−1 h for L_f^0..k h, L_f^0..k h for
-    /// L_g L_f^0..k h. `None` for the other tables, for L_f^0 h, and where a level's recording
-    /// fails; the recording then runs the nested duals.
-    fn lower_calls(&self, at: &[f64]) -> Option<Calls> {
+    /// The calls that the table's recording evaluates on duals, recorded level by level at
+    /// `at` ([`levels`]): L_f^0..k−1 h for L_f^0..k h, L_f^0..k h for L_g L_f^0..k h, and
+    /// ad_f^0..k−1 gⱼ for ad_f^0..k gⱼ (one per input). `None` at order 0 of L_f^k h and
+    /// ad_f^k g, and where a level's recording fails; the recording then runs the nested duals.
+    fn lower_calls(&self, at: &[f64]) -> Option<Vec<Calls>> {
         let (f, h) = (Drift(self.system), Output(self.system));
         match self.table {
-            Table::Lie => levels::lie_calls(&f, &h, self.order.checked_sub(1)?, at),
-            Table::Mixed => levels::lie_calls(&f, &h, self.order, at),
-            Table::Ad => None,
+            Table::Lie => Some(vec![levels::lie_calls(
+                &f,
+                &h,
+                self.order.checked_sub(1)?,
+                at,
+            )?]),
+            Table::Mixed => Some(vec![levels::lie_calls(&f, &h, self.order, at)?]),
+            Table::Ad => {
+                let below = self.order.checked_sub(1)?;
+                (0..self.system.signature().m())
+                    .map(|j| {
+                        levels::ad_calls(&f, &InputField::new(self.system, j).ok()?, below, at)
+                    })
+                    .collect()
+            }
         }
     }
 
@@ -270,7 +282,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     fn record(
         &self,
         x: &[Trace],
-        lower: Option<&Calls>,
+        lower: Option<&[Calls]>,
         results: &mut Vec<Trace>,
         checked: &mut Checked,
     ) {
@@ -284,8 +296,8 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         results.resize(self.width(), Trace::zero());
         match self.table {
             Table::Lie => match lower {
-                Some(lower) => levels::lie_step(&f, lower, x, results),
-                None => MaxNesting::lie(&f, &h, order, x, results),
+                Some([lower]) => levels::lie_step(&f, lower, x, results),
+                _ => MaxNesting::lie(&f, &h, order, x, results),
             },
             Table::Mixed => {
                 let mut g = vec![Trace::zero(); n * m];
@@ -299,8 +311,8 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
                         *s = Dual::new(xi, gi);
                     }
                     match lower {
-                        Some(lower) => lower.eval(&seeded, &mut values),
-                        None => MaxNesting::lie(&f, &h, order, &seeded, &mut values),
+                        Some([lower]) => lower.eval(&seeded, &mut values),
+                        _ => MaxNesting::lie(&f, &h, order, &seeded, &mut values),
                     }
                     for (at, v) in values.iter().enumerate() {
                         results[at * m + j] = v.eps;
@@ -313,7 +325,10 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
                     let Ok(g) = InputField::new(system, j) else {
                         continue;
                     };
-                    MaxNesting::ad(&f, &g, order, x, &mut series);
+                    match lower.and_then(|lower| lower.get(j)) {
+                        Some(lower) => levels::ad_step(&f, lower, x, &mut series),
+                        None => MaxNesting::ad(&f, &g, order, x, &mut series),
+                    }
                     for (k, block) in series.chunks(n).enumerate() {
                         results[k * n * m + j * n..][..n].copy_from_slice(block);
                     }

@@ -62,6 +62,54 @@ pub(crate) fn lie_step<S: Scalar, F: SmoothMap>(f: &F, lower: &Calls, x: &[S], o
     }
 }
 
+/// The calls of ad_f^0..k g at the point `at` ((k + 1)·n outputs, `[j][i]` as
+/// [`crate::nested`] writes them), recorded level by level. `None` if a level's recording
+/// failed.
+pub(crate) fn ad_calls<F: SmoothMap, G: SmoothMap>(
+    f: &F,
+    g: &G,
+    k: usize,
+    at: &[f64],
+) -> Option<Calls> {
+    let n = g.dim_out();
+    let mut calls = calls::record(at, n, |x, out| g.eval(x, out))?;
+    for order in 1..=k {
+        calls = calls::record(at, (order + 1) * n, |x: &[CallTrace], out| {
+            ad_step(f, &calls, x, out);
+        })?;
+    }
+    Some(calls)
+}
+
+/// ad_f^0..k g(x) into `out` ((k + 1)·n values) from `lower`, the calls of ad_f^0..k−1 g
+/// (k·n outputs, k ≥ 1), as one level of the nested duals: with Y = ad_f^{k−1} g, the orders
+/// below k are the real parts of ad_f^j g(x + ε f(x)), j < k, whose dual parts give DY·f, and
+/// ad_f^k g = [f, Y] = DY·f − Df·Y, with Df·Y the dual part of f(x + ε Y(x)).
+pub(crate) fn ad_step<S: Scalar, F: SmoothMap>(f: &F, lower: &Calls, x: &[S], out: &mut [S]) {
+    let n = x.len();
+    let (below, top) = out.split_at_mut(lower.outputs());
+    f.eval(x, top);
+    let mut point: Vec<Dual<S>> = x
+        .iter()
+        .zip(&*top)
+        .map(|(&xi, &fi)| Dual::new(xi, fi))
+        .collect();
+    let mut along_f = vec![Dual::<S>::zero(); lower.outputs()];
+    lower.eval(&point, &mut along_f);
+    for (o, v) in below.iter_mut().zip(&along_f) {
+        *o = v.re;
+    }
+    let dy_f = &along_f[along_f.len() - n..];
+    for ((p, &xi), y) in point.iter_mut().zip(x).zip(dy_f) {
+        *p = Dual::new(xi, y.re);
+    }
+    let mut df_y = vec![Dual::<S>::zero(); n];
+    f.eval(&point, &mut df_y);
+    for ((o, a), b) in top.iter_mut().zip(dy_f).zip(&df_y) {
+        *o = a.eps - b.eps;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,6 +217,45 @@ mod tests {
                         (a.re.to_bits(), a.eps.to_bits()),
                         (b.re.to_bits(), b.eps.to_bits())
                     );
+                }
+            }
+        }
+    }
+
+    /// g = (sin b, a·c, 1 + a²) on ℝ³.
+    struct Field3;
+
+    impl SmoothMap for Field3 {
+        fn dim_in(&self) -> usize {
+            3
+        }
+        fn dim_out(&self) -> usize {
+            3
+        }
+        fn eval<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+            g[0] = x[1].sin();
+            g[1] = x[0] * x[2];
+            g[2] = x[0] * x[0] + 1.0;
+        }
+    }
+
+    #[test]
+    fn the_calls_of_every_ad_order_are_the_nested_duals_bit_for_bit() {
+        let bits = |v: &[f64]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for k in 0..=6 {
+            let calls = ad_calls(&Drift3, &Field3, k, &[0.3, -0.2, 0.4]).expect("records");
+            assert_eq!(calls.outputs(), (k + 1) * 3);
+            for x in [[0.3, -0.2, 0.4], [-0.55, 0.61, -0.17]] {
+                let mut nested = vec![0.0; (k + 1) * 3];
+                MaxNesting::ad(&Drift3, &Field3, k, &x, &mut nested);
+                let mut levels = vec![0.0; (k + 1) * 3];
+                calls.eval(&x, &mut levels);
+                assert_eq!(bits(&levels), bits(&nested), "order {k} at {x:?}");
+                if k > 0 {
+                    let lower = ad_calls(&Drift3, &Field3, k - 1, &x).expect("records");
+                    let mut step = vec![0.0; (k + 1) * 3];
+                    ad_step(&Drift3, &lower, &x, &mut step);
+                    assert_eq!(bits(&step), bits(&nested), "step to order {k} at {x:?}");
                 }
             }
         }
