@@ -43,10 +43,10 @@ pub(crate) enum Table {
 ///   again and again on the same values;
 /// - what no result needs is dropped.
 ///
-/// L_f^k h and L_g L_f^k h are recorded level by level: the computation of each order is
-/// recorded once as the calls it makes of its scalar (each distinct call once, exact zeros
-/// folded), and the next order evaluates those calls on duals at x + ε f(x), so that only the
-/// last level is traced for the compiler instead of the 2ᵏ dual parts of k nested levels. The
+/// L_f^k h, L_g L_f^k h and ad_f^k g are recorded level by level: the computation of each
+/// order is recorded once as the calls it makes of its scalar (each distinct call once, exact
+/// zeros folded), and the next order evaluates those calls on duals at x + ε f(x), so that only
+/// the last level is traced for the compiler instead of the 2ᵏ dual parts of k nested levels. The
 /// calls a dual number makes of its parts do not depend on their type, so every level is the
 /// nested duals' computation. A model that reads a value is recorded on the nested duals.
 ///

@@ -1,18 +1,19 @@
-//! L_f^0..k h level by level: the calls of each order's computation, recorded once, give the
-//! next order's.
+//! L_f^0..k h and ad_f^0..k g level by level: the calls of each order's computation, recorded
+//! once, give the next order's.
 //!
 //! The nested-dual path computes L_f^0..k h on a scalar S by one dual level on top of the
 //! computation of order k − 1 ([`crate::nested`]):
 //!
 //!   L_f^j h(x + ε f(x)) = L_f^j h(x) + ε L_f^{j+1} h(x),   j < k,
 //!
-//! with the order k − 1 run on `Dual<S>`. Recorded as it runs, that is k nested levels, 2ᵏ
+//! with the order k − 1 run on `Dual<S>`; ad_f^k g likewise runs ad_f^{k−1} g on `Dual<S>` at
+//! x + ε f(x), and f at x + ε ad_f^{k−1} g(x). Recorded as it runs, that is k nested levels, 2ᵏ
 //! dual parts and some 3ᵏ operations per product. Here the computation of order k − 1 is
-//! recorded once as its calls of S ([`Calls`], on [`CallTrace`]), and order k evaluates those
-//! calls on `Dual<S>`: the same calls of S, in the same order, as running order k − 1 on
-//! `Dual<S>` makes (every call of S that `Dual<S>` makes comes from a call of `Dual<S>` that
-//! the recording holds). Each level's recording keeps its distinct calls only, so the cost of
-//! order k grows with the size of those recordings instead of 2ᵏ, and the values are those of
+//! recorded once as the calls it makes of its scalar ([`Calls`], on [`CallTrace`]), and order k
+//! evaluates those calls on `Dual<S>`. num-dual's `Dual<S>` makes the same calls of its parts
+//! whatever their type, so that makes on S the calls, in their order, that running order k − 1
+//! on `Dual<S>` makes. Each level's recording keeps its distinct calls only, so the cost of
+//! order k grows with the size of those recordings instead of 3ᵏ, and the values are those of
 //! the nested duals, up to the sign of a zero.
 
 use num_dual::Dual;
