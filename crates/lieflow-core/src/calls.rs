@@ -123,19 +123,19 @@ enum Call {
     /// a ∘ b of two scalars (one of them may be a constant).
     Arith(Arith, Arg, Arg),
     /// a ∘ s with a number s (`Mul<f64>`, …).
-    Number(Arith, u32, f64),
+    Number(Arith, Arg, f64),
     /// −a.
     Neg(u32),
     /// aⁿ.
-    Powi(u32, i32),
+    Powi(Arg, i32),
     /// aˢ for a number s.
-    Powf(u32, f64),
+    Powf(Arg, f64),
     /// log_b a.
-    Log(u32, f64),
+    Log(Arg, f64),
     /// φ(a).
-    Function(Function, u32),
+    Function(Function, Arg),
     /// sin a of (sin a, cos a) = `sin_cos(a)`; the next call is [`Call::Cosine`].
-    SinCos(u32),
+    SinCos(Arg),
     /// cos a of the [`Call::SinCos`] just before.
     Cosine,
 }
@@ -147,7 +147,6 @@ impl Call {
     /// The merge key, or `None` for calls that are never merged (states, and the cosine,
     /// which follows its sine).
     fn key(self) -> Option<CallKey> {
-        let value = |i: u32| Arg::Value(i).key();
         let number = |s: f64| Arg::Const(s).key();
         let (tag, a, b) = match self {
             Call::Var(_) | Call::Cosine => return None,
@@ -160,13 +159,13 @@ impl Call {
                 };
                 (o as u64, a, b)
             }
-            Call::Number(o, a, s) => (4 + o as u64, value(a), number(s)),
-            Call::Neg(a) => (8, value(a), (0, 0)),
-            Call::Powi(a, n) => (9, value(a), (0, n as u64)),
-            Call::Powf(a, s) => (10, value(a), number(s)),
-            Call::Log(a, s) => (11, value(a), number(s)),
-            Call::Function(phi, a) => (12 + phi as u64, value(a), (0, 0)),
-            Call::SinCos(a) => (64, value(a), (0, 0)),
+            Call::Number(o, a, s) => (4 + o as u64, a.key(), number(s)),
+            Call::Neg(a) => (8, Arg::Value(a).key(), (0, 0)),
+            Call::Powi(a, n) => (9, a.key(), (0, n as u64)),
+            Call::Powf(a, s) => (10, a.key(), number(s)),
+            Call::Log(a, s) => (11, a.key(), number(s)),
+            Call::Function(phi, a) => (12 + phi as u64, a.key(), (0, 0)),
+            Call::SinCos(a) => (64, a.key(), (0, 0)),
         };
         Some([tag, a.0, a.1, b.0, b.1])
     }
@@ -180,13 +179,13 @@ impl Call {
         match self {
             Call::Var(_) | Call::Cosine => [None, None],
             Call::Arith(_, a, b) => [value(a), value(b)],
+            Call::Neg(a) => [Some(a), None],
             Call::Number(_, a, _)
-            | Call::Neg(a)
             | Call::Powi(a, _)
             | Call::Powf(a, _)
             | Call::Log(a, _)
             | Call::Function(_, a)
-            | Call::SinCos(a) => [Some(a), None],
+            | Call::SinCos(a) => [value(a), None],
         }
     }
 }
@@ -231,15 +230,15 @@ impl Calls {
             Arg::Const(c) => T::from(c),
         };
         for (&call, &live) in self.calls.iter().zip(&live) {
-            let v = |i: u32| values[i as usize];
+            let v = |a: Arg| arg(&values, a);
             let value = if !live {
                 T::zero()
             } else {
                 match call {
                     Call::Var(i) => inputs[i],
-                    Call::Arith(o, a, b) => apply(o, arg(&values, a), arg(&values, b)),
+                    Call::Arith(o, a, b) => apply(o, v(a), v(b)),
                     Call::Number(o, a, s) => apply(o, v(a), s),
-                    Call::Neg(a) => -v(a),
+                    Call::Neg(a) => -values[a as usize],
                     Call::Powi(a, n) => v(a).powi(n),
                     Call::Powf(a, s) => v(a).powf(s),
                     Call::Log(a, s) => v(a).log(s),
@@ -431,43 +430,59 @@ impl CallTrace {
         Self::constant(0.0)
     }
 
-    /// a ∘ b of two scalars.
+    /// a ∘ b of two scalars. Of two constants, a sum, a difference and a product of finite
+    /// ones are folded: on duals they are the same operation on the real parts, with zero
+    /// dual parts. A quotient is not (the quotient of duals multiplies by the divisor's
+    /// reciprocal).
     fn arith(self, o: Arith, b: Self) -> Self {
         let val = o.apply(self.val, b.val);
         let zero = |t: Self| t.is_const() && t.val == 0.0;
+        let finite = self.val.is_finite() && b.val.is_finite();
         match (o, self.is_const(), b.is_const()) {
-            (_, true, true) => return Self::constant(val),
-            (Arith::Add, _, _) if zero(self) => return b,
-            (Arith::Add | Arith::Sub, _, _) if zero(b) => return self,
-            (Arith::Mul, _, _) if zero(self) => return b.folded_zero(ZeroFactor::Factor),
-            (Arith::Mul, _, _) if zero(b) => return self.folded_zero(ZeroFactor::Factor),
-            (Arith::Div, _, _) if zero(self) => return b.folded_zero(ZeroFactor::Divisor),
+            (Arith::Add | Arith::Sub, true, true) => return Self::constant(val),
+            (Arith::Mul, true, true) if finite => return Self::constant(val),
+            (_, true, true) => {}
+            (Arith::Add, true, false) if zero(self) => return b,
+            (Arith::Add | Arith::Sub, false, true) if zero(b) => return self,
+            (Arith::Mul, true, false) if zero(self) => return b.folded_zero(ZeroFactor::Factor),
+            (Arith::Mul, false, true) if zero(b) => return self.folded_zero(ZeroFactor::Factor),
+            (Arith::Div, true, false) if zero(self) => {
+                return b.folded_zero(ZeroFactor::Divisor);
+            }
             _ => {}
         }
         Self::call(Call::Arith(o, self.arg(), b.arg()), val)
     }
 
-    /// a ∘ s with a number s.
+    /// a ∘ s with a number s. Of a constant a, folded where on duals the dual parts stay
+    /// exact zeros: a ± s always, a·s for a finite s, a/s for an s whose reciprocal is finite
+    /// too.
     fn number(self, o: Arith, s: f64) -> Self {
         let val = o.apply(self.val, s);
         if self.is_const() {
-            return Self::constant(val);
+            let folds = match o {
+                Arith::Add | Arith::Sub => true,
+                Arith::Mul => s.is_finite(),
+                Arith::Div => s.is_finite() && s.recip().is_finite(),
+            };
+            return if folds {
+                Self::constant(val)
+            } else {
+                Self::call(Call::Number(o, self.arg(), s), val)
+            };
         }
         match o {
             Arith::Add | Arith::Sub if s == 0.0 => self,
             Arith::Mul if s == 0.0 => self.folded_zero(ZeroFactor::Factor),
-            _ => Self::call(Call::Number(o, self.value, s), val),
+            _ => Self::call(Call::Number(o, self.arg(), s), val),
         }
     }
 
-    /// A call of one operand, `val` at the recording point; a constant operand gives the
-    /// constant `val`.
-    fn unary(self, call: impl FnOnce(u32) -> Call, val: f64) -> Self {
-        if self.is_const() {
-            Self::constant(val)
-        } else {
-            Self::call(call(self.value), val)
-        }
+    /// A function of one operand, `val` at the recording point, recorded also for a constant
+    /// operand: on duals the real part may be computed otherwise (uⁿ as u^{n−3}·u·u·u, say),
+    /// and a derivative may be infinite there (√u at 0), which the dual parts must show.
+    fn unary(self, call: impl FnOnce(Arg) -> Call, val: f64) -> Self {
+        Self::call(call(self.arg()), val)
     }
 
     /// φ(a).
@@ -563,7 +578,11 @@ impl Neg for CallTrace {
     type Output = Self;
     /// −a.
     fn neg(self) -> Self {
-        self.unary(Call::Neg, -self.val)
+        if self.is_const() {
+            Self::constant(-self.val)
+        } else {
+            Self::call(Call::Neg(self.value), -self.val)
+        }
     }
 }
 
@@ -823,10 +842,7 @@ impl DualNum for CallTrace {
 
     fn sin_cos(&self) -> (Self, Self) {
         let (s, c) = DualNum::sin_cos(&self.val);
-        if self.is_const() {
-            return (Self::constant(s), Self::constant(c));
-        }
-        let sine = Self::call(Call::SinCos(self.value), s);
+        let sine = Self::call(Call::SinCos(self.arg()), s);
         let cosine = Self {
             val: c,
             value: sine.value.saturating_add(1),

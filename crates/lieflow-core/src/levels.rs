@@ -135,7 +135,13 @@ mod tests {
             let p = a * a + 1.0;
             f[0] = s * b + co.recip() / 4.0 - S::from(3.0) / p + zero * c + (b * 0.3).tanh()
                 - (c * 0.2).sinh() * (a * 0.1).cosh()
-                + (b * 0.4).tan();
+                + (b * 0.4).tan()
+                // Functions and quotients of constants: on duals their real parts are computed
+                // otherwise (uⁿ as u^{n−3}·u·u·u, a/b as a·(1/b)).
+                + S::from(3.0) / S::from(10.0) * a
+                + S::from(0.7).powi(5) * b
+                + S::from(0.3).sin() * c
+                + S::from(2.0).sqrt() * a * b;
             f[1] = -(b * 0.5).exp() + (c * 0.3).exp2() * 0.5 - (a * 0.25).exp_m1()
                 + p.ln() * 0.5
                 + p.log(3.0)

@@ -588,3 +588,57 @@ fn empty_tables_still_check_their_points() -> Result<()> {
     }
     Ok(())
 }
+
+/// ẋ = (x₂, −x₁), g = (1, 0), y = x₁ + √0·x₂: √ has an infinite derivative at the constant 0,
+/// so on duals L_f h and L_g h are NaN (0·∞), though y itself is finite.
+struct SingularConstant(Signature);
+
+impl ControlAffine for SingularConstant {
+    fn signature(&self) -> &Signature {
+        &self.0
+    }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        f.copy_from_slice(&[x[1], -x[0]]);
+    }
+    fn input_fields<S: Scalar>(&self, _x: &[S], g: &mut [S]) {
+        g.copy_from_slice(&[S::one(), S::zero()]);
+    }
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        y[0] = x[0] + S::zero().sqrt() * x[1];
+    }
+}
+
+#[test]
+fn a_constant_with_an_infinite_derivative_fails_the_batch_as_a_single_point() -> Result<()> {
+    let signature = Signature::new(
+        "singular",
+        &["a", "b"],
+        &["u"],
+        &["y"],
+        Domain::cube(2, 1.0)?,
+    )?;
+    let system = SingularConstant(signature);
+    let xs: Vec<f64> = (0..600).map(|i| f64::from(i) / 600.0 - 0.4).collect();
+    // From order 1 on the derivatives come from the calls of the order below, in which √0 is
+    // not folded to the constant 0.
+    for order in 1..=3 {
+        let alone = lie_derivatives(&system, &xs[..2], order, Path::Nested).unwrap_err();
+        assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
+        let batch = lie_derivatives_batch(&system, &xs, order, Path::Nested).unwrap_err();
+        assert_eq!(
+            format!("{batch:?}"),
+            format!("{alone:?}"),
+            "L_f^k h, order {order}"
+        );
+    }
+    for order in 0..=2 {
+        let alone = mixed_lie_derivatives(&system, &xs[..2], order, Path::Nested).unwrap_err();
+        let batch = mixed_lie_derivatives_batch(&system, &xs, order, Path::Nested).unwrap_err();
+        assert_eq!(
+            format!("{batch:?}"),
+            format!("{alone:?}"),
+            "L_g L_f^k h, order {order}"
+        );
+    }
+    Ok(())
+}
