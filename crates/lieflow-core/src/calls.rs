@@ -10,11 +10,16 @@
 //! instead of the 2ᵏ parts of k nested duals.
 //!
 //! A recording keeps each distinct call once (the same call of the same operands gives the same
-//! value on every scalar) and folds constants. It folds the exact zeros of the dual parts of
-//! constants as [`crate::trace::Purpose::Compile`] does: 0·a and a·0 to 0 when a is finite, 0/a
-//! to 0 when a is finite and nonzero, a ± 0 to a (up to the sign of a zero). On another scalar
-//! a folded product is a product of that scalar's zero with a's value there, exact only when its
-//! parts pass the checks of that scalar's rule: [`Calls::eval`] makes those products again
+//! value on every scalar). Of constants it folds sums and differences (also with a number),
+//! products of finite ones (also with a finite number) and quotients by a finite number whose
+//! reciprocal is finite: on duals these are the same operations on the real parts, with zero dual
+//! parts; quotients of two constant scalars and functions of constants stay calls (a quotient of
+//! duals multiplies by the divisor's reciprocal, uⁿ of a dual takes u^{n−3}·u·u·u, and √ at 0 has
+//! an infinite derivative, which the dual parts must show). It folds the exact zeros of the dual
+//! parts of constants as [`crate::trace::Purpose::Compile`] does: 0·a and a·0 to 0 when a is
+//! finite, 0/a to 0 when a is finite and nonzero, a ± 0 to a (up to the sign of a zero). On another
+//! scalar a folded product is a product of that scalar's zero with a's value there, exact only when
+//! its parts pass the checks of that scalar's rule: [`Calls::eval`] makes those products again
 //! (their values are dropped), so that their checks are recorded too.
 //!
 //! A model that looks at a value (a comparison, `abs`, `atan2`, `re()`, …), or calls a function
