@@ -120,12 +120,12 @@ impl Function {
     }
 }
 
-/// One recorded call; its operands are earlier values.
+/// One recorded call; its operands are earlier values or constants.
 #[derive(Debug, Clone, Copy)]
 enum Call {
     /// The state xᵢ.
     Var(usize),
-    /// a ∘ b of two scalars (one of them may be a constant).
+    /// a ∘ b of two scalars, either of them a value or a constant.
     Arith(Arith, Arg, Arg),
     /// a ∘ s with a number s (`Mul<f64>`, …).
     Number(Arith, Arg, f64),
@@ -620,12 +620,7 @@ impl Num for CallTrace {
 
     /// Parses an `f64` (radices outside `2..=36` are an error) and returns the constant.
     fn from_str_radix(src: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
-        let (src, radix) = if (2..=36).contains(&radix) {
-            (src, radix)
-        } else {
-            ("unsupported radix", 10)
-        };
-        <f64 as Num>::from_str_radix(src, radix).map(Self::constant)
+        crate::scalar::parse_f64(src, radix).map(Self::constant)
     }
 }
 

@@ -63,7 +63,7 @@ pub(crate) enum Table {
 /// For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles to 39
 /// instructions, ad_f^0..4 g to 95, and L_f^0..8 h to 106: its 2⁸ dual parts hold some 50 000
 /// operations, of which 105 are distinct and not folded. Level by level, its preparation takes
-/// 0.2 ms instead of 0.8–2.2 ms.
+/// 0.1–0.2 ms instead of 0.7–2.2 ms.
 ///
 /// **Values and errors.** Every value is computed by the `f64` operations of the single-point
 /// function, in its order, so it equals (`==`) that function's value at that point; a zero
@@ -276,9 +276,9 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         }
     }
 
-    /// The nested-dual computation of the table on traces at `x` — through `lower`, if there
-    /// are such calls ([`CompiledBatch::lower_calls`]) —: its results, and f(x) (and g(x))
-    /// among the values to check, as the single-point functions check them.
+    /// The table's computation on traces at `x`, on nested duals or through the calls `lower`
+    /// ([`CompiledBatch::lower_calls`]): its results, and f(x) (and g(x)) among the values to
+    /// check, as the single-point functions check them.
     fn record(
         &self,
         x: &[Trace],

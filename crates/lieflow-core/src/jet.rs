@@ -647,12 +647,7 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Num for Jet<T, N> {
     /// Parses an `f64` with [`Num::from_str_radix`] and returns the constant jet. Radices
     /// outside `2..=36`, which would make the `f64` parser panic, return an error instead.
     fn from_str_radix(src: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
-        let (src, radix) = if (2..=36).contains(&radix) {
-            (src, radix)
-        } else {
-            ("unsupported radix", 10)
-        };
-        <f64 as Num>::from_str_radix(src, radix).map(Self::from)
+        crate::scalar::parse_f64(src, radix).map(Self::from)
     }
 }
 

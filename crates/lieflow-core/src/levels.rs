@@ -31,12 +31,29 @@ pub(crate) fn lie_calls<F: SmoothMap, H: SmoothMap>(
     k: usize,
     at: &[f64],
 ) -> Option<Calls> {
-    let p = h.dim_out();
-    let mut calls = calls::record(at, p, |x, out| h.eval(x, out))?;
+    by_level(
+        at,
+        h.dim_out(),
+        k,
+        |x, out| h.eval(x, out),
+        |lower, x, out| {
+            lie_step(f, lower, x, out);
+        },
+    )
+}
+
+/// The calls of a table of orders 0..=k at `at`, `width` values per order, recorded level by
+/// level: `base` computes order 0, and `step` orders 0..=j from the calls of orders 0..j.
+fn by_level(
+    at: &[f64],
+    width: usize,
+    k: usize,
+    base: impl FnOnce(&[CallTrace], &mut [CallTrace]),
+    step: impl Fn(&Calls, &[CallTrace], &mut [CallTrace]),
+) -> Option<Calls> {
+    let mut calls = calls::record(at, width, base)?;
     for order in 1..=k {
-        calls = calls::record(at, (order + 1) * p, |x: &[CallTrace], out| {
-            lie_step(f, &calls, x, out);
-        })?;
+        calls = calls::record(at, (order + 1) * width, |x, out| step(&calls, x, out))?;
     }
     Some(calls)
 }
@@ -72,14 +89,15 @@ pub(crate) fn ad_calls<F: SmoothMap, G: SmoothMap>(
     k: usize,
     at: &[f64],
 ) -> Option<Calls> {
-    let n = g.dim_out();
-    let mut calls = calls::record(at, n, |x, out| g.eval(x, out))?;
-    for order in 1..=k {
-        calls = calls::record(at, (order + 1) * n, |x: &[CallTrace], out| {
-            ad_step(f, &calls, x, out);
-        })?;
-    }
-    Some(calls)
+    by_level(
+        at,
+        g.dim_out(),
+        k,
+        |x, out| g.eval(x, out),
+        |lower, x, out| {
+            ad_step(f, lower, x, out);
+        },
+    )
 }
 
 /// ad_f^0..k g(x) into `out` ((k + 1)·n values) from `lower`, the calls of ad_f^0..k−1 g

@@ -839,12 +839,7 @@ impl Num for Trace {
 
     /// Parses an `f64` (radices outside `2..=36` are an error) and returns the constant.
     fn from_str_radix(src: &str, radix: u32) -> Result<Self, Self::FromStrRadixErr> {
-        let (src, radix) = if (2..=36).contains(&radix) {
-            (src, radix)
-        } else {
-            ("unsupported radix", 10)
-        };
-        <f64 as Num>::from_str_radix(src, radix).map(Self::constant)
+        crate::scalar::parse_f64(src, radix).map(Self::constant)
     }
 }
 
