@@ -205,10 +205,6 @@ pub(crate) struct Calls {
     /// Per value, what the folded products with it as an operand need of it (indexed by
     /// value, and only as long as the last such value).
     zero_factors: Vec<Option<ZeroFactor>>,
-    /// The value of every distinct call so far.
-    distinct: WordMap<CallKey, u32>,
-    /// Whether the computation looked at a value or called a function without a rule here.
-    failed: bool,
 }
 
 impl Calls {
@@ -311,9 +307,20 @@ where
     }
 }
 
+/// A recording in progress: its calls so far, and what only the recording needs.
+#[derive(Default)]
+struct Recorder {
+    /// The calls so far (their outputs are set when the recording ends).
+    calls: Calls,
+    /// The value of every distinct call so far.
+    distinct: WordMap<CallKey, u32>,
+    /// Whether the computation looked at a value or called a function without a rule here.
+    failed: bool,
+}
+
 thread_local! {
-    /// The calls being recorded on this thread.
-    static CALLS: RefCell<Calls> = RefCell::new(Calls::default());
+    /// The recording in progress on this thread.
+    static RECORDER: RefCell<Recorder> = RefCell::new(Recorder::default());
     /// Whether a recording is in progress on this thread.
     static RECORDING: Cell<bool> = const { Cell::new(false) };
 }
@@ -340,17 +347,18 @@ pub(crate) fn record(
         return None;
     }
     let _guard = RecordingGuard;
-    CALLS.with_borrow_mut(|c| *c = Calls::default());
+    RECORDER.with_borrow_mut(|r| *r = Recorder::default());
     let states: Vec<CallTrace> = (0..)
         .zip(x)
         .map(|(i, &val)| CallTrace::call(Call::Var(i), val))
         .collect();
     let mut out = vec![CallTrace::zero(); outputs];
     body(&states, &mut out);
-    let mut calls = CALLS.with_borrow_mut(std::mem::take);
+    let Recorder {
+        mut calls, failed, ..
+    } = RECORDER.with_borrow_mut(std::mem::take);
     calls.outputs = out.iter().map(|o| o.arg()).collect();
-    calls.distinct = WordMap::default();
-    (!calls.failed).then_some(calls)
+    (!failed).then_some(calls)
 }
 
 /// A recorded number: its value at the recording point and the call that computed it.
@@ -387,23 +395,26 @@ impl CallTrace {
     /// The value of `call` (recorded unless an earlier call is the same), `val` at the
     /// recording point. A [`Call::SinCos`] is followed by its [`Call::Cosine`].
     fn call(call: Call, val: f64) -> Self {
-        let value = CALLS.with_borrow_mut(|c| {
+        let value = RECORDER.with_borrow_mut(|r| {
             // Two indices, for a sine and its cosine, and neither of them `CONST`.
-            let Some(next) = u32::try_from(c.calls.len()).ok().filter(|&i| i < CONST - 1) else {
-                c.failed = true;
+            let Some(next) = u32::try_from(r.calls.calls.len())
+                .ok()
+                .filter(|&i| i < CONST - 1)
+            else {
+                r.failed = true;
                 return CONST;
             };
             if let Some(key) = call.key() {
-                match c.distinct.entry(key) {
+                match r.distinct.entry(key) {
                     Entry::Occupied(e) => return *e.get(),
                     Entry::Vacant(e) => {
                         e.insert(next);
                     }
                 }
             }
-            c.calls.push(call);
+            r.calls.calls.push(call);
             if let Call::SinCos(_) = call {
-                c.calls.push(Call::Cosine);
+                r.calls.calls.push(Call::Cosine);
             }
             next
         });
@@ -413,24 +424,25 @@ impl CallTrace {
     /// Fails the recording (a value read, or a function without a rule here) and returns the
     /// constant `val`, so that the model runs on as on `f64`.
     fn fail(val: f64) -> Self {
-        CALLS.with_borrow_mut(|c| c.failed = true);
+        RECORDER.with_borrow_mut(|r| r.failed = true);
         Self::constant(val)
     }
 
     /// The value at the recording point, read by the model: the recording fails.
     fn read(self) -> f64 {
-        CALLS.with_borrow_mut(|c| c.failed = true);
+        RECORDER.with_borrow_mut(|r| r.failed = true);
         self.val
     }
 
     /// The constant 0 for a product with an exact zero, with `need` kept for this value.
     fn folded_zero(self, need: ZeroFactor) -> Self {
-        CALLS.with_borrow_mut(|c| {
+        RECORDER.with_borrow_mut(|r| {
+            let zero_factors = &mut r.calls.zero_factors;
             let i = self.value as usize;
-            if c.zero_factors.len() <= i {
-                c.zero_factors.resize(i + 1, None);
+            if zero_factors.len() <= i {
+                zero_factors.resize(i + 1, None);
             }
-            c.zero_factors[i] = c.zero_factors[i].max(Some(need));
+            zero_factors[i] = zero_factors[i].max(Some(need));
         });
         Self::constant(0.0)
     }
