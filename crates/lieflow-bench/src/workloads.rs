@@ -11,6 +11,7 @@ use lieflow_core::{
 };
 use nalgebra::SMatrix;
 use std::cell::RefCell;
+use std::ops::RangeInclusive;
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
 use crate::runner::timed;
@@ -23,7 +24,7 @@ pub const W1_ORDER: usize = 8;
 /// The highest order of W2.
 pub const W2_ORDER: usize = 4;
 /// The orders of W5.
-pub const W5_ORDERS: std::ops::RangeInclusive<usize> = 1..=6;
+pub const W5_ORDERS: RangeInclusive<usize> = 1..=6;
 /// The dimensions of W5.
 pub const W5_DIMS: [usize; 4] = [6, 12, 24, 48];
 /// The orders of the growth study W1_k (the nested path stops at 8).
@@ -71,7 +72,8 @@ thread_local! {
 }
 
 /// The tables of `prepared` at the points `xs`, handed to `keep`, through
-/// [`CompiledBatch::eval_into`] and this thread's [`TABLES`].
+/// [`CompiledBatch::eval_into`] and this thread's [`TABLES`] (for a workload whose output is
+/// not a table's layout).
 fn with_tables<Sys: ControlAffine>(
     prepared: &CompiledBatch<'_, Sys>,
     xs: &[f64],
@@ -96,37 +98,27 @@ fn with_buffer(
     })
 }
 
-/// L_f^0..order h of `system` at all points of a call with one [`CompiledBatch::eval_into`]
-/// of the table prepared at `at` (and one point through the single-point [`lie_derivatives`]),
-/// keeping of each point's table the entries `select` copies into that point's `width`
-/// results (`select` reads entry (k, i) of the table through its first argument).
+/// L_f^k h of `system` for k in `orders`, layout `[k - lo][i]`, at all points of a call with
+/// one [`CompiledBatch::eval_into`] of the table prepared at `at`, straight into the output
+/// (and one point through the single-point [`lie_derivatives`]).
 fn lie_batch<'a, Sys: ControlAffine + Sync>(
     system: &'a Sys,
-    order: usize,
+    orders: RangeInclusive<usize>,
     path: Path,
     at: &[f64],
-    width: usize,
-    select: impl Fn(&dyn Fn(usize, usize) -> f64, &mut [f64]) + Copy + Sync + Send + 'a,
 ) -> lieflow_core::Result<Prepared<'a>> {
-    let p = system.signature().p();
-    let table = (order + 1) * p;
-    let (setup_s, prepared) = timed(|| CompiledBatch::lie_derivatives(system, order, path, at));
+    let (lo, hi) = (*orders.start(), *orders.end());
+    let (setup_s, prepared) = timed(|| CompiledBatch::lie_derivatives(system, orders, path, at));
     let prepared = prepared?;
     let single: PointFn<'a> = Box::new(move |x, out| {
-        let table = lie_derivatives(system, x, order, path)?;
-        select(&|k, i| table[(k, i)], &mut out[..width]);
+        let table = lie_derivatives(system, x, hi, path)?;
+        let p = table.ncols();
+        out.copy_from_slice(&table.transpose().as_slice()[lo * p..]);
         Ok(())
-    });
-    let work: PointFn<'a> = Box::new(move |xs, out| {
-        with_tables(&prepared, xs, |all| {
-            for (t, o) in all.chunks(table).zip(out.chunks_mut(width)) {
-                select(&|k, i| t[k * p + i], o);
-            }
-        })
     });
     Ok(Prepared {
         setup_s,
-        work,
+        work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
         single,
     })
 }
@@ -147,13 +139,7 @@ pub fn w1<'a, Sys: ControlAffine + Sync>(
     path: Path,
     at: &[f64],
 ) -> lieflow_core::Result<Prepared<'a>> {
-    lie_batch(robot, W1_ORDER, path, at, 2 * W1_ORDER, |t, o| {
-        for k in 1..=W1_ORDER {
-            for i in 0..2 {
-                o[(k - 1) * 2 + i] = t(k, i);
-            }
-        }
-    })
+    lie_batch(robot, 1..=W1_ORDER, path, at)
 }
 
 /// f(x) and h(x) on `f64`, the unit of the order-cost target: 8 values (f, then h).
@@ -173,10 +159,7 @@ pub fn w1_k<'a>(
     path: Path,
     at: &[f64],
 ) -> lieflow_core::Result<Prepared<'a>> {
-    lie_batch(robot, k, path, at, 2, move |t, o| {
-        o[0] = t(k, 0);
-        o[1] = t(k, 1);
-    })
+    lie_batch(robot, k..=k, path, at)
 }
 
 /// W2: ad_f^k g_j for k = 1..4, j = 1, 2, layout `[k-1][j-1][component]` (48 values), through
@@ -189,19 +172,13 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         }
         Ok(())
     };
-    let (setup_s, prepared) = timed(|| CompiledBatch::ad_sequence(robot, W2_ORDER, path, at));
+    // Per point the tables k = 1..=4, column-major: W2's layout.
+    let orders = 1..=W2_ORDER;
+    let (setup_s, prepared) = timed(|| CompiledBatch::ad_sequence(robot, orders, path, at));
     let prepared = prepared?;
-    let batch = move |xs: &[f64], out: &mut [f64]| {
-        // Per point the tables k = 0..=4, column-major: drop k = 0 (the fields themselves).
-        with_tables(&prepared, xs, |all| {
-            for (t, o) in all.chunks(60).zip(out.chunks_mut(48)) {
-                o.copy_from_slice(&t[12..]);
-            }
-        })
-    };
     Ok(Prepared {
         setup_s,
-        work: Box::new(batch),
+        work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
         single: Box::new(single),
     })
 }
@@ -222,13 +199,14 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
         decoupling_into(&[a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]], out);
         Ok(())
     };
-    let (setup_s, prepared) = timed(|| CompiledBatch::mixed_lie_derivatives(robot, 1, path, at));
+    // Per point the table k = 1, row-major: A.
+    let (setup_s, prepared) =
+        timed(|| CompiledBatch::mixed_lie_derivatives(robot, 1..=1, path, at));
     let prepared = prepared?;
     let batch = move |xs: &[f64], out: &mut [f64]| {
-        // Per point the tables k = 0, 1, row-major: A is k = 1.
         with_tables(&prepared, xs, |all| {
-            for (t, o) in all.chunks(8).zip(out.chunks_mut(5)) {
-                decoupling_into(&t[4..], o);
+            for (a, o) in all.chunks(4).zip(out.chunks_mut(5)) {
+                decoupling_into(a, o);
             }
         })
     };
@@ -369,7 +347,7 @@ pub fn w5<'a>(
     path: Path,
     at: &[f64],
 ) -> lieflow_core::Result<Prepared<'a>> {
-    lie_batch(family, k, path, at, 1, move |t, o| o[0] = t(k, 0))
+    lie_batch(family, k..=k, path, at)
 }
 
 /// The key of a robot workload in `lieflow_arrays.json`, e.g. `W1/kin`.

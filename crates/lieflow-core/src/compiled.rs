@@ -523,14 +523,20 @@ impl Program {
                 Operand::Const(c) => poison_where(&mut poison, Check::Finite, &[c; L]),
             }
         }
+        // W points at a time, result by result: a result's W values go to their places in the
+        // W points' blocks, which stay in the L1 cache, with no test per value. Lane by lane
+        // with a test per value, this took a third of the robot's L_f^0..8 h per point.
         let width = self.results.len();
         if width > 0 {
-            for (l, point) in out.chunks_exact_mut(width).take(L).enumerate() {
-                for (o, result) in point.iter_mut().zip(&self.results) {
-                    *o = match *result {
-                        Operand::Slot(s) => slots[s as usize][l],
-                        Operand::Const(c) => c,
+            for (w, block) in out.chunks_exact_mut(W * width).take(L / W).enumerate() {
+                for (r, result) in self.results.iter().enumerate() {
+                    let lanes: [f64; W] = match *result {
+                        Operand::Slot(s) => part(&slots[s as usize], w * W),
+                        Operand::Const(c) => [c; W],
                     };
+                    for (point, v) in block.chunks_exact_mut(width).zip(lanes) {
+                        point[r] = v;
+                    }
                 }
             }
         }

@@ -12,6 +12,7 @@ use crate::map::check_point;
 use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
 use crate::{ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, taylor};
+use std::ops::RangeInclusive;
 
 /// The fewest points for which the batch functions ([`crate::lie_derivatives_batch`], …)
 /// compile their computation: recording and compiling cost some 40–150 evaluations at one
@@ -31,8 +32,8 @@ pub(crate) enum Table {
 }
 
 /// A derivative table of a system — [`lie_derivatives`], [`mixed_lie_derivatives`] or
-/// [`ad_sequence`] up to an order, on one [`Path`] — prepared once, then evaluated at many
-/// points with [`CompiledBatch::eval`]. It is `Sync` when the system is: threads can share one
+/// [`ad_sequence`] for a range of orders k = lo..=hi, on one [`Path`] — prepared once, then
+/// evaluated at many points with [`CompiledBatch::eval`]. It is `Sync` when the system is: threads can share one
 /// and evaluate disjoint chunks of a batch.
 ///
 /// On the nested path the nested-dual computation is recorded once, on tracing scalars at the
@@ -41,7 +42,8 @@ pub(crate) enum Table {
 ///   (0·a → 0 for a finite a, which the program checks; 1·a → a; a ± 0 → a);
 /// - repeated operations are merged (value numbering), since the dual levels evaluate the model
 ///   again and again on the same values;
-/// - what no result needs is dropped.
+/// - what no result needs is dropped (the orders below the range among them, where the
+///   computation of the higher orders does not pass through them).
 ///
 /// L_f^k h, L_g L_f^k h and ad_f^k g are recorded level by level: the computation of each
 /// order is recorded once as the calls it makes of its scalar (each distinct call once, exact
@@ -94,7 +96,7 @@ pub(crate) enum Table {
 /// use lieflow_core::CompiledBatch;
 ///
 /// // The decoupling matrix [L_gj h_i] of the unicycle, compiled at the origin.
-/// let table = CompiledBatch::mixed_lie_derivatives(&unicycle, 0, Path::Nested, &[0.0; 3])?;
+/// let table = CompiledBatch::mixed_lie_derivatives(&unicycle, 0..=0, Path::Nested, &[0.0; 3])?;
 /// assert!(table.is_compiled());
 /// let points = [0.0, 0.0, 0.5, 1.0, 2.0, -0.25];
 /// let a = table.eval(&points)?;
@@ -108,35 +110,50 @@ pub(crate) enum Table {
 pub struct CompiledBatch<'a, Sys> {
     system: &'a Sys,
     table: Table,
+    /// The lowest order of the table, lo.
+    lowest: usize,
+    /// The highest order of the table, hi.
     order: usize,
     path: Path,
     program: Option<Program>,
 }
 
 impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
-    /// L_f^k hᵢ for k = 0..=order ([`lie_derivatives`]), compiled at `at` on the nested path.
-    /// Per point (order+1)·p values, row-major: value `k·p + i` is L_f^k hᵢ.
-    pub fn lie_derivatives(system: &'a Sys, order: usize, path: Path, at: &[f64]) -> Result<Self> {
-        Self::new(system, Table::Lie, order, path, Some(at))
-    }
-
-    /// L_gⱼ L_f^k hᵢ for k = 0..=order ([`mixed_lie_derivatives`]), compiled at `at` on the
-    /// nested path. Per point (order+1)·p·m values, table k row-major: value `k·p·m + i·m + j`
-    /// is L_gⱼ L_f^k hᵢ (at k = rᵢ − 1, row i of the decoupling matrix).
-    pub fn mixed_lie_derivatives(
+    /// L_f^k hᵢ for k = lo..=hi (`orders`; [`lie_derivatives`]), compiled at `at` on the
+    /// nested path. Per point (hi−lo+1)·p values, row-major: value `(k−lo)·p + i` is
+    /// L_f^k hᵢ.
+    pub fn lie_derivatives(
         system: &'a Sys,
-        order: usize,
+        orders: RangeInclusive<usize>,
         path: Path,
         at: &[f64],
     ) -> Result<Self> {
-        Self::new(system, Table::Mixed, order, path, Some(at))
+        Self::new(system, Table::Lie, orders, path, Some(at))
     }
 
-    /// ad_f^k gⱼ for k = 0..=order ([`ad_sequence`]), compiled at `at` on the nested path. Per
-    /// point (order+1)·n·m values, table k column-major: value `k·n·m + j·n + i` is
-    /// (ad_f^k gⱼ)ᵢ.
-    pub fn ad_sequence(system: &'a Sys, order: usize, path: Path, at: &[f64]) -> Result<Self> {
-        Self::new(system, Table::Ad, order, path, Some(at))
+    /// L_gⱼ L_f^k hᵢ for k = lo..=hi (`orders`; [`mixed_lie_derivatives`]), compiled at `at`
+    /// on the nested path. Per point (hi−lo+1)·p·m values, table k row-major: value
+    /// `(k−lo)·p·m + i·m + j` is L_gⱼ L_f^k hᵢ (at k = rᵢ − 1, row i of the decoupling
+    /// matrix).
+    pub fn mixed_lie_derivatives(
+        system: &'a Sys,
+        orders: RangeInclusive<usize>,
+        path: Path,
+        at: &[f64],
+    ) -> Result<Self> {
+        Self::new(system, Table::Mixed, orders, path, Some(at))
+    }
+
+    /// ad_f^k gⱼ for k = lo..=hi (`orders`; [`ad_sequence`]), compiled at `at` on the nested
+    /// path. Per point (hi−lo+1)·n·m values, table k column-major: value
+    /// `(k−lo)·n·m + j·n + i` is (ad_f^k gⱼ)ᵢ.
+    pub fn ad_sequence(
+        system: &'a Sys,
+        orders: RangeInclusive<usize>,
+        path: Path,
+        at: &[f64],
+    ) -> Result<Self> {
+        Self::new(system, Table::Ad, orders, path, Some(at))
     }
 
     /// The table for the batch `points` of the batch functions: compiled at the first point
@@ -151,20 +168,28 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         let n = system.signature().n();
         let count = points.len() / n.max(1);
         let at = points.get(..n).filter(|_| count >= MIN_COMPILED_POINTS);
-        Self::new(system, table, order, path, at)
+        Self::new(system, table, 0..=order, path, at)
     }
 
     fn new(
         system: &'a Sys,
         table: Table,
-        order: usize,
+        orders: RangeInclusive<usize>,
         path: Path,
         at: Option<&[f64]>,
     ) -> Result<Self> {
+        let (lowest, order) = orders.into_inner();
         path.check_order(order)?;
+        if lowest > order {
+            return Err(LieError::EmptyOrders {
+                lowest,
+                highest: order,
+            });
+        }
         let mut batch = Self {
             system,
             table,
+            lowest,
             order,
             path,
             program: None,
@@ -187,15 +212,29 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         self.system
     }
 
-    /// Values per point.
+    /// The orders lo..=hi of the table.
+    pub fn orders(&self) -> RangeInclusive<usize> {
+        self.lowest..=self.order
+    }
+
+    /// Values per point: (hi−lo+1) times the values of one order.
     pub fn width(&self) -> usize {
+        (self.order + 1 - self.lowest) * self.per_order()
+    }
+
+    /// Values per point of one order: p, p·m or n·m.
+    fn per_order(&self) -> usize {
         let s = self.system.signature();
-        let per_order = match self.table {
+        match self.table {
             Table::Lie => s.p(),
             Table::Mixed => s.p() * s.m(),
             Table::Ad => s.n() * s.m(),
-        };
-        (self.order + 1) * per_order
+        }
+    }
+
+    /// The values of the orders below lo in a table of orders 0..=hi, which this table skips.
+    fn skipped(&self) -> usize {
+        self.lowest * self.per_order()
     }
 
     /// Whether the computation was compiled (otherwise [`CompiledBatch::eval`] goes point by
@@ -221,7 +260,18 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         check_output(points, n, width, out)?;
         if self.table == Table::Lie && self.path == Path::Taylor {
             let (f, h) = (Drift(self.system), Output(self.system));
-            return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);
+            if self.lowest == 0 {
+                return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);
+            }
+            // The sweep computes the orders from 0: into a table of all of them, whose
+            // orders from lo on are kept.
+            let full = self.skipped() + width;
+            let mut all = vec![0.0; points.len() / n.max(1) * full];
+            taylor::lie_derivatives_batch_into(&f, &h, points, self.order, &mut all)?;
+            for (o, t) in out.chunks_mut(width.max(1)).zip(all.chunks(full.max(1))) {
+                o.copy_from_slice(&t[self.skipped()..]);
+            }
+            return Ok(());
         }
         let single = |x: &[f64], o: &mut [f64]| self.single(x, o);
         eval_prepared(self.program.as_ref(), n, width, points, out, single)
@@ -229,21 +279,21 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
 
     /// The table at one point by the single-point function, in the layout of a batch.
     fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
-        let (system, order, path) = (self.system, self.order, self.path);
+        let (system, order, path, lo) = (self.system, self.order, self.path, self.lowest);
         match self.table {
             Table::Lie => {
                 let table = lie_derivatives(system, x, order, path)?;
-                out.copy_from_slice(table.transpose().as_slice());
+                out.copy_from_slice(&table.transpose().as_slice()[self.skipped()..]);
             }
             Table::Mixed => {
                 let tables = mixed_lie_derivatives(system, x, order, path)?;
-                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables) {
+                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables[lo..]) {
                     block.copy_from_slice(t.transpose().as_slice());
                 }
             }
             Table::Ad => {
                 let tables = ad_sequence(system, x, order, path)?;
-                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables) {
+                for (block, t) in out.chunks_mut(t_len(&tables)).zip(&tables[lo..]) {
                     block.copy_from_slice(t.as_slice());
                 }
             }
@@ -277,8 +327,9 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     }
 
     /// The table's computation on traces at `x`, on nested duals or through the calls `lower`
-    /// ([`CompiledBatch::lower_calls`]): its results, and f(x) (and g(x)) among the values to
-    /// check, as the single-point functions check them.
+    /// ([`CompiledBatch::lower_calls`]): its results (the orders lo..=hi of the table of
+    /// orders 0..=hi it computes), and f(x) (and g(x)) among the values to check, as the
+    /// single-point functions check them.
     fn record(
         &self,
         x: &[Trace],
@@ -293,7 +344,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         let mut fx = vec![Trace::zero(); n];
         f.eval(x, &mut fx);
         checked.extend(fx);
-        results.resize(self.width(), Trace::zero());
+        results.resize(self.skipped() + self.width(), Trace::zero());
         match self.table {
             Table::Lie => match lower {
                 Some([lower]) => levels::lie_step(&f, lower, x, results),
@@ -335,6 +386,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
                 }
             }
         }
+        results.drain(..self.skipped());
     }
 }
 

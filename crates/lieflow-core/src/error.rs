@@ -125,6 +125,14 @@ pub enum LieError {
         /// What is counted.
         what: &'static str,
     },
+    /// A range of orders lo..=hi whose lowest order exceeds its highest: a table of no orders.
+    #[error("the orders {lowest}..={highest} are empty: the lowest exceeds the highest")]
+    EmptyOrders {
+        /// The lowest order asked for, lo.
+        lowest: usize,
+        /// The highest order asked for, hi.
+        highest: usize,
+    },
     /// Two states, inputs or outputs share a name.
     #[error("duplicate {what} name {name:?}")]
     DuplicateName {

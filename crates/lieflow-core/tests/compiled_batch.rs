@@ -295,6 +295,85 @@ fn bad_batches_are_errors() -> Result<()> {
     Ok(())
 }
 
+/// The three tables of the single-point functions at every point of `xs`, of the orders in
+/// `orders` only, each laid out as a [`CompiledBatch`] of those orders says.
+fn tables_of_orders(
+    model: &Model,
+    xs: &[f64],
+    orders: std::ops::RangeInclusive<usize>,
+    path: Path,
+) -> Result<[Vec<f64>; 3]> {
+    let (lo, hi) = (*orders.start(), *orders.end());
+    let [mut lie, mut mixed, mut ad] = [Vec::new(), Vec::new(), Vec::new()];
+    for x in xs.chunks(3) {
+        let table = lie_derivatives(model, x, hi, path)?;
+        for k in orders.clone() {
+            lie.extend(table.row(k).iter());
+        }
+        for table in &mixed_lie_derivatives(model, x, hi, path)?[lo..] {
+            mixed.extend_from_slice(table.transpose().as_slice());
+        }
+        for table in &ad_sequence(model, x, hi, path)?[lo..] {
+            ad.extend_from_slice(table.as_slice());
+        }
+    }
+    Ok([lie, mixed, ad])
+}
+
+#[test]
+fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Result<()> {
+    // 300 points on the nested path (compiled, or point by point for the branching model) and
+    // 40 on the Taylor path (L_f^k h through the sweep, which starts at order 0).
+    for (kind, path, count) in [
+        (Kind::Smooth, Path::Nested, 300),
+        (Kind::Branching, Path::Nested, 300),
+        (Kind::Smooth, Path::Taylor, 40),
+    ] {
+        let model = Model::new(kind)?;
+        let xs = points(count, 21);
+        let at = &xs[..3];
+        for (lo, hi) in [(0, 2), (1, 3), (2, 2), (3, 3), (1, 4)] {
+            let [lie, mixed, ad] = tables_of_orders(&model, &xs, lo..=hi, path)?;
+            let tables = [
+                CompiledBatch::lie_derivatives(&model, lo..=hi, path, at)?,
+                CompiledBatch::mixed_lie_derivatives(&model, lo..=hi, path, at)?,
+                CompiledBatch::ad_sequence(&model, lo..=hi, path, at)?,
+            ];
+            let per_order = [2, 4, 6];
+            for ((table, single), per_order) in tables.iter().zip([lie, mixed, ad]).zip(per_order) {
+                let what = format!("orders {lo}..={hi}, {per_order} values per order");
+                assert_eq!(table.orders(), lo..=hi);
+                assert_eq!(table.width(), (hi + 1 - lo) * per_order, "{what}");
+                let compiled = kind == Kind::Smooth && path == Path::Nested;
+                assert_eq!(table.is_compiled(), compiled, "{what}");
+                assert_equal(&table.eval(&xs)?, &single, &what);
+            }
+        }
+    }
+    // A point on the pole fails a table of orders 1..=2 with its own error, compiled or not.
+    let pole = Model::new(Kind::Pole)?;
+    let mut xs = points(100, 22);
+    let table = CompiledBatch::lie_derivatives(&pole, 1..=2, Path::Nested, &xs[..3])?;
+    assert!(table.is_compiled());
+    xs[50 * 3 + 1] = 0.5;
+    let alone = lie_derivatives(&pole, &xs[150..153], 2, Path::Nested).unwrap_err();
+    assert_eq!(table.eval(&xs).unwrap_err(), alone);
+    // No orders, or orders beyond the nested path's: errors.
+    let model = Model::new(Kind::Smooth)?;
+    assert!(matches!(
+        CompiledBatch::ad_sequence(&model, 3..=2, Path::Nested, &xs[..3]),
+        Err(LieError::EmptyOrders {
+            lowest: 3,
+            highest: 2
+        })
+    ));
+    assert!(matches!(
+        CompiledBatch::lie_derivatives(&model, 9..=9, Path::Nested, &xs[..3]),
+        Err(LieError::OrderTooHigh { order: 9, .. })
+    ));
+    Ok(())
+}
+
 #[test]
 fn batches_of_every_size_equal_single_points() -> Result<()> {
     // Groups of 32 points, then nothing, one point alone, a group of up to 8 or a group of up
@@ -302,7 +381,7 @@ fn batches_of_every_size_equal_single_points() -> Result<()> {
     // groups of 128, are tested in `compiled.rs`).
     let model = Model::new(Kind::Smooth)?;
     let xs = points(191, 18);
-    let table = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
+    let table = CompiledBatch::mixed_lie_derivatives(&model, 0..=2, Path::Nested, &xs[..3])?;
     assert!(table.is_compiled());
     let single = mixed_one_by_one(&model, &xs, 2)?;
     let width = table.width();
@@ -314,7 +393,7 @@ fn batches_of_every_size_equal_single_points() -> Result<()> {
     // alone (33: the last), in a short group (37: lane 3 of 5, and its last lane), or in a
     // padded group of 32 (60: lanes 0 and 27 of 28), fails the batch with its own error.
     let pole = Model::new(Kind::Pole)?;
-    let table = CompiledBatch::mixed_lie_derivatives(&pole, 0, Path::Nested, &xs[..3])?;
+    let table = CompiledBatch::mixed_lie_derivatives(&pole, 0..=0, Path::Nested, &xs[..3])?;
     assert!(table.is_compiled());
     for (count, at) in [(33, 0), (33, 32), (37, 35), (37, 36), (60, 32), (60, 59)] {
         let mut bad = xs[..3 * count].to_vec();
@@ -342,7 +421,7 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
     let xs = points(40, 15);
     for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
         let model = Model::new(kind)?;
-        let table = CompiledBatch::ad_sequence(&model, 3, Path::Nested, &xs[..3])?;
+        let table = CompiledBatch::ad_sequence(&model, 0..=3, Path::Nested, &xs[..3])?;
         assert_eq!(table.is_compiled(), compiled);
         assert_eq!(table.width(), 4 * 3 * 2);
         // Prepared explicitly, it is compiled for 40 points too; the values are the
@@ -362,7 +441,7 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
         ));
         let parallel = on_two_threads(&xs, 20, |half| table.eval(half))?;
         assert_equal(&parallel, &serial, "two threads");
-        let mixed = CompiledBatch::mixed_lie_derivatives(&model, 2, Path::Nested, &xs[..3])?;
+        let mixed = CompiledBatch::mixed_lie_derivatives(&model, 0..=2, Path::Nested, &xs[..3])?;
         assert_eq!(mixed.is_compiled(), compiled);
         assert_equal(
             &mixed.eval(&xs)?,
@@ -373,11 +452,11 @@ fn a_compiled_batch_is_prepared_once_and_shared_by_threads() -> Result<()> {
     // The point it is prepared at is checked.
     let model = Model::new(Kind::Smooth)?;
     assert!(matches!(
-        CompiledBatch::lie_derivatives(&model, 2, Path::Nested, &[0.0, f64::INFINITY, 0.0]),
+        CompiledBatch::lie_derivatives(&model, 0..=2, Path::Nested, &[0.0, f64::INFINITY, 0.0]),
         Err(LieError::NonFinitePoint { index: 1, .. })
     ));
     assert!(matches!(
-        CompiledBatch::lie_derivatives(&model, 2, Path::Nested, &[0.0; 2]),
+        CompiledBatch::lie_derivatives(&model, 0..=2, Path::Nested, &[0.0; 2]),
         Err(LieError::DimensionMismatch { .. })
     ));
     Ok(())
@@ -526,7 +605,7 @@ fn a_system_without_states_has_empty_batches() -> Result<()> {
     };
     let empty = Empty(signature);
     for path in [Path::Nested, Path::Taylor] {
-        let table = CompiledBatch::lie_derivatives(&empty, 2, path, &[])?;
+        let table = CompiledBatch::lie_derivatives(&empty, 0..=2, path, &[])?;
         match path {
             Path::Nested => assert_eq!(table.eval(&[])?, vec![]),
             // The Taylor batch needs n ≥ 1 (the number of points is undefined).
