@@ -9,6 +9,8 @@ use lieflow_core::{
     lie_derivatives_batch, mixed_lie_derivatives, mixed_lie_derivatives_batch,
 };
 
+use std::ops::RangeInclusive;
+
 mod common;
 use common::elementary_terms;
 
@@ -300,7 +302,7 @@ fn bad_batches_are_errors() -> Result<()> {
 fn tables_of_orders(
     model: &Model,
     xs: &[f64],
-    orders: std::ops::RangeInclusive<usize>,
+    orders: RangeInclusive<usize>,
     path: Path,
 ) -> Result<[Vec<f64>; 3]> {
     let (lo, hi) = (*orders.start(), *orders.end());
@@ -361,7 +363,7 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
     // No orders, or orders beyond the nested path's: errors.
     let model = Model::new(Kind::Smooth)?;
     assert!(matches!(
-        CompiledBatch::ad_sequence(&model, 3..=2, Path::Nested, &xs[..3]),
+        CompiledBatch::ad_sequence(&model, RangeInclusive::new(3, 2), Path::Nested, &xs[..3]),
         Err(LieError::EmptyOrders {
             lowest: 3,
             highest: 2
