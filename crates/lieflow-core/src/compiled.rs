@@ -611,14 +611,16 @@ fn slot(v: Operand) -> Slot {
     }
 }
 
-/// Points a program runs on at once.
-const LANES: usize = 32;
+/// Points a program runs on at once. An instruction's dispatch is paid once per group: against
+/// 32 lanes, 64 halved the mispredicted jumps of the robot's L_f^1..8 h (106 instructions)
+/// and cut its machine instructions by 8 % (callgrind).
+const LANES: usize = 64;
 
 /// Points a [long](LONG_PROGRAM) program runs on at once. An instruction costs about 4 ns plus
 /// 0.5 ns per lane, so more lanes amortize more of its dispatch: against 32 lanes, 128 ran
 /// the robot's dynamics 1.3–1.5 times as fast (L_f^0..4 h, 1 071 instructions, and L_f^0..8 h,
 /// 27 586), and 256 were no faster. Programs of some hundred instructions ran 5–10 % slower on
-/// 128 lanes in the bench.
+/// 128 lanes than on 32 in the bench.
 const WIDE_LANES: usize = 128;
 
 /// The fewest instructions of a program that runs on [`WIDE_LANES`].
@@ -689,7 +691,7 @@ fn run_groups<E>(
     p += run_whole::<LANES, _>(program, n, xs, o, &mut slots.groups, &mut single)?;
     // The points after the last group run as one padded group of REGISTER_LANES or LANES,
     // since one costs about as much as a few points alone (the robot's L_f^0..8 h: 0.5 µs at
-    // one point, 1 µs for 8, 2 µs for 32). Only a last point alone runs alone.
+    // one point, 1 µs for 8, 2 µs for 32 on 32 lanes). Only a last point alone runs alone.
     let (xs, o) = (&points[p * n..], &mut out[p * width..]);
     let single = &mut single;
     match count - p {
@@ -847,7 +849,7 @@ mod tests {
         }
     }
 
-    /// A long program runs on wide groups, then groups of 32, a padded group and a last point
+    /// A long program runs on wide groups, then groups of 64, a padded group and a last point
     /// alone, each point equal to the computation on `f64` there; a point where x₀ is not
     /// finite, in a wide group or after it, is left to the single-point computation.
     #[test]
@@ -868,8 +870,8 @@ mod tests {
                 results
             })
             .collect();
-        // 128 + 32 + 0, 1, 8 or 9 points, and 2·128 + 32 + 12.
-        for count in [160, 161, 168, 169, 300] {
+        // 128 + 64 + 0, 1, 8 or 9 points, and 2·128 + 44.
+        for count in [192, 193, 200, 201, 300] {
             let (fell_back, out) = fallbacks(&program, &xs[..2 * count]);
             assert_eq!(fell_back, [], "{count} points");
             assert_eq!(out, f64_values[..6 * count], "{count} points");

@@ -132,7 +132,7 @@ pub fn ad_sequence<Sys: ControlAffine>(
 /// On the nested path the nested-dual computation is recorded once, at the first point, and
 /// compiled to a straight-line `f64` program: constants folded (with the exact zeros of the
 /// dual parts: 0·a → 0 when a is finite, which the program checks), repeated operations
-/// merged, what no result needs dropped. The program then runs on 32 points at a time (128 for a
+/// merged, what no result needs dropped. The program then runs on 64 points at a time (128 for a
 /// long program), and a
 /// point where a check fails, or a result is not finite, is recomputed alone. Recording and
 /// compiling cost 40–150 single-point calls, so batches of fewer than 256 points go

@@ -222,7 +222,7 @@ fn taylor_batches_are_the_single_point_taylor_values() -> Result<()> {
 fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     let model = Model::new(Kind::Pole)?;
     let mut xs = points(300, 13);
-    // Point 40 (in the second group of 32) on either pole.
+    // Point 40 (in the first group of 64) on either pole.
     // From order 1 on, the recording evaluates the calls of the order below on duals, and the
     // folded zeros' checks come from those calls.
     for pole in [0.5, 0.0] {
@@ -378,8 +378,8 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
 
 #[test]
 fn batches_of_every_size_equal_single_points() -> Result<()> {
-    // Groups of 32 points, then nothing, one point alone, a group of up to 8 or a group of up
-    // to 32, the last two padded: 1 to 70 points, and more (long programs, which run on
+    // Groups of 64 points, then nothing, one point alone, a group of up to 8 or a group of up
+    // to 64, the last two padded: 1 to 70 points, and more (long programs, which run on
     // groups of 128, are tested in `compiled.rs`).
     let model = Model::new(Kind::Smooth)?;
     let xs = points(191, 18);
@@ -391,13 +391,13 @@ fn batches_of_every_size_equal_single_points() -> Result<()> {
         let batch = table.eval(&xs[..3 * count])?;
         assert_equal(&batch, &single[..count * width], &format!("{count} points"));
     }
-    // A point on the pole, or NaN, in a group of 32 (33 points: the first), as the last point
-    // alone (33: the last), in a short group (37: lane 3 of 5, and its last lane), or in a
-    // padded group of 32 (60: lanes 0 and 27 of 28), fails the batch with its own error.
+    // A point on the pole, or NaN, in a group of 64 (65 points: the first), as the last point
+    // alone (65: the last), in a short group (69: lane 2 of 5, and its last lane), or in a
+    // padded group of 64 (100: lanes 0 and 35 of 36), fails the batch with its own error.
     let pole = Model::new(Kind::Pole)?;
     let table = CompiledBatch::mixed_lie_derivatives(&pole, 0..=0, Path::Nested, &xs[..3])?;
     assert!(table.is_compiled());
-    for (count, at) in [(33, 0), (33, 32), (37, 35), (37, 36), (60, 32), (60, 59)] {
+    for (count, at) in [(65, 0), (65, 64), (69, 66), (69, 68), (100, 64), (100, 99)] {
         let mut bad = xs[..3 * count].to_vec();
         for (index, value) in [(1, 0.5), (2, f64::NAN)] {
             let saved = bad[3 * at + index];
@@ -530,8 +530,8 @@ fn compiled_words_fail_as_their_single_points_do() -> Result<()> {
     let mut xs = points(300, 17);
     // A reference to a family is a family.
     let columns = CompiledWords::new(&fields, &words, &xs[..3])?;
-    // asin(0.4 a) is NaN for a = 3 (f is not finite there): point 40 is in the second group
-    // of 32, point 295 in the remainder.
+    // asin(0.4 a) is NaN for a = 3 (f is not finite there): point 40 is in the first group
+    // of 64, point 295 in the remainder.
     for at in [40, 295] {
         xs[at * 3] = 3.0;
         let x = xs[at * 3..at * 3 + 3].to_vec();
