@@ -33,8 +33,8 @@ pub(crate) enum Table {
 
 /// A derivative table of a system — [`lie_derivatives`], [`mixed_lie_derivatives`] or
 /// [`ad_sequence`] for a range of orders k = lo..=hi, on one [`Path`] — prepared once, then
-/// evaluated at many points with [`CompiledBatch::eval`]. It is `Sync` when the system is: threads can share one
-/// and evaluate disjoint chunks of a batch.
+/// evaluated at many points with [`CompiledBatch::eval`]. It is `Sync` when the system is:
+/// threads can share one and evaluate disjoint chunks of a batch.
 ///
 /// On the nested path the nested-dual computation is recorded once, on tracing scalars at the
 /// point given, and compiled to a straight-line `f64` program:

@@ -352,7 +352,7 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
             }
         }
     }
-    // A point on the pole fails a table of orders 1..=2 with its own error, compiled or not.
+    // A point on the pole fails a compiled table of orders 1..=2 with its own error.
     let pole = Model::new(Kind::Pole)?;
     let mut xs = points(100, 22);
     let table = CompiledBatch::lie_derivatives(&pole, 1..=2, Path::Nested, &xs[..3])?;
