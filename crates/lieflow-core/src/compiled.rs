@@ -612,8 +612,8 @@ fn slot(v: Operand) -> Slot {
 }
 
 /// Points a program runs on at once. An instruction's dispatch is paid once per group: against
-/// 32 lanes, 64 halved the mispredicted jumps of the robot's L_f^1..8 h (106 instructions)
-/// and cut its machine instructions by 8 % (callgrind).
+/// 32 lanes, 64 halved the mispredicted jumps of a binary running the robot's L_f^1..8 h
+/// (106 instructions) and cut its machine instructions by 8 % (callgrind).
 const LANES: usize = 64;
 
 /// Points a [long](LONG_PROGRAM) program runs on at once. An instruction costs about 4 ns plus
