@@ -20,7 +20,9 @@
 //! [`Program::run`] then executes the program on `L` points at once, one operation over all
 //! lanes, so the dispatch of an operation is paid once per `L` points. An operation reads and
 //! writes its slots in place, a few lanes at a time (a loop the compiler vectorizes in
-//! registers), and the checks below are arithmetic, not branches.
+//! registers, compiled for each instruction set and run in the best one the processor has,
+//! chosen when the program is compiled: AVX2 or SSE2 on x86-64), and the checks below are
+//! arithmetic, not branches.
 //!
 //! **What equals what.** Every result is computed by the `f64` operations of the computation
 //! itself, in the same order, so it equals (`==`) the value the computation gives on `f64`
@@ -34,6 +36,8 @@
 //! the ordinary way, with its ordinary error.
 
 use std::cell::RefCell;
+
+use pulp::{Arch, Simd, WithSimd};
 
 use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
 use crate::word_hash::WordMap;
@@ -142,6 +146,11 @@ pub(crate) struct Program {
     instrs: Vec<Instr>,
     slots: usize,
     results: Vec<Operand>,
+    /// The vector instructions the program runs in, those of the processor it was compiled on
+    /// (detected then): on x86-64, AVX2 where the processor has it, else SSE2. The results do
+    /// not depend on them: sums, differences, products and quotients are rounded alike in every
+    /// instruction set, no operation is fused, and the functions (`sin`, …) are the same calls.
+    arch: Arch,
 }
 
 /// The value numbering of [`Program::compile`]: the values so far, and the index of each
@@ -435,6 +444,7 @@ impl Program {
             instrs,
             slots: slots as usize,
             results,
+            arch: Arch::new(),
         }
     }
 
@@ -461,12 +471,30 @@ impl Program {
         self.results.len()
     }
 
+    /// [`Program::execute`], compiled for the vector instructions of the processor (see
+    /// [`Program::arch`]).
+    fn run<const L: usize, const W: usize>(
+        &self,
+        xs: &[f64],
+        slots: &mut Vec<[f64; L]>,
+        out: &mut [f64],
+    ) -> [bool; L] {
+        self.arch.dispatch(Group::<L, W> {
+            program: self,
+            xs,
+            slots,
+            out,
+        })
+    }
+
     /// Runs the program at the `L` points `xs` (n values each, one after the other) and writes
     /// each point's results to its block of `out` (`results()` values per point). Returns,
     /// per lane, whether the point was computed: its inputs, checks and results are finite.
     /// `slots` is scratch space, reused between calls. Each instruction works on `W` lanes at
-    /// a time, few enough for registers.
-    fn run<const L: usize, const W: usize>(
+    /// a time, few enough for registers. Always inlined, so that [`Program::run`] compiles it
+    /// for the vector instructions of the machine it runs on.
+    #[inline(always)]
+    fn execute<const L: usize, const W: usize>(
         &self,
         xs: &[f64],
         slots: &mut Vec<[f64; L]>,
@@ -541,6 +569,24 @@ impl Program {
             }
         }
         poison.map(|p| p == 0.0)
+    }
+}
+
+/// One run of a program on `L` points ([`Program::execute`]), as the operation that
+/// [`Arch::dispatch`] compiles once per instruction set and calls in the one the processor has.
+struct Group<'a, const L: usize, const W: usize> {
+    program: &'a Program,
+    xs: &'a [f64],
+    slots: &'a mut Vec<[f64; L]>,
+    out: &'a mut [f64],
+}
+
+impl<const L: usize, const W: usize> WithSimd for Group<'_, L, W> {
+    type Output = [bool; L];
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _: S) -> [bool; L] {
+        self.program.execute::<L, W>(self.xs, self.slots, self.out)
     }
 }
 
@@ -887,6 +933,49 @@ mod tests {
                 assert_eq!(o, v, "point {p}");
             }
         }
+    }
+
+    /// The instruction set the processor has (AVX2 here) runs a program to the same bits as
+    /// the plain code, checks included: the dispatch decides how fast a program runs, not what
+    /// it gives. The program has every kind of instruction, and some points fail a check.
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        let mut xs: Vec<f64> = (0..2 * LANES)
+            .map(|i| (i as f64 * 0.61).cos() * 3.0)
+            .collect();
+        xs[2 * 7] = f64::NAN;
+        xs[2 * 20 + 1] = f64::INFINITY;
+        xs[2 * 33] = 0.0;
+        let program = compile_at(&xs[..2], |x, results, checked| {
+            let (s, c) = (x[0] * 0.5 - x[1]).sin_cos();
+            results.push(s * x[1] + (Trace::from_re(2.0) - c) / x[0]);
+            results.push((x[0] * x[0] + 1.0).powf(2.5) + x[1].exp() * 3.0);
+            results.push((x[0] / 3.0).sin() - 1.5);
+            checked.push(x[1].recip());
+        });
+        let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
+        let kinds: std::collections::HashSet<_> =
+            program.instrs.iter().map(std::mem::discriminant).collect();
+        assert_eq!(kinds.len(), 8, "{:?}", program.instrs);
+        let run = |simd: &dyn Fn(Group<'_, LANES, REGISTER_LANES>) -> [bool; LANES]| {
+            let (mut slots, mut out) = (Vec::new(), vec![0.0; LANES * program.results()]);
+            let group = Group {
+                program: &program,
+                xs: &xs,
+                slots: &mut slots,
+                out: &mut out,
+            };
+            let computed = simd(group);
+            (
+                out.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                computed,
+            )
+        };
+        let plain = run(&|group| pulp::Scalar.vectorize(group));
+        let failed: Vec<usize> = (0..LANES).filter(|&l| !plain.1[l]).collect();
+        assert_eq!(failed, [7, 20, 33]);
+        let arch = program.arch;
+        assert_eq!(run(&|group| arch.dispatch(group)), plain, "{arch:?}");
     }
 
     /// A checked value whose only use is as a divisor keeps its check (a/∞ = 0 is finite),
