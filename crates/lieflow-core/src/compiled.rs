@@ -743,7 +743,8 @@ fn run_groups<E>(
     match count - p {
         0 => Ok(()),
         1 => {
-            let computed = program.run::<1, 1>(xs, &mut slots.one, o);
+            // One lane has nothing to vectorize: no dispatch.
+            let computed = program.execute::<1, 1>(xs, &mut slots.one, o);
             recompute(&computed, n, width, xs, o, single)
         }
         short if short <= REGISTER_LANES => {
