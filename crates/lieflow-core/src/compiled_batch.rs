@@ -53,8 +53,9 @@ pub(crate) enum Table {
 /// nested duals' computation. A model that reads a value is recorded on the nested duals.
 ///
 /// The program runs on 64 points at a time (128 if it has 512 instructions or more), one operation
-/// over all of them, in AVX2 where the processor has it (chosen at run time, same bits); the points after the last group run as one group of 8 or 64 padded with copies
-/// of their last point, and a last point alone on its own. Its working slots are kept per thread
+/// over all of them, in AVX2 where the processor has it (chosen at run time, same bits); the
+/// points after the last group run as one group of 8 or 64 padded with copies of their last
+/// point, and a last point alone on its own. Its working slots are kept per thread
 /// between calls, so a prepared table evaluated at one point at a time (a controller's step, say)
 /// costs one pass of the program and the result's allocation ([`CompiledBatch::eval_into`] avoids
 /// even that), where the single-point [`lie_derivatives`] records the computation again at every
