@@ -18,14 +18,12 @@
 use std::cell::RefCell;
 
 use num_traits::Zero;
-use pulp::{Arch, Simd, WithSimd};
 
 use crate::SmoothMap;
 use crate::trace::{Op, Purpose, Tape, Trace, Traced, record};
 
 /// Points swept together by [`lie_series_swept_batch`]: every coefficient rule runs on this
-/// many lanes at once, which the compiler vectorizes (in AVX2 where the processor has it, see
-/// [`Sweep`]).
+/// many lanes at once, which the compiler vectorizes.
 pub(crate) const LANES: usize = 8;
 
 /// The buffers of the sweeps, kept per thread so that a call allocates nothing once warm.
@@ -204,8 +202,7 @@ fn each<const L: usize>(g: impl Fn(usize) -> f64) -> [f64; L] {
 
 /// Coefficient k ≥ 1 of node `i` with rule `op` on every lane, from the coefficients before
 /// it. `c` holds `stride` coefficients per node, node-major; `flow` gives x_k for the states.
-/// Always inlined, into [`sweep`] and with it into the code of each instruction set.
-#[inline(always)]
+#[inline]
 fn coefficient<const L: usize>(
     op: Op,
     i: usize,
@@ -284,8 +281,6 @@ fn coefficient<const L: usize>(
 
 /// Sweeps the `L` recordings (which share their shape) to `order` and writes each one's
 /// L_f^k h, row-major `[k][i]`, to its block of `out` (`(order + 1)·p` values per lane).
-/// Always inlined, so that [`Sweep`] compiles it for each instruction set.
-#[inline(always)]
 fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>, out: &mut [f64]) {
     let nodes = recs[0].tape.nodes.len();
     let stride = order + 1;
@@ -338,26 +333,6 @@ fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>
     }
 }
 
-/// One [`sweep`] of `L` recordings, as the operation that [`Arch::dispatch`] compiles once per
-/// instruction set and runs in the best one the processor has (AVX2 or SSE2 on x86-64). The
-/// coefficients do not depend on it: sums, differences, products and quotients are rounded
-/// alike in every instruction set, and no operation is fused.
-struct Sweep<'a, const L: usize> {
-    recs: &'a [Recording],
-    order: usize,
-    coeffs: &'a mut Vec<f64>,
-    out: &'a mut [f64],
-}
-
-impl<const L: usize> WithSimd for Sweep<'_, L> {
-    type Output = ();
-
-    #[inline(always)]
-    fn with_simd<S: Simd>(self, _: S) {
-        sweep::<L>(self.recs, self.order, self.coeffs, self.out);
-    }
-}
-
 /// Records the `L` points `xs` and sweeps them together, writing each point's L_f^k h to its
 /// block of `out` and its drift f(x) (the primal values of the recording, exactly the `f64`
 /// evaluation) to its block of `drift`; `false` (and nothing written) when a recording fails
@@ -394,18 +369,7 @@ fn sweep_points<const L: usize>(
         }
     }
     if ok {
-        let coeffs = &mut buffers.coeffs;
-        if L == 1 {
-            // One lane has nothing to vectorize: no dispatch.
-            sweep::<L>(&recs, order, coeffs, out);
-        } else {
-            Arch::new().dispatch(Sweep::<L> {
-                recs: &recs,
-                order,
-                coeffs,
-                out,
-            });
-        }
+        sweep::<L>(&recs, order, &mut buffers.coeffs, out);
         let n = recs[0].fx.len().max(1);
         for (rec, d) in recs.iter().zip(drift.chunks_mut(n)) {
             for (v, &t) in d.iter_mut().zip(&rec.fx) {
