@@ -13,6 +13,7 @@
 //! reference values beyond 1e-9 (normwise relative, §9), or from the other engine path, stops
 //! the program with a nonzero exit status before anything is written.
 
+mod calibration;
 mod error;
 mod models;
 mod points;

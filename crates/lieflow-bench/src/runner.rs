@@ -8,12 +8,13 @@ use lieflow_core::Path;
 use lieflow_expr::ExprModel;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 
+use crate::calibration;
 use crate::error::{BenchError, Result};
 use crate::models::{Family, KIN_LOOK_MODEL_FILE, Robot, RobotModel, RobotOutput};
 use crate::points::PointSet;
 use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
 use crate::report::{Array, Record, Summary, write_arrays, write_summary};
-use crate::timing::{batch, time_call};
+use crate::timing::{batch, time_call, time_interleaved};
 use crate::workloads::{
     self, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
     robot_key,
@@ -208,7 +209,37 @@ impl Bench {
         points: &PointSet,
     ) -> Result<Vec<f64>> {
         let work = &prepared.work;
-        let (batch_s, out) = time_call(|| batch(work, points, job.width, None))?;
+        let pool = self.pool.as_ref().filter(|_| job.parallel);
+        let (batch_s, out, parallel) = match pool {
+            None => {
+                let (batch_s, out) = time_call(|| batch(work, points, job.width, None))?;
+                (batch_s, out, None)
+            }
+            Some((threads, pool)) => {
+                // One thread and two, and the machine's yardstick on both, in turn.
+                let (
+                    [
+                        batch_s,
+                        parallel_s,
+                        serial_yardstick_s,
+                        parallel_yardstick_s,
+                    ],
+                    outs,
+                ) = time_interleaved([
+                    &mut || batch(work, points, job.width, None),
+                    &mut || batch(work, points, job.width, Some(pool)),
+                    &mut || Ok(calibration::serial()),
+                    &mut || Ok(calibration::parallel(pool)),
+                ])?;
+                let [out, parallel_out, ..] = outs;
+                let yardstick = serial_yardstick_s / parallel_yardstick_s;
+                (
+                    batch_s,
+                    out,
+                    Some((*threads, parallel_s, parallel_out, yardstick)),
+                )
+            }
+        };
         let latency_s = latency(work, points, job.width)?;
         let single_call_s = latency(&prepared.single, points, job.width)?;
         let npts = points.len();
@@ -235,8 +266,7 @@ impl Bench {
             single_call_s * 1e9
         );
         self.records.push(record.clone());
-        if let (true, Some((threads, pool))) = (job.parallel, &self.pool) {
-            let (batch_s, parallel_out) = time_call(|| batch(work, points, job.width, Some(pool)))?;
+        if let Some((threads, batch_s, parallel_out, yardstick)) = parallel {
             if parallel_out
                 .iter()
                 .zip(&out)
@@ -248,14 +278,18 @@ impl Bench {
                 ));
             }
             let per_point_s = batch_s / npts as f64;
+            let speed_up = record.per_point_s / per_point_s;
             eprintln!(
-                "{:<28} {threads} threads: {:>10.1} ns/point, speed-up {:.2}",
+                "{:<28} {threads} threads: {:>10.1} ns/point, speed-up {speed_up:.2} (the machine's {yardstick:.2})",
                 job.label(),
                 per_point_s * 1e9,
-                record.per_point_s / per_point_s
             );
+            self.notes.push(format!(
+                "{}: {threads} threads ran the batch {speed_up:.3}x as fast as one; the machine's own speed-up, a pure compute loop timed in turn with them (calibration.rs), was {yardstick:.3}x",
+                job.label()
+            ));
             self.records.push(Record {
-                threads: *threads,
+                threads,
                 batch_s,
                 per_point_s,
                 ..record
