@@ -33,24 +33,32 @@ const _: () = assert!(CHUNK.is_multiple_of(lieflow_core::taylor::BATCH_LANES));
 
 /// One batch call: computes the quantity at every point into a fresh output array
 /// (`width` values per point), serially (one call with all points) or on the pool's threads
-/// (one call per chunk of [`CHUNK`] points; a prepared `CompiledBatch` is shared by the
-/// threads).
+/// (the array zeroed by them, then one call per chunk of [`CHUNK`] points; a prepared
+/// `CompiledBatch` is shared by the threads).
 pub fn batch(
     work: &PointFn<'_>,
     points: &PointSet,
     width: usize,
     pool: Option<&ThreadPool>,
 ) -> lieflow_core::Result<Vec<f64>> {
-    let mut out = vec![0.0; points.len() * width];
+    let len = points.len() * width;
     match pool {
-        None => work(&points.data, &mut out)?,
+        None => {
+            let mut out = vec![0.0; len];
+            work(&points.data, &mut out)?;
+            Ok(out)
+        }
         Some(pool) => pool.install(|| {
+            // The fresh array is zeroed on the threads too: by one thread, W1's 1.28 MB
+            // (10 000 points of 16 values) took 5–10 % of the two-thread batch.
+            let mut out = Vec::with_capacity(len);
+            out.par_extend(rayon::iter::repeat_n(0.0, len));
             out.par_chunks_mut(width * CHUNK)
                 .zip(points.data.par_chunks(points.n * CHUNK))
-                .try_for_each(|(o, x)| work(x, o))
-        })?,
+                .try_for_each(|(o, x)| work(x, o))?;
+            Ok(out)
+        }),
     }
-    Ok(out)
 }
 
 /// Median time (s) of `call` under the protocol, and the result of the warm-up call.
