@@ -3,8 +3,9 @@
 //! its own overhead, run on one thread and on the bench's pool, timed in turn with the
 //! records it is compared with ([`crate::timing::time_interleaved`]).
 //!
-//! On a shared 2-core VM the second core is not always a whole core: in one session this loop
-//! alone ran 1.28–1.94× faster on two threads than on one, from one second to the next.
+//! On a shared 2-core VM the second core is not always a whole core: on 2026-12-20 this loop
+//! ran 0.81–2.07× as fast on two threads as on one (416 records of 8 runs), from one second to
+//! the next.
 
 use std::hint::black_box;
 
