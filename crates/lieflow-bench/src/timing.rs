@@ -50,7 +50,7 @@ pub fn batch(
         }
         Some(pool) => pool.install(|| {
             // The fresh array is zeroed on the threads too: by one thread, W1's 1.28 MB
-            // (10 000 points of 16 values) took 5–10 % of the two-thread batch.
+            // (10 000 points of 16 values) took 6–11 % of the two-thread batch.
             let mut out = Vec::with_capacity(len);
             out.par_extend(rayon::iter::repeat_n(0.0, len));
             out.par_chunks_mut(width * CHUNK)
@@ -74,9 +74,10 @@ pub fn time_call<T>(
 }
 
 /// Median times (s) of several calls under the protocol, with their repeats interleaved (one
-/// repeat of each call in turn), and the results of their warm-up calls. A change in the
-/// machine's speed while they are measured (this machine's phases last seconds) then slows
-/// them alike, so their ratios are those of the code, not of the moment each was timed.
+/// repeat of each call in turn, each getting as many repeats as the one that needs most), and
+/// the results of their warm-up calls. A change in the machine's speed while they are
+/// measured (this machine's phases last seconds) then slows them alike, so their ratios are
+/// those of the code, not of the moment each was timed.
 pub fn time_interleaved<const N: usize>(
     mut calls: [&mut dyn FnMut() -> lieflow_core::Result<Vec<f64>>; N],
 ) -> lieflow_core::Result<([f64; N], [Vec<f64>; N])> {
@@ -153,10 +154,10 @@ mod tests {
 
     #[test]
     fn interleaved_calls_give_each_its_own_warm_up_result_and_a_time() {
-        let mut calls = [0_u32; 2];
+        let mut first_calls = 0_u32;
         let ([a_s, b_s], [a, b]) = time_interleaved([
             &mut || {
-                calls[0] += 1;
+                first_calls += 1;
                 Ok(vec![1.0])
             },
             &mut || Ok(vec![2.0, 3.0]),
@@ -165,7 +166,7 @@ mod tests {
         assert_eq!((a, b), (vec![1.0], vec![2.0, 3.0]));
         assert!(a_s > 0.0 && b_s > 0.0 && a_s.is_finite() && b_s.is_finite());
         // The warm-up, 100 calls for the estimate, and 7 repeats of at least one call.
-        assert!(calls[0] >= 108, "{} calls", calls[0]);
+        assert!(first_calls >= 108, "{first_calls} calls");
     }
 
     #[test]
