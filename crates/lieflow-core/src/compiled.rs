@@ -708,12 +708,13 @@ pub(crate) fn run_batch<E>(
         // No states: no point (the caller has checked the batch).
         return Ok(());
     }
-    // Taken, not borrowed: a fallback to `single` may run a batch of its own (it then finds
-    // empty slots).
-    let mut slots = SLOTS.with_borrow_mut(std::mem::take);
-    let result = run_groups(program, n, points, out, &mut slots, single);
-    SLOTS.with_borrow_mut(|s| *s = slots);
-    result
+    // Borrowed in place: moving the slots out and back (two copies of `Slots`) was a sixth of
+    // a one-point call. A fallback to `single` that runs a batch of its own finds them
+    // borrowed, and runs on fresh slots.
+    SLOTS.with(|slots| match slots.try_borrow_mut() {
+        Ok(mut slots) => run_groups(program, n, points, out, &mut slots, single),
+        Err(_) => run_groups(program, n, points, out, &mut Slots::default(), single),
+    })
 }
 
 /// [`run_batch`] with the thread's `slots`.

@@ -250,6 +250,70 @@ fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     Ok(())
 }
 
+/// The [`Kind::Pole`] model, whose first output adds a value computed by a batch of its own:
+/// L_f^0 h₁ of the smooth model at a fixed point, evaluated at every call of `output`.
+struct CallingBatch<'a> {
+    pole: Model,
+    inner: CompiledBatch<'a, Model>,
+    inner_calls: std::sync::atomic::AtomicUsize,
+}
+
+impl ControlAffine for CallingBatch<'_> {
+    fn signature(&self) -> &Signature {
+        self.pole.signature()
+    }
+
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        self.pole.drift(x, f);
+    }
+
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        self.pole.input_fields(x, g);
+    }
+
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        self.pole.output(x, y);
+        // A failed inner batch makes the output NaN, which fails the outer computation.
+        let inner = self.inner.eval(&[0.3, -0.2, 0.1]);
+        self.inner_calls
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        y[0] += inner.map_or(f64::NAN, |v| v[0]);
+    }
+}
+
+#[test]
+fn a_model_that_runs_a_batch_of_its_own_in_a_failed_point_gets_its_answer() -> Result<()> {
+    // The outer batch falls back to the single point at the pole, while it runs; the model's
+    // own batch then runs inside it, on slots of its own.
+    let smooth = Model::new(Kind::Smooth)?;
+    let inner = CompiledBatch::lie_derivatives(&smooth, 0..=0, Path::Nested, &[0.3, -0.2, 0.1])?;
+    assert!(inner.is_compiled());
+    let model = CallingBatch {
+        pole: Model::new(Kind::Pole)?,
+        inner,
+        inner_calls: 0.into(),
+    };
+    let mut xs = points(100, 5);
+    let table = CompiledBatch::lie_derivatives(&model, 0..=2, Path::Nested, &xs[..3])?;
+    assert!(table.is_compiled());
+    let alone = |x: &[f64]| lie_derivatives(&model, x, 2, Path::Nested);
+    // Without the pole: the single points' values, with the inner value as a constant.
+    let batch = table.eval(&xs)?;
+    for (p, x) in xs.chunks(3).enumerate() {
+        let single = alone(x)?.transpose();
+        assert_equal(&batch[p * 6..(p + 1) * 6], single.as_slice(), "no pole");
+    }
+    // On the pole (point 70, in the second group of 64): the single point's error.
+    xs[70 * 3 + 1] = 0.5;
+    let calls = || model.inner_calls.load(std::sync::atomic::Ordering::Relaxed);
+    let before = calls();
+    let failed = table.eval(&xs).unwrap_err();
+    // The program never calls the model: the calls were the fallback's, inside the batch.
+    assert!(calls() > before, "no inner batch ran in the fallback");
+    assert_eq!(failed, alone(&xs[210..213]).unwrap_err());
+    Ok(())
+}
+
 #[test]
 fn bad_batches_are_errors() -> Result<()> {
     let model = Model::new(Kind::Smooth)?;
