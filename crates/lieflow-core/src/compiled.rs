@@ -39,8 +39,11 @@ use std::cell::RefCell;
 
 use pulp::{Arch, Simd, WithSimd};
 
+use crate::f64_fn::{Binary, Pair, Unary};
 use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
 use crate::word_hash::WordMap;
+
+mod rust_source;
 
 /// An operand after folding: a value of the program (by its index) or a constant (by its
 /// bits, so that −0 and +0 stay apart).
@@ -74,17 +77,17 @@ enum Def {
     /// a ∘ b.
     Arith(Arith, Val, Val),
     /// φ(a).
-    Unary(fn(f64) -> f64, Val),
+    Unary(&'static Unary, Val),
     /// φ(a, b).
-    Binary(fn(f64, f64) -> f64, Val, Val),
+    Binary(&'static Binary, Val, Val),
     /// φ(a).0; the value after it is its [`Def::Partner`].
-    Pair(fn(f64) -> (f64, f64), Val),
+    Pair(&'static Pair, Val),
     /// φ(a).1 of the [`Def::Pair`] value just before.
     Partner,
 }
 
-/// What makes two values the same computation: the operation (functions by address) and
-/// the operands.
+/// What makes two values the same computation: the operation (functions by their
+/// [id](crate::f64_fn::F64Fn::id)) and the operands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Key {
     Var(usize),
@@ -118,11 +121,11 @@ enum Instr {
     /// dst = c ∘ b.
     ConstArith(Arith, f64, Slot, Slot),
     /// dst = φ(a).
-    Unary(fn(f64) -> f64, Slot, Slot),
+    Unary(&'static Unary, Slot, Slot),
     /// dst = φ(a, b), operands slots or constants.
-    Binary(fn(f64, f64) -> f64, Operand, Operand, Slot),
+    Binary(&'static Binary, Operand, Operand, Slot),
     /// (dst, partner) = φ(a).
-    Pair(fn(f64) -> (f64, f64), Slot, Slot, Slot),
+    Pair(&'static Pair, Slot, Slot, Slot),
     /// A lane fails where the slot's value breaks the check.
     Check(Check, Slot),
 }
@@ -175,9 +178,9 @@ impl Numbering {
                 };
                 Key::Arith(o as u8, a, b)
             }
-            Def::Unary(phi, a) => Key::Unary(phi as usize, a),
-            Def::Binary(phi, a, b) => Key::Binary(phi as usize, a, b),
-            Def::Pair(phi, a) => Key::Pair(phi as usize, a),
+            Def::Unary(phi, a) => Key::Unary(phi.id(), a),
+            Def::Binary(phi, a, b) => Key::Binary(phi.id(), a, b),
+            Def::Pair(phi, a) => Key::Pair(phi.id(), a),
             Def::Partner => return self.push(def),
         };
         if let Some(&i) = self.known.get(&key) {
@@ -252,18 +255,18 @@ impl Program {
                 Primal::Var(i) => numbering.value(Def::Var(i)),
                 Primal::Arith(o, a, b) => numbering.arith(o, at(a, map), at(b, map)),
                 Primal::Unary(phi, a) => match at(a, map) {
-                    Val::Const(bits) => Val::constant(phi(f64::from_bits(bits))),
+                    Val::Const(bits) => Val::constant((phi.eval)(f64::from_bits(bits))),
                     a => numbering.value(Def::Unary(phi, a)),
                 },
                 Primal::Binary(phi, a, b) => match (at(a, map), at(b, map)) {
                     (Val::Const(x), Val::Const(y)) => {
-                        Val::constant(phi(f64::from_bits(x), f64::from_bits(y)))
+                        Val::constant((phi.eval)(f64::from_bits(x), f64::from_bits(y)))
                     }
                     (a, b) => numbering.value(Def::Binary(phi, a, b)),
                 },
                 Primal::Pair(phi, a) => match at(a, map) {
                     Val::Const(bits) => {
-                        let (first, second) = phi(f64::from_bits(bits));
+                        let (first, second) = (phi.eval)(f64::from_bits(bits));
                         partner = Some(Val::constant(second));
                         Val::constant(first)
                     }
@@ -471,6 +474,11 @@ impl Program {
         self.results.len()
     }
 
+    /// The number of instructions, checks included.
+    pub(crate) fn instructions(&self) -> usize {
+        self.instrs.len()
+    }
+
     /// [`Program::execute`], compiled for the vector instructions of the processor (see
     /// [`Program::arch`]).
     fn run<const L: usize, const W: usize>(
@@ -528,17 +536,17 @@ impl Program {
                     Arith::Mul => map::<L, W>(slots, b, d, |y| c * y),
                     Arith::Div => map::<L, W>(slots, b, d, |y| c / y),
                 },
-                Instr::Unary(phi, a, d) => map::<L, W>(slots, a, d, phi),
+                Instr::Unary(phi, a, d) => map::<L, W>(slots, a, d, phi.eval),
                 Instr::Binary(phi, a, b, d) => {
                     let get = |v: Operand, l: usize| match v {
                         Operand::Slot(s) => slots[s as usize][l],
                         Operand::Const(c) => c,
                     };
-                    let v: [f64; L] = std::array::from_fn(|l| phi(get(a, l), get(b, l)));
+                    let v: [f64; L] = std::array::from_fn(|l| (phi.eval)(get(a, l), get(b, l)));
                     slots[d as usize] = v;
                 }
                 Instr::Pair(phi, a, d, e) => {
-                    let pairs = slots[a as usize].map(phi);
+                    let pairs = slots[a as usize].map(phi.eval);
                     slots[d as usize] = pairs.map(|p| p.0);
                     slots[e as usize] = pairs.map(|p| p.1);
                 }

@@ -141,6 +141,19 @@ pub enum LieError {
         /// The repeated name.
         name: String,
     },
+    /// A computation asked for as a compiled program was not compiled (it reads its values, or
+    /// runs on the Taylor path).
+    #[error("{what} is not compiled: it has no program to write out")]
+    NotCompiled {
+        /// The computation.
+        what: String,
+    },
+    /// A name that must be a Rust identifier is not one.
+    #[error("{name:?} is not a Rust identifier (ASCII letters, digits and _, not a keyword)")]
+    InvalidIdentifier {
+        /// The name given.
+        name: String,
+    },
     /// A matrix given as an orthogonal change of coordinates is not orthogonal.
     #[error("the change of coordinates is not orthogonal: max |QᵀQ − I| = {deviation:e}")]
     NotOrthogonal {

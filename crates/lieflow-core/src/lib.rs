@@ -83,6 +83,7 @@ mod derivatives;
 mod distribution;
 mod domain;
 mod error;
+mod f64_fn;
 mod family;
 mod jacobian;
 mod jet;

@@ -34,6 +34,7 @@ use std::ops::{
     Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
 };
 
+use crate::f64_fn::{self, Binary, Pair, Unary};
 use crate::taylor::TAYLOR_MAX_ORDER;
 use crate::word_hash::WordMap;
 
@@ -89,11 +90,11 @@ pub(crate) enum Primal {
     /// v_0 = a_0 ∘ b_0 for one of the four arithmetic operations.
     Arith(Arith, Traced, Traced),
     /// v_0 = φ(a_0).
-    Unary(fn(f64) -> f64, Traced),
+    Unary(&'static Unary, Traced),
     /// v_0 = φ(a_0, b_0).
-    Binary(fn(f64, f64) -> f64, Traced, Traced),
+    Binary(&'static Binary, Traced, Traced),
     /// v_0 = φ(a_0).0, where the next node is [`Primal::Partner`] (sin and cos from one call).
-    Pair(fn(f64) -> (f64, f64), Traced),
+    Pair(&'static Pair, Traced),
     /// v_0 = φ(a_0).1 of the [`Primal::Pair`] node just before.
     Partner,
 }
@@ -194,10 +195,10 @@ impl Tape {
             let v = match rule {
                 Primal::Var(i) => x[i],
                 Primal::Arith(o, a, b) => o.apply(value(a), value(b)),
-                Primal::Unary(phi, a) => phi(value(a)),
-                Primal::Binary(phi, a, b) => phi(value(a), value(b)),
+                Primal::Unary(phi, a) => (phi.eval)(value(a)),
+                Primal::Binary(phi, a, b) => (phi.eval)(value(a), value(b)),
                 Primal::Pair(phi, a) => {
-                    let (first, second) = phi(value(a));
+                    let (first, second) = (phi.eval)(value(a));
                     partner = second;
                     first
                 }
@@ -352,9 +353,9 @@ impl Tape {
                 };
                 RuleKey::Arith(o as u8, a, b)
             }
-            Primal::Unary(phi, a) => RuleKey::Unary(phi as usize, operand(a)),
-            Primal::Binary(phi, a, b) => RuleKey::Binary(phi as usize, operand(a), operand(b)),
-            Primal::Pair(phi, a) => RuleKey::Pair(phi as usize, operand(a)),
+            Primal::Unary(phi, a) => RuleKey::Unary(phi.id(), operand(a)),
+            Primal::Binary(phi, a, b) => RuleKey::Binary(phi.id(), operand(a), operand(b)),
+            Primal::Pair(phi, a) => RuleKey::Pair(phi.id(), operand(a)),
         };
         match self.distinct.entry(key) {
             Entry::Occupied(e) => {
@@ -422,19 +423,19 @@ impl Trace {
 
     /// φ(a_0) and its rule.
     #[inline]
-    fn apply(self, phi: fn(f64) -> f64) -> Valued {
+    fn apply(self, phi: &'static Unary) -> Valued {
         Valued {
             rule: Primal::Unary(phi, self.traced()),
-            val: phi(self.val),
+            val: (phi.eval)(self.val),
         }
     }
 
     /// φ(a_0, b_0) and its rule.
     #[inline]
-    fn apply2(self, phi: fn(f64, f64) -> f64, b: Self) -> Valued {
+    fn apply2(self, phi: &'static Binary, b: Self) -> Valued {
         Valued {
             rule: Primal::Binary(phi, self.traced(), b.traced()),
-            val: phi(self.val, b.val),
+            val: (phi.eval)(self.val, b.val),
         }
     }
 
@@ -536,7 +537,7 @@ impl Trace {
     }
 
     /// v = φ(u) with v' = s·u'·v (exp-like: q = v itself).
-    fn self_integral(self, phi: fn(f64) -> f64, s: f64) -> Self {
+    fn self_integral(self, phi: &'static Unary, s: f64) -> Self {
         let v = self.apply(phi);
         if self.is_const() {
             return Self::constant(v.val);
@@ -547,8 +548,8 @@ impl Trace {
 
     /// The pair (p, r) = φ(u) with p' = u'·r and r' = sign·u'·p: sin/cos (sign −1) or
     /// sinh/cosh (sign +1). The two nodes are adjacent.
-    fn pair(self, phi: fn(f64) -> (f64, f64), sign: f64) -> (Self, Self) {
-        let (p0, r0) = phi(self.val);
+    fn pair(self, phi: &'static Pair, sign: f64) -> (Self, Self) {
+        let (p0, r0) = (phi.eval)(self.val);
         if self.is_const() {
             return (Self::constant(p0), Self::constant(r0));
         }
@@ -571,7 +572,7 @@ impl Trace {
     /// v = tan u (sign +1, w = 1 + v²) or tanh u (sign −1, w = 1 − v²), with v' = u'·w; w is
     /// recorded right after v (tan: the node v·v with primal value 1 + v_0²; tanh: −(v·v)
     /// with primal value 1 − v_0², one node later).
-    fn tan_like(self, phi: fn(f64) -> f64, sign: f64) -> Self {
+    fn tan_like(self, phi: &'static Unary, sign: f64) -> Self {
         let v0 = self.apply(phi);
         if self.is_const() {
             return Self::constant(v0.val);
@@ -581,10 +582,10 @@ impl Trace {
         let q = TAPE.with_borrow_mut(|t| Self::next_node(t, offset));
         let v = Self::push(Op::Integral { u, q, s: 1.0 }, v0);
         if sign > 0.0 {
-            Self::push(Op::Mul(v.node, v.node), v.apply(|v| 1.0 + v * v));
+            Self::push(Op::Mul(v.node, v.node), v.apply(&f64_fn::ONE_PLUS_SQUARE));
         } else {
             let square = Self::push(Op::Mul(v.node, v.node), v.arith(Arith::Mul, v));
-            square.scaled(-1.0, v.apply(|v| 1.0 - v * v));
+            square.scaled(-1.0, v.apply(&f64_fn::ONE_MINUS_SQUARE));
         }
         v
     }
@@ -683,7 +684,7 @@ impl Trace {
                 {
                     return zero;
                 }
-                let r = Self::push(Op::Recip(b.node), b.apply(f64::recip));
+                let r = Self::push(Op::Recip(b.node), b.apply(&f64_fn::RECIP));
                 r.scaled(self.val, v)
             }
             (false, true) => self.quot_f(b.val),
@@ -696,7 +697,7 @@ impl Trace {
     fn rem_t(self, b: Self) -> Self {
         let q = (self.read() / b.read()).trunc();
         self.sub_t(b.mul_f(q))
-            .with_val(self.apply2(|a, b| a % b, b))
+            .with_val(self.apply2(&f64_fn::REM, b))
     }
 
     /// a + s.
@@ -781,12 +782,13 @@ impl Trace {
     /// a % s: only the primal value changes, to a_0 % s.
     #[inline]
     fn rem_f(self, s: f64) -> Self {
-        self.with_val(self.apply2(|a, s| a % s, Self::constant(s)))
+        self.with_val(self.apply2(&f64_fn::REM, Self::constant(s)))
     }
 
     /// 1 − u² (a node with the coefficients of −u² and the primal value 1 − u_0²).
     fn one_minus_square(self) -> Self {
-        self.mul_t(self).scaled(-1.0, self.apply(|u| 1.0 - u * u))
+        self.mul_t(self)
+            .scaled(-1.0, self.apply(&f64_fn::ONE_MINUS_SQUARE))
     }
 }
 
@@ -1032,7 +1034,7 @@ impl DualNum for Trace {
         if self.is_const() {
             Self::constant(self.val.recip())
         } else {
-            Self::push(Op::Recip(self.node), self.apply(f64::recip))
+            Self::push(Op::Recip(self.node), self.apply(&f64_fn::RECIP))
         }
     }
 
@@ -1067,7 +1069,7 @@ impl DualNum for Trace {
         if a.fract() == 0.0 && a.abs() <= f64::from(i32::MAX) {
             return self.powi(a as i32);
         }
-        let v0 = self.apply2(f64::powf, Self::constant(a));
+        let v0 = self.apply2(&f64_fn::POWF, Self::constant(a));
         if self.is_const() {
             Self::constant(v0.val)
         } else {
@@ -1077,7 +1079,7 @@ impl DualNum for Trace {
 
     /// √u: [`Op::Sqrt`].
     fn sqrt(&self) -> Self {
-        let v0 = self.apply(f64::sqrt);
+        let v0 = self.apply(&f64_fn::SQRT);
         if self.is_const() {
             Self::constant(v0.val)
         } else {
@@ -1087,7 +1089,7 @@ impl DualNum for Trace {
 
     /// ∛u: [`Op::PowF`] with a = 1/3 and v_0 = u_0.cbrt().
     fn cbrt(&self) -> Self {
-        let v0 = self.apply(f64::cbrt);
+        let v0 = self.apply(&f64_fn::CBRT);
         if self.is_const() {
             Self::constant(v0.val)
         } else {
@@ -1097,22 +1099,22 @@ impl DualNum for Trace {
 
     /// exp u: v' = u'·v.
     fn exp(&self) -> Self {
-        self.self_integral(f64::exp, 1.0)
+        self.self_integral(&f64_fn::EXP, 1.0)
     }
 
     /// 2ᵘ: v' = ln 2·u'·v.
     fn exp2(&self) -> Self {
-        self.self_integral(f64::exp2, LN_2)
+        self.self_integral(&f64_fn::EXP2, LN_2)
     }
 
     /// exp u − 1: the coefficients of exp u with v_0 = exp_m1 u_0.
     fn exp_m1(&self) -> Self {
-        self.exp().with_val(self.apply(f64::exp_m1))
+        self.exp().with_val(self.apply(&f64_fn::EXP_M1))
     }
 
     /// ln u: [`Op::Ln`].
     fn ln(&self) -> Self {
-        let v0 = self.apply(f64::ln);
+        let v0 = self.apply(&f64_fn::LN);
         if self.is_const() {
             Self::constant(v0.val)
         } else {
@@ -1122,25 +1124,25 @@ impl DualNum for Trace {
 
     /// log_b u = ln u / ln b, with v_0 = log_b u_0.
     fn log(&self, base: f64) -> Self {
-        let v0 = self.apply2(f64::log, Self::constant(base));
+        let v0 = self.apply2(&f64_fn::LOG, Self::constant(base));
         self.ln().quot_f(base.ln()).with_val(v0)
     }
 
     /// log₂ u = ln u / ln 2, with v_0 = log₂ u_0.
     fn log2(&self) -> Self {
-        self.ln().quot_f(LN_2).with_val(self.apply(f64::log2))
+        self.ln().quot_f(LN_2).with_val(self.apply(&f64_fn::LOG2))
     }
 
     /// log₁₀ u = ln u / ln 10, with v_0 = log₁₀ u_0.
     fn log10(&self) -> Self {
         self.ln()
             .quot_f(std::f64::consts::LN_10)
-            .with_val(self.apply(f64::log10))
+            .with_val(self.apply(&f64_fn::LOG10))
     }
 
     /// ln(1 + u): [`Op::Ln`] of 1 + u, with v_0 = ln_1p u_0.
     fn ln_1p(&self) -> Self {
-        self.add_f(1.0).ln().with_val(self.apply(f64::ln_1p))
+        self.add_f(1.0).ln().with_val(self.apply(&f64_fn::LN_1P))
     }
 
     /// sin u, from [`DualNum::sin_cos`].
@@ -1155,31 +1157,31 @@ impl DualNum for Trace {
 
     /// tan u: v' = u'·(1 + v²).
     fn tan(&self) -> Self {
-        self.tan_like(f64::tan, 1.0)
+        self.tan_like(&f64_fn::TAN, 1.0)
     }
 
     /// (sin u, cos u): s' = u' c, c' = −u' s.
     fn sin_cos(&self) -> (Self, Self) {
-        self.pair(f64::sin_cos, -1.0)
+        self.pair(&f64_fn::SIN_COS, -1.0)
     }
 
     /// asin u: v' = u'·(1 − u²)^(−1/2).
     fn asin(&self) -> Self {
-        self.through(self.apply(f64::asin), 1.0, |u| {
+        self.through(self.apply(&f64_fn::ASIN), 1.0, |u| {
             u.one_minus_square().powf(-0.5)
         })
     }
 
     /// acos u: v' = −u'·(1 − u²)^(−1/2).
     fn acos(&self) -> Self {
-        self.through(self.apply(f64::acos), -1.0, |u| {
+        self.through(self.apply(&f64_fn::ACOS), -1.0, |u| {
             u.one_minus_square().powf(-0.5)
         })
     }
 
     /// atan u: v' = u'/(1 + u²).
     fn atan(&self) -> Self {
-        self.through(self.apply(f64::atan), 1.0, |u| (u * u + 1.0).recip())
+        self.through(self.apply(&f64_fn::ATAN), 1.0, |u| (u * u + 1.0).recip())
     }
 
     /// atan2(y, x) with y = `self`, v_0 = atan2(y_0, x_0): locally v = atan(y/x) + const
@@ -1187,7 +1189,7 @@ impl DualNum for Trace {
     /// (v' = −r'/(1 + r²), r = x/y) otherwise, so that r stays bounded. The branch reads the
     /// values.
     fn atan2(&self, other: Self) -> Self {
-        let v0 = self.apply2(f64::atan2, other);
+        let v0 = self.apply2(&f64_fn::ATAN2, other);
         if self.is_const() && other.is_const() {
             return Self::constant(v0.val);
         }
@@ -1201,36 +1203,40 @@ impl DualNum for Trace {
 
     /// sinh u, from the pair s' = u' c, c' = u' s.
     fn sinh(&self) -> Self {
-        self.pair(|u| (u.sinh(), u.cosh()), 1.0).0
+        self.pair(&f64_fn::SINH_COSH, 1.0).0
     }
 
     /// cosh u, from the pair s' = u' c, c' = u' s.
     fn cosh(&self) -> Self {
-        self.pair(|u| (u.sinh(), u.cosh()), 1.0).1
+        self.pair(&f64_fn::SINH_COSH, 1.0).1
     }
 
     /// tanh u: v' = u'·(1 − v²).
     fn tanh(&self) -> Self {
-        self.tan_like(f64::tanh, -1.0)
+        self.tan_like(&f64_fn::TANH, -1.0)
     }
 
     /// asinh u: v' = u'·(u² + 1)^(−1/2).
     fn asinh(&self) -> Self {
-        self.through(self.apply(f64::asinh), 1.0, |u| {
-            (u * u).with_val(u.apply(|u| u * u + 1.0)).powf(-0.5)
+        self.through(self.apply(&f64_fn::ASINH), 1.0, |u| {
+            (u * u)
+                .with_val(u.apply(&f64_fn::SQUARE_PLUS_ONE))
+                .powf(-0.5)
         })
     }
 
     /// acosh u: v' = u'·(u² − 1)^(−1/2).
     fn acosh(&self) -> Self {
-        self.through(self.apply(f64::acosh), 1.0, |u| {
-            (u * u).with_val(u.apply(|u| u * u - 1.0)).powf(-0.5)
+        self.through(self.apply(&f64_fn::ACOSH), 1.0, |u| {
+            (u * u)
+                .with_val(u.apply(&f64_fn::SQUARE_MINUS_ONE))
+                .powf(-0.5)
         })
     }
 
     /// atanh u: v' = u'/(1 − u²).
     fn atanh(&self) -> Self {
-        self.through(self.apply(f64::atanh), 1.0, |u| {
+        self.through(self.apply(&f64_fn::ATANH), 1.0, |u| {
             u.one_minus_square().recip()
         })
     }
