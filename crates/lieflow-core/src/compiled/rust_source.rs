@@ -1,6 +1,6 @@
 //! A [`Program`] written out as the source of a Rust function, the same operations in the same
 //! order: compiled by rustc, it computes at one point the bits the program computes there, with
-//! its values in registers instead of slots and no dispatch per instruction.
+//! its values in registers and no dispatch per instruction.
 
 use std::fmt::Write as _;
 
@@ -12,73 +12,51 @@ impl Program {
     /// the lines of `doc` as its doc comment: the program's results at the point `x` into
     /// `out`, and whether the point was computed (the program's inputs, checks and results
     /// are finite there; where not, `out` holds what the operations gave, and the point is to
-    /// be computed the ordinary way). Each value is a `let`, named by its instruction.
+    /// be computed the ordinary way).
+    ///
+    /// The values live in an array of the program's slots, `s`, each instruction a statement
+    /// on it: one `let` per value would nest a lexical scope per value in the debug
+    /// information, and LLVM overflowed its stack on a function of 7 000 of them. Indexed by
+    /// constants only, the array is taken apart into registers by the optimizer.
     pub(crate) fn rust_source(&self, name: &str, doc: &[String]) -> String {
-        let values = Values::of(self);
-        let mut body = Vec::new();
-        let mut checked = false;
-        let mut next = 0;
-        let mut current = vec![String::new(); self.slots];
-        let read = |current: &[String], s: Slot| current[s as usize].clone();
-        let operand = |current: &[String], v: Operand| match v {
-            Operand::Slot(s) => read(current, s),
+        let slot = |s: Slot| format!("s[{s}]");
+        let operand = |v: Operand| match v {
+            Operand::Slot(s) => slot(s),
             Operand::Const(c) => literal(c),
         };
-        let mut define = |current: &mut Vec<String>, s: Slot| {
-            let name = values.name(next);
-            next += 1;
-            current[s as usize].clone_from(&name);
-            name
-        };
+        let mut checked = false;
+        let mut body = Vec::new();
         for instr in &self.instrs {
-            match *instr {
-                Instr::Load(i, d) => {
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = x[{i}];"));
-                }
+            body.push(match *instr {
+                Instr::Load(i, d) => format!("{} = x[{i}];", slot(d)),
                 Instr::Arith(o, a, b, d) => {
-                    let (a, b) = (read(&current, a), read(&current, b));
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = {a} {} {b};", symbol(o)));
+                    format!("{} = {} {} {};", slot(d), slot(a), symbol(o), slot(b))
                 }
                 Instr::ArithConst(o, a, c, d) => {
-                    let a = read(&current, a);
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = {a} {} {};", symbol(o), literal(c)));
+                    format!("{} = {} {} {};", slot(d), slot(a), symbol(o), literal(c))
                 }
                 Instr::ConstArith(o, c, b, d) => {
-                    let b = read(&current, b);
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = {} {} {b};", literal(c), symbol(o)));
+                    format!("{} = {} {} {};", slot(d), literal(c), symbol(o), slot(b))
                 }
-                Instr::Unary(phi, a, d) => {
-                    let a = read(&current, a);
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = {};", phi.code(&[&a])));
-                }
+                Instr::Unary(phi, a, d) => format!("{} = {};", slot(d), phi.code(&[&slot(a)])),
                 Instr::Binary(phi, a, b, d) => {
-                    let (a, b) = (operand(&current, a), operand(&current, b));
-                    let v = define(&mut current, d);
-                    body.push(format!("let {v} = {};", phi.code(&[&a, &b])));
+                    format!("{} = {};", slot(d), phi.code(&[&operand(a), &operand(b)]))
                 }
                 Instr::Pair(phi, a, d, e) => {
-                    let a = read(&current, a);
-                    let first = define(&mut current, d);
-                    let second = define(&mut current, e);
-                    body.push(format!("let ({first}, {second}) = {};", phi.code(&[&a])));
+                    format!("({}, {}) = {};", slot(d), slot(e), phi.code(&[&slot(a)]))
                 }
                 Instr::Check(check, s) => {
-                    let v = read(&current, s);
                     checked = true;
-                    body.push(match check {
+                    let v = slot(s);
+                    match check {
                         Check::Finite => format!("ok &= {v}.is_finite();"),
                         Check::FiniteNonzero => format!("ok &= {v}.is_finite() && {v} != 0.0;"),
-                    });
+                    }
                 }
-            }
+            });
         }
         for (i, &r) in self.results.iter().enumerate() {
-            body.push(format!("out[{i}] = {};", operand(&current, r)));
+            body.push(format!("out[{i}] = {};", operand(r)));
         }
         let mut src = String::new();
         for line in doc {
@@ -91,8 +69,11 @@ impl Program {
             src,
             "pub fn {name}(x: &[f64; {n}], out: &mut [f64; {width}]) -> bool {{"
         );
-        if !values.loads {
+        if self.instrs.iter().all(|i| !matches!(i, Instr::Load(..))) {
             let _ = writeln!(src, "    let _ = x;");
+        }
+        if self.slots > 0 {
+            let _ = writeln!(src, "    let mut s = [0.0_f64; {}];", self.slots);
         }
         if checked {
             let _ = writeln!(src, "    let mut ok = true;");
@@ -108,64 +89,6 @@ impl Program {
         }
         src.push_str("}\n");
         src
-    }
-}
-
-/// The values a program defines, in order (a pair defines two), and which of them are read.
-struct Values {
-    read: Vec<bool>,
-    loads: bool,
-}
-
-impl Values {
-    fn of(program: &Program) -> Self {
-        let mut read = Vec::new();
-        let mut current = vec![usize::MAX; program.slots];
-        for instr in &program.instrs {
-            let (reads, writes) = access(instr);
-            for s in reads.into_iter().flatten() {
-                read[current[s as usize]] = true;
-            }
-            for s in writes.into_iter().flatten() {
-                current[s as usize] = read.len();
-                read.push(false);
-            }
-        }
-        for &r in &program.results {
-            if let Operand::Slot(s) = r {
-                read[current[s as usize]] = true;
-            }
-        }
-        let loads = program.instrs.iter().any(|i| matches!(i, Instr::Load(..)));
-        Self { read, loads }
-    }
-
-    /// The variable of value `i`: `v{i}`, or `_v{i}` if nothing reads it (the unread half of
-    /// a pair).
-    fn name(&self, i: usize) -> String {
-        if self.read[i] {
-            format!("v{i}")
-        } else {
-            format!("_v{i}")
-        }
-    }
-}
-
-/// The slots an instruction reads, and those it writes (in the order of its values).
-fn access(instr: &Instr) -> ([Option<Slot>; 2], [Option<Slot>; 2]) {
-    let slot = |v: Operand| match v {
-        Operand::Slot(s) => Some(s),
-        Operand::Const(_) => None,
-    };
-    match *instr {
-        Instr::Load(_, d) => ([None, None], [Some(d), None]),
-        Instr::Arith(_, a, b, d) => ([Some(a), Some(b)], [Some(d), None]),
-        Instr::ArithConst(_, a, _, d) | Instr::ConstArith(_, _, a, d) | Instr::Unary(_, a, d) => {
-            ([Some(a), None], [Some(d), None])
-        }
-        Instr::Binary(_, a, b, d) => ([slot(a), slot(b)], [Some(d), None]),
-        Instr::Pair(_, a, d, e) => ([Some(a), None], [Some(d), Some(e)]),
-        Instr::Check(_, s) => ([Some(s), None], [None, None]),
     }
 }
 
@@ -207,12 +130,13 @@ mod tests {
 #[allow(clippy::all, clippy::pedantic)]
 #[inline]
 pub fn f(x: &[f64; 2], out: &mut [f64; 1]) -> bool {
+    let mut s = [0.0_f64; 2];
     let mut ok = true;
-    let v0 = x[0];
-    ok &= v0.is_finite();
-    let v1 = x[1];
-    ok &= v1.is_finite() && v1 != 0.0;
-    out[0] = v0;
+    s[0] = x[0];
+    ok &= s[0].is_finite();
+    s[1] = x[1];
+    ok &= s[1].is_finite() && s[1] != 0.0;
+    out[0] = s[0];
     ok && out.iter().all(|v| v.is_finite())
 }
 ";
