@@ -10,7 +10,7 @@ use lieflow_core::LieError;
 pub enum BenchError {
     /// A flag that the program does not know.
     #[error(
-        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--paths taylor,nested] [--models kin,dyn] [--expected FILE])"
+        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--paths taylor,nested,generated] [--models kin,dyn] [--expected FILE])"
     )]
     UnknownArgument {
         /// The argument as given.
@@ -37,8 +37,8 @@ pub enum BenchError {
         /// The name as given.
         name: String,
     },
-    /// An engine path that is not `taylor` or `nested`.
-    #[error("unknown engine path `{name}` (known: taylor, nested)")]
+    /// An engine path that is not `taylor`, `nested` or `generated`.
+    #[error("unknown engine path `{name}` (known: taylor, nested, generated)")]
     UnknownPath {
         /// The name as given.
         name: String,
@@ -117,6 +117,37 @@ pub enum BenchError {
         found: usize,
         /// The rank expected.
         expected: usize,
+    },
+    /// A generated function compiled into the bench is not the source of its table now: the
+    /// build's generated code is stale, or the table has none.
+    #[error("{name}: the generated function compiled into the bench is {problem}")]
+    Generated {
+        /// The function's name.
+        name: String,
+        /// What is wrong.
+        problem: &'static str,
+    },
+    /// A generated function's batch differs from the nested path's in a bit.
+    #[error("{key}: point {point}, value {quantity} is {found:e}, the nested path's {expected:e}")]
+    NotBitIdentical {
+        /// The record's label.
+        key: String,
+        /// The point index.
+        point: usize,
+        /// The value's index within the point.
+        quantity: usize,
+        /// The generated function's value.
+        found: f64,
+        /// The nested path's value.
+        expected: f64,
+    },
+    /// rustc could not be run on a generated source, or failed on it.
+    #[error("rustc on the generated {name}: {detail}")]
+    Rustc {
+        /// The function's name.
+        name: String,
+        /// What went wrong.
+        detail: String,
     },
     /// The model file of the model-file measurement does not compile.
     #[error(transparent)]

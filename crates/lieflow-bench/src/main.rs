@@ -4,17 +4,23 @@
 //!
 //! ```text
 //! cargo run --release -p lieflow-bench -- --out DIR [--workloads W1,W3] [--threads N]
-//!                                          [--paths taylor,nested]
+//!                                          [--paths taylor,nested,generated]
 //!                                          [--models kin,dyn] [--expected FILE]
 //! ```
 //!
 //! Every workload runs on both engine paths (`taylor`, `nested`) where both apply, on one
-//! thread, and W1 and W5 also on `N` threads (default 2). Any result that differs from the
-//! reference values beyond 1e-9 (normwise relative, §9), or from the other engine path, stops
-//! the program with a nonzero exit status before anything is written.
+//! thread, and W1 and W5 also on `N` threads (default 2). The tables of
+//! [`GeneratedTable::all`](generated_tables::GeneratedTable::all) also run on the generated
+//! path: written out as Rust by `CompiledBatch::rust_source` when the bench is built, and
+//! compiled into it ([`generated`]). Any result that differs from the reference values beyond
+//! 1e-9 (normwise relative, §9), or from the other engine path, or a generated result that
+//! differs from the nested path's in a bit, stops the program with a nonzero exit status
+//! before anything is written.
 
 mod calibration;
 mod error;
+mod generated;
+mod generated_tables;
 mod models;
 mod points;
 mod reference;
@@ -44,6 +50,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
     let mut threads = 2;
     let mut expected = PathBuf::from(DEFAULT_EXPECTED);
     let mut paths = vec![Path::Taylor, Path::Nested];
+    let mut generated = true;
     let mut models = RobotModel::ALL.to_vec();
     while let Some(arg) = args.next() {
         let mut value = |flag: &'static str| args.next().ok_or(BenchError::MissingValue { flag });
@@ -72,11 +79,13 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
                     .collect::<Result<_>>()?;
             }
             "--paths" => {
-                paths = value("--paths")?
+                let chosen: Vec<Option<Path>> = value("--paths")?
                     .split(',')
                     .filter(|s| !s.is_empty())
                     .map(runner::parse_path)
                     .collect::<Result<_>>()?;
+                generated = chosen.contains(&None);
+                paths = chosen.into_iter().flatten().collect();
             }
             _ => return Err(BenchError::UnknownArgument { arg }),
         }
@@ -87,6 +96,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
         threads,
         expected,
         paths,
+        generated,
         models,
     })
 }

@@ -10,13 +10,14 @@ use rayon::{ThreadPool, ThreadPoolBuilder};
 
 use crate::calibration;
 use crate::error::{BenchError, Result};
+use crate::generated::GeneratedTable;
 use crate::models::{Family, KIN_LOOK_MODEL_FILE, Robot, RobotModel, RobotOutput};
 use crate::points::PointSet;
 use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
 use crate::report::{Array, Record, Summary, write_arrays, write_summary};
 use crate::timing::{batch, time_call, time_interleaved};
 use crate::workloads::{
-    self, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
+    self, Finish, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
     robot_key,
 };
 
@@ -91,6 +92,8 @@ pub struct Options {
     pub expected: PathBuf,
     /// The engine paths to run (the arrays come from the first).
     pub paths: Vec<Path>,
+    /// Whether to run the generated path too, where a workload has generated tables.
+    pub generated: bool,
     /// The robot models to run (W1–W4).
     pub models: Vec<RobotModel>,
 }
@@ -105,11 +108,12 @@ pub fn parse_model(name: &str) -> Result<RobotModel> {
         })
 }
 
-/// `taylor` or `nested`.
-pub fn parse_path(name: &str) -> Result<Path> {
+/// `taylor` or `nested`, or `generated` (`None`: the generated path).
+pub fn parse_path(name: &str) -> Result<Option<Path>> {
     match name.trim().to_ascii_lowercase().as_str() {
-        "taylor" => Ok(Path::Taylor),
-        "nested" => Ok(Path::Nested),
+        "taylor" => Ok(Some(Path::Taylor)),
+        "nested" => Ok(Some(Path::Nested)),
+        "generated" => Ok(None),
         _ => Err(BenchError::UnknownPath {
             name: name.to_string(),
         }),
@@ -124,7 +128,8 @@ struct Job {
     output: Option<RobotOutput>,
     k: Option<usize>,
     n: Option<usize>,
-    path: Path,
+    /// The record's path: an engine path's key, or `generated`.
+    path: &'static str,
     width: usize,
     setup_s: f64,
     parallel: bool,
@@ -138,7 +143,7 @@ impl Job {
             output: None,
             k: None,
             n: None,
-            path,
+            path: path_key(path),
             width,
             setup_s,
             parallel: false,
@@ -159,7 +164,7 @@ impl Job {
         if let Some(k) = self.k {
             label += &format!(" k={k}");
         }
-        label + &format!(" [{}]", path_key(self.path))
+        label + &format!(" [{}]", self.path)
     }
 }
 
@@ -170,6 +175,7 @@ struct Bench {
     arrays: Vec<Array>,
     notes: Vec<String>,
     paths: Vec<Path>,
+    generated: bool,
     models: Vec<RobotModel>,
 }
 
@@ -249,7 +255,7 @@ impl Bench {
             output: job.output.map(RobotOutput::key),
             k: job.k,
             n: job.n,
-            path: path_key(job.path),
+            path: job.path,
             threads: 1,
             setup_s: job.setup_s,
             batch_s,
@@ -298,6 +304,53 @@ impl Bench {
         Ok(out)
     }
 
+    /// The generated path's record of `table`, for the workload of `job` (a job of the nested
+    /// path, whose setup is the model's): its batch is timed like the others, and must equal
+    /// the nested path's batch (`nested`, in the workload's layout) bit for bit at every
+    /// point. `finish` and `width` are those of [`workloads::generated`]. Nothing if the
+    /// generated path is off or the table is not generated.
+    fn measure_generated(
+        &mut self,
+        table: GeneratedTable,
+        job: Job,
+        nested: Prepared<'_>,
+        points: &PointSet,
+        (width, finish): (usize, Option<Finish>),
+    ) -> Result<()> {
+        if !self.generated || !GeneratedTable::all().contains(&table) {
+            return Ok(());
+        }
+        let expected = batch(&nested.work, points, job.width, None)?;
+        let shape = (width, job.width);
+        let generated = workloads::generated(table, points.n, shape, nested, finish)?;
+        let job = Job {
+            path: "generated",
+            setup_s: job.setup_s + generated.setup_s,
+            ..job
+        };
+        let out = self.measure(job, &generated, points)?;
+        let differs = out
+            .iter()
+            .zip(&expected)
+            .position(|(a, b)| a.to_bits() != b.to_bits());
+        if let Some(i) = differs {
+            return Err(BenchError::NotBitIdentical {
+                key: job.label(),
+                point: i / job.width,
+                quantity: i % job.width,
+                found: out[i],
+                expected: expected[i],
+            });
+        }
+        self.notes.push(format!(
+            "{}: equal to the nested path bit for bit at all {} points; setup is the model, preparing the table and writing its source, and rustc -C opt-level=3 on the source ({:.3} s in all; the nested table the refused points go to is the same preparation, not counted twice)",
+            job.label(),
+            points.len(),
+            job.setup_s
+        ));
+        Ok(())
+    }
+
     fn note_accuracy(&mut self, label: &str, against: &str, err: f64) {
         self.notes.push(format!(
             "{label}: max normwise relative error against {against}: {err:.2e}"
@@ -317,7 +370,7 @@ impl Bench {
         let per_point = range.len();
         let head = columns(&out[..REFERENCE_POINTS * job.width], job.width, range);
         let err = check_groups(
-            &format!("{key} [{}]", path_key(job.path)),
+            &format!("{key} [{}]", job.path),
             "the reference values",
             &head,
             reference,
@@ -371,6 +424,14 @@ impl Bench {
             if let [taylor, nested] = &outs[..] {
                 self.check_paths(&key, taylor, nested, 2 * W1_ORDER, 2)?;
             }
+            let job = Job {
+                model: Some(model),
+                parallel: true,
+                ..Job::new(Workload::W1, Path::Nested, 2 * W1_ORDER, setup_s)
+            };
+            let nested = workloads::w1(&robot, Path::Nested, points.point(0))?;
+            let table = (2 * W1_ORDER, None);
+            self.measure_generated(GeneratedTable::W1(model), job, nested, points, table)?;
             if model == RobotModel::Kin && self.paths.contains(&Path::Taylor) {
                 self.w1_model_file(points, &key, &reference)?;
             }
@@ -519,6 +580,13 @@ impl Bench {
             if let [taylor, nested] = &outs[..] {
                 self.check_paths(&key, taylor, nested, width, 6)?;
             }
+            let job = Job {
+                model: Some(model),
+                ..Job::new(Workload::W2, Path::Nested, width, setup_s)
+            };
+            let nested = workloads::w2(&robot, Path::Nested, points.point(0))?;
+            let table = (width, None);
+            self.measure_generated(GeneratedTable::W2(model), job, nested, points, table)?;
             self.push_array(
                 key,
                 vec![points.len(), workloads::W2_ORDER, 2, 6],
@@ -598,6 +666,18 @@ impl Bench {
                     self.note_accuracy(&label, "its constant value (all points)", err);
                     outs.push(out);
                 }
+                let job = Job {
+                    model: Some(model),
+                    output: Some(output),
+                    ..Job::new(Workload::W3, Path::Nested, 5, setup_s)
+                };
+                let nested = workloads::w3(&robot, Path::Nested, points.point(0))?;
+                let table = GeneratedTable::W3(model, output);
+                let finish = (
+                    4,
+                    Some(workloads::decoupling_into as fn(&[f64], &mut [f64])),
+                );
+                self.measure_generated(table, job, nested, points, finish)?;
                 let taylor_a = columns(&outs[0], 5, 0..4);
                 if let [taylor, nested] = &outs[..] {
                     let nested_a = columns(nested, 5, 0..4);
@@ -696,6 +776,15 @@ impl Bench {
                 if let [taylor, nested] = &outs[..] {
                     self.check_paths(&key, taylor, nested, 1, 1)?;
                 }
+                let job = Job {
+                    k: Some(k),
+                    n: Some(n),
+                    parallel: true,
+                    ..Job::new(Workload::W5, Path::Nested, 1, setup_s)
+                };
+                let nested = workloads::w5(&family, k, Path::Nested, points.point(0))?;
+                let table = GeneratedTable::W5 { n, k };
+                self.measure_generated(table, job, nested, &points, (1, None))?;
                 self.push_array(key, vec![points.len()], outs.swap_remove(0));
             }
         }
@@ -730,6 +819,7 @@ pub fn run(options: Options) -> Result<()> {
         arrays: Vec::new(),
         notes: Vec::new(),
         paths: options.paths.clone(),
+        generated: options.generated,
         models: options.models.clone(),
     };
     let robot_points = PointSet::robot(ROBOT_POINTS);

@@ -13,6 +13,7 @@ use nalgebra::SMatrix;
 use std::cell::RefCell;
 use std::ops::RangeInclusive;
 
+use crate::generated::{self, GeneratedTable};
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
 use crate::runner::timed;
 
@@ -123,6 +124,68 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
     })
 }
 
+/// How a workload turns a generated table's values at a point into its own (W3 adds det A).
+pub type Finish = fn(&[f64], &mut [f64]);
+
+/// The most values per point a generated table can have whose values a workload finishes
+/// (W3's four, to which it adds det A).
+const FINISHED_WIDTH: usize = 8;
+
+/// The generated path of `table` ([`generated::prepare`]), its function run at each point of a
+/// call into the workload's `out_width` values per point; a point the function refuses, and
+/// the single-point call, go to `nested`, the nested path's preparation of the same table in
+/// the workload's layout, whose bits the function has. `finish` turns the table's `width`
+/// values at a point into the workload's (W3 adds det A); without it they are the workload's.
+pub fn generated<'a>(
+    table: GeneratedTable,
+    n: usize,
+    (width, out_width): (usize, usize),
+    nested: Prepared<'a>,
+    finish: Option<Finish>,
+) -> crate::error::Result<Prepared<'a>> {
+    let (setup_s, function) = generated::prepare(table)?;
+    let Prepared {
+        work: fallback,
+        single,
+        ..
+    } = nested;
+    let shape = move |found| lieflow_core::LieError::DimensionMismatch {
+        what: "generated function's output",
+        expected: width,
+        found,
+    };
+    if finish.is_some() && width > FINISHED_WIDTH {
+        return Err(shape(width).into());
+    }
+    let work = move |xs: &[f64], out: &mut [f64]| {
+        let mut table = [0.0; FINISHED_WIDTH];
+        for (x, o) in xs.chunks_exact(n).zip(out.chunks_exact_mut(out_width)) {
+            let computed = match finish {
+                None => function(x, o),
+                Some(finish) => {
+                    let values = &mut table[..width];
+                    let computed = function(x, values);
+                    if computed == Some(true) {
+                        finish(values, o);
+                    }
+                    computed
+                }
+            };
+            match computed {
+                Some(true) => {}
+                Some(false) => fallback(x, o)?,
+                None => return Err(shape(o.len())),
+            }
+        }
+        Ok(())
+    };
+    Ok(Prepared {
+        setup_s,
+        work: Box::new(work),
+        single,
+    })
+}
+
 /// The lowercase name of an engine path, as in the records.
 pub fn path_key(path: Path) -> &'static str {
     match path {
@@ -185,7 +248,7 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
 
 /// The decoupling matrix A\[i\]\[j\] = L_gj L_f h_i (row-major, 4 values of `a`) and det A
 /// into `out` (5 values).
-fn decoupling_into(a: &[f64], out: &mut [f64]) {
+pub fn decoupling_into(a: &[f64], out: &mut [f64]) {
     out[..4].copy_from_slice(a);
     out[4] = a[0] * a[3] - a[1] * a[2];
 }

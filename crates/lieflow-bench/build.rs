@@ -1,0 +1,63 @@
+//! Writes the tables of the generated path (`src/generated_tables.rs`) out as Rust with
+//! `CompiledBatch::rust_source`, into `OUT_DIR`: one file per function, and `generated.rs`,
+//! which includes them, with the functions on slices and their sources by name.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[path = "src/generated_tables.rs"]
+mod generated_tables;
+// The build uses the models' constructors and the point sets' first points only.
+#[allow(dead_code)]
+#[path = "src/models.rs"]
+mod models;
+#[allow(dead_code)]
+#[path = "src/points.rs"]
+mod points;
+
+use generated_tables::GeneratedTable;
+
+fn main() {
+    for file in [
+        "build.rs",
+        "src/generated_tables.rs",
+        "src/models.rs",
+        "src/points.rs",
+    ] {
+        println!("cargo::rerun-if-changed={file}");
+    }
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_else(|| panic!("OUT_DIR")));
+    let mut all = String::new();
+    let mut functions = String::new();
+    let mut sources = String::new();
+    for table in GeneratedTable::all() {
+        let name = table.name();
+        let source = table
+            .source()
+            .unwrap_or_else(|e| panic!("the source of {name}: {e}"));
+        let file = out.join(format!("{name}.rs"));
+        std::fs::write(&file, source).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let _ = writeln!(all, "include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));");
+        let _ = writeln!(
+            functions,
+            "    (\"{name}\", |x, out| Some({name}(x.try_into().ok()?, out.try_into().ok()?))),"
+        );
+        let _ = writeln!(
+            sources,
+            "    (\"{name}\", include_str!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"))),"
+        );
+    }
+    let generated = format!(
+        "{all}
+/// The generated functions by name, on slices: `None` if `x` or `out` has the wrong length.
+pub static FUNCTIONS: &[(&str, SliceFn)] = &[
+{functions}];
+
+/// The generated functions' sources by name, as compiled into this binary.
+pub static SOURCES: &[(&str, &str)] = &[
+{sources}];
+"
+    );
+    let file = out.join("generated.rs");
+    std::fs::write(&file, generated).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+}
