@@ -27,14 +27,13 @@ pub enum GeneratedTable {
 }
 
 impl GeneratedTable {
-    /// Every table of the generated path. The dynamics' L_f^1..8 h (18 773 instructions) is
-    /// left out: rustc takes minutes to optimize a function of that length.
+    /// Every table of the generated path: those of W1, W2, W3 and W5 (W1_k's are W1's orders
+    /// one by one, and W4's columns are a `CompiledWords`, which has no source).
     pub fn all() -> Vec<Self> {
-        let mut all = vec![
-            Self::W1(RobotModel::Kin),
-            Self::W2(RobotModel::Kin),
-            Self::W2(RobotModel::Dyn),
-        ];
+        let mut all = Vec::new();
+        for model in RobotModel::ALL {
+            all.extend([Self::W1(model), Self::W2(model)]);
+        }
         for model in RobotModel::ALL {
             for output in RobotOutput::ALL {
                 all.push(Self::W3(model, output));
