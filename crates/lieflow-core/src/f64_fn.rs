@@ -1,12 +1,12 @@
 //! The `f64` functions a recording applies ([`Trace`](crate::trace::Trace)'s primal values),
-//! each with the Rust code that applies it, so that a compiled program can be run
-//! ([`Program::run`](crate::compiled)) and written out as Rust source
+//! each with the Rust code that applies it, so that a compiled program both runs them and
+//! writes them out as Rust source
 //! ([`CompiledBatch::rust_source`](crate::CompiledBatch::rust_source)) with the same bits.
 
 /// An `f64` function as a recording applies it: `eval`, and `rust`, a Rust expression that
 /// computes exactly `eval`, with `{0}` (and `{1}`) for its arguments, which are variables or
-/// literals. Two values are the same computation only if they apply the same `F64Fn` (by
-/// address) to the same operands.
+/// literals (arguments of [`F64Fn::code`]). Two values are the same computation only if they
+/// apply the same `F64Fn` (by [`F64Fn::id`]) to the same operands.
 #[derive(Debug)]
 pub(crate) struct F64Fn<F> {
     pub(crate) eval: F,
