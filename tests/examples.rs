@@ -64,3 +64,8 @@ fn flexible_joint_output() {
 fn model_file_output() {
     insta::assert_snapshot!(run_example("model_file"));
 }
+
+#[test]
+fn generated_code_output() {
+    insta::assert_snapshot!(run_example("generated_code"));
+}
