@@ -306,20 +306,21 @@ impl Bench {
 
     /// The generated path's record of `table`, for the workload of `job` (a job of the nested
     /// path, whose setup is the model's): its batch is timed like the others, and must equal
-    /// the nested path's batch (`nested`, in the workload's layout) bit for bit at every
-    /// point. `finish` and `width` are those of [`workloads::generated`]. Nothing if the
+    /// the nested path's batch (of the table `nested` prepares, in the workload's layout) bit
+    /// for bit at every point. `finish` and `width` are those of [`workloads::generated`]. Nothing if the
     /// generated path is off or the table is not generated.
-    fn measure_generated(
+    fn measure_generated<'a>(
         &mut self,
         table: GeneratedTable,
         job: Job,
-        nested: Prepared<'_>,
+        nested: impl FnOnce() -> lieflow_core::Result<Prepared<'a>>,
         points: &PointSet,
         (width, finish): (usize, Option<Finish>),
     ) -> Result<()> {
         if !self.generated || !GeneratedTable::all().contains(&table) {
             return Ok(());
         }
+        let nested = nested()?;
         let expected = batch(&nested.work, points, job.width, None)?;
         let shape = (width, job.width);
         let generated = workloads::generated(table, points.n, shape, nested, finish)?;
@@ -429,7 +430,7 @@ impl Bench {
                 parallel: true,
                 ..Job::new(Workload::W1, Path::Nested, 2 * W1_ORDER, setup_s)
             };
-            let nested = workloads::w1(&robot, Path::Nested, points.point(0))?;
+            let nested = || workloads::w1(&robot, Path::Nested, points.point(0));
             let table = (2 * W1_ORDER, None);
             self.measure_generated(GeneratedTable::W1(model), job, nested, points, table)?;
             if model == RobotModel::Kin && self.paths.contains(&Path::Taylor) {
@@ -584,7 +585,7 @@ impl Bench {
                 model: Some(model),
                 ..Job::new(Workload::W2, Path::Nested, width, setup_s)
             };
-            let nested = workloads::w2(&robot, Path::Nested, points.point(0))?;
+            let nested = || workloads::w2(&robot, Path::Nested, points.point(0));
             let table = (width, None);
             self.measure_generated(GeneratedTable::W2(model), job, nested, points, table)?;
             self.push_array(
@@ -671,7 +672,7 @@ impl Bench {
                     output: Some(output),
                     ..Job::new(Workload::W3, Path::Nested, 5, setup_s)
                 };
-                let nested = workloads::w3(&robot, Path::Nested, points.point(0))?;
+                let nested = || workloads::w3(&robot, Path::Nested, points.point(0));
                 let table = GeneratedTable::W3(model, output);
                 let finish = (
                     4,
@@ -782,7 +783,7 @@ impl Bench {
                     parallel: true,
                     ..Job::new(Workload::W5, Path::Nested, 1, setup_s)
                 };
-                let nested = workloads::w5(&family, k, Path::Nested, points.point(0))?;
+                let nested = || workloads::w5(&family, k, Path::Nested, points.point(0));
                 let table = GeneratedTable::W5 { n, k };
                 self.measure_generated(table, job, nested, &points, (1, None))?;
                 self.push_array(key, vec![points.len()], outs.swap_remove(0));

@@ -155,7 +155,12 @@ pub fn generated<'a>(
         found,
     };
     if finish.is_some() && width > FINISHED_WIDTH {
-        return Err(shape(width).into());
+        return Err(lieflow_core::LieError::DimensionMismatch {
+            what: "generated table a workload finishes",
+            expected: FINISHED_WIDTH,
+            found: width,
+        }
+        .into());
     }
     let work = move |xs: &[f64], out: &mut [f64]| {
         let mut table = [0.0; FINISHED_WIDTH];
