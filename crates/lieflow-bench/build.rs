@@ -1,6 +1,6 @@
 //! Writes the tables of the generated path (`src/generated_tables.rs`) out as Rust with
 //! `CompiledBatch::rust_source`, into `OUT_DIR`: one file per function, and `generated.rs`,
-//! which includes them, with the functions on slices and their sources by name.
+//! which includes them, with their batches and their sources by name.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -40,7 +40,7 @@ fn main() {
         let _ = writeln!(all, "include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));");
         let _ = writeln!(
             functions,
-            "    (\"{name}\", |x, out| Some({name}(x.try_into().ok()?, out.try_into().ok()?))),"
+            "    (\"{name}\", |xs, out, around| each_point({name}, xs, out, around)),"
         );
         let _ = writeln!(
             sources,
@@ -49,8 +49,8 @@ fn main() {
     }
     let generated = format!(
         "{all}
-/// The generated functions by name, on slices: `None` if `x` or `out` has the wrong length.
-pub static FUNCTIONS: &[(&str, SliceFn)] = &[
+/// The generated functions by name, each inlined into its batch.
+pub static FUNCTIONS: &[(&str, BatchFn)] = &[
 {functions}];
 
 /// The generated functions' sources by name, as compiled into this binary.

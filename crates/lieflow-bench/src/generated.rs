@@ -14,21 +14,85 @@ use std::process::Command;
 use crate::error::{BenchError, Result};
 pub use crate::generated_tables::GeneratedTable;
 use crate::runner::timed;
+use crate::workloads::PointFn;
 
-/// A generated function on slices: the table at the point `x` into `out`, `Some(false)` where
-/// the point is to be computed by lieflow, `None` if `x` or `out` has the wrong length.
-pub type SliceFn = fn(&[f64], &mut [f64]) -> Option<bool>;
+/// How a workload turns a generated table's values at a point into its own (W3 adds det A).
+pub type Finish = fn(&[f64], &mut [f64]);
+
+/// What a generated batch does besides running its function: the workload's values per point
+/// (`out_width`), the step that turns the table's values into them (`finish`; without it the
+/// table's values are the workload's), and the computation of a point the function refuses
+/// (`fallback`, the nested path's, whose bits the function has).
+pub struct Around<'r> {
+    pub out_width: usize,
+    pub finish: Option<Finish>,
+    pub fallback: &'r PointFn<'r>,
+}
+
+/// A generated table's batch: the points `xs` into `out`, each point by the generated
+/// function, inlined into the loop over the points ([`each_point`]).
+pub type BatchFn = fn(&[f64], &mut [f64], &Around<'_>) -> lieflow_core::Result<()>;
+
+/// The batch of the generated function `function` (n = N states in, W values out): the loop a
+/// user writes over their points, with the function inlined into it. A point it refuses goes
+/// to `around.fallback`; with `around.finish`, the table's values at a point go through it
+/// into the workload's. An error if `xs` is not a whole number of points, or `out` does not
+/// hold `around.out_width` values for each (W of them without a finishing step).
+pub fn each_point<const N: usize, const W: usize>(
+    function: impl Fn(&[f64; N], &mut [f64; W]) -> bool,
+    xs: &[f64],
+    out: &mut [f64],
+    around: &Around<'_>,
+) -> lieflow_core::Result<()> {
+    let mismatch = |what, expected, found| lieflow_core::LieError::DimensionMismatch {
+        what,
+        expected,
+        found,
+    };
+    let (points, rest) = xs.as_chunks::<N>();
+    if !rest.is_empty() {
+        return Err(mismatch("batch of points", N, xs.len()));
+    }
+    let width = match around.finish {
+        Some(_) => around.out_width,
+        None => W,
+    };
+    if width == 0 || out.len() != points.len() * width {
+        return Err(mismatch(
+            "generated batch's output",
+            points.len() * width,
+            out.len(),
+        ));
+    }
+    let mut values = [0.0; W];
+    for (x, o) in points.iter().zip(out.chunks_exact_mut(width)) {
+        let computed = match around.finish {
+            None => o.try_into().is_ok_and(|o| function(x, o)),
+            Some(finish) => {
+                let computed = function(x, &mut values);
+                if computed {
+                    finish(&values, o);
+                }
+                computed
+            }
+        };
+        if !computed {
+            (around.fallback)(x, o)?;
+        }
+    }
+    Ok(())
+}
 
 /// The functions `build.rs` generated.
 mod functions {
-    use super::SliceFn;
+    use super::{BatchFn, each_point};
 
     include!(concat!(env!("OUT_DIR"), "/generated.rs"));
 }
 
 /// The function of `table` compiled into the bench, and its setup (s): writing its source now
 /// (which must be the one compiled in) and compiling that source.
-pub fn prepare(table: GeneratedTable) -> Result<(f64, SliceFn)> {
+pub fn prepare(table: GeneratedTable) -> Result<(f64, BatchFn)> {
     let (write_s, function, source) = compiled_in(table)?;
     let compile_s = compile_time(&table.name(), &source)?;
     Ok((write_s + compile_s, function))
@@ -36,7 +100,7 @@ pub fn prepare(table: GeneratedTable) -> Result<(f64, SliceFn)> {
 
 /// The function of `table` compiled into the bench, its source, and the seconds that writing
 /// the source took now; an error unless the source compiled in is that one.
-fn compiled_in(table: GeneratedTable) -> Result<(f64, SliceFn, String)> {
+fn compiled_in(table: GeneratedTable) -> Result<(f64, BatchFn, String)> {
     let name = table.name();
     let problem = |problem| BenchError::Generated {
         name: name.clone(),
@@ -104,8 +168,19 @@ mod tests {
     #[test]
     fn every_generated_function_is_its_table_and_computes_point_0() -> Result<()> {
         let robot = PointSet::robot(1);
+        // The function must compute point 0 itself: its fallback fails.
+        let refuse: PointFn<'_> = Box::new(|_, _| {
+            Err(lieflow_core::LieError::NotCompiled {
+                what: "the fallback".to_string(),
+            })
+        });
+        let around = |out_width| Around {
+            out_width,
+            finish: None,
+            fallback: &refuse,
+        };
         for table in GeneratedTable::all() {
-            let (_, function, source) = compiled_in(table)?;
+            let (_, batch, source) = compiled_in(table)?;
             let (x, width) = match table {
                 GeneratedTable::W1(_) => (robot.data.clone(), 16),
                 GeneratedTable::W2(_) => (robot.data.clone(), 48),
@@ -117,14 +192,40 @@ mod tests {
                 "{table:?}"
             );
             let mut out = vec![0.0; width];
-            assert_eq!(function(&x, &mut out), Some(true), "{table:?}");
+            batch(&x, &mut out, &around(width))?;
             assert!(out.iter().all(|v| v.is_finite()), "{table:?}");
-            assert_eq!(
-                function(&x, &mut out[1..]),
-                None,
+            assert!(
+                batch(&x, &mut out[1..], &around(width)).is_err(),
                 "{table:?}: a short output"
             );
+            assert!(
+                batch(&x[1..], &mut out, &around(width)).is_err(),
+                "{table:?}: a short point"
+            );
         }
+        Ok(())
+    }
+
+    #[test]
+    fn a_refused_point_goes_to_the_fallback_and_a_finished_one_through_finish() -> Result<()> {
+        let marked: PointFn<'_> = Box::new(|_, out| {
+            out.fill(-1.0);
+            Ok(())
+        });
+        let sum: Finish = |values, out| out[0] = values.iter().sum();
+        let around = Around {
+            out_width: 1,
+            finish: Some(sum),
+            fallback: &marked,
+        };
+        // x ↦ (x₀, 1/x₁), refused where 1/x₁ is not finite.
+        let table = |x: &[f64; 2], out: &mut [f64; 2]| {
+            *out = [x[0], x[1].recip()];
+            out[1].is_finite()
+        };
+        let mut out = [0.0; 2];
+        each_point(table, &[1.0, 0.5, 3.0, 0.0], &mut out, &around)?;
+        assert_eq!(out, [3.0, -1.0]);
         Ok(())
     }
 }

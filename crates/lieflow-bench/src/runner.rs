@@ -10,14 +10,14 @@ use rayon::{ThreadPool, ThreadPoolBuilder};
 
 use crate::calibration;
 use crate::error::{BenchError, Result};
-use crate::generated::GeneratedTable;
+use crate::generated::{Finish, GeneratedTable};
 use crate::models::{Family, KIN_LOOK_MODEL_FILE, Robot, RobotModel, RobotOutput};
 use crate::points::PointSet;
 use crate::reference::{Reference, TOLERANCE, check_groups, det_error};
 use crate::report::{Array, Record, Summary, write_arrays, write_summary};
 use crate::timing::{batch, time_call, time_interleaved};
 use crate::workloads::{
-    self, Finish, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
+    self, PointFn, Prepared, W1_ORDER, W1K_ORDERS, W4_WIDTH, W5_DIMS, W5_ORDERS, path_key,
     robot_key,
 };
 
@@ -307,7 +307,7 @@ impl Bench {
     /// The generated path's record of `table`, for the workload of `job` (a job of the nested
     /// path, whose setup is the model's): its batch is timed like the others, and must equal
     /// the nested path's batch (of the table `nested` prepares, in the workload's layout) bit
-    /// for bit at every point. `finish` and `width` are those of [`workloads::generated`]. Nothing if the
+    /// for bit at every point. `finish` is that of [`workloads::generated`]. Nothing if the
     /// generated path is off or the table is not generated.
     fn measure_generated<'a>(
         &mut self,
@@ -315,15 +315,14 @@ impl Bench {
         job: Job,
         nested: impl FnOnce() -> lieflow_core::Result<Prepared<'a>>,
         points: &PointSet,
-        (width, finish): (usize, Option<Finish>),
+        finish: Option<Finish>,
     ) -> Result<()> {
         if !self.generated || !GeneratedTable::all().contains(&table) {
             return Ok(());
         }
         let nested = nested()?;
         let expected = batch(&nested.work, points, job.width, None)?;
-        let shape = (width, job.width);
-        let generated = workloads::generated(table, points.n, shape, nested, finish)?;
+        let generated = workloads::generated(table, job.width, nested, finish)?;
         let job = Job {
             path: "generated",
             setup_s: job.setup_s + generated.setup_s,
@@ -431,8 +430,7 @@ impl Bench {
                 ..Job::new(Workload::W1, Path::Nested, 2 * W1_ORDER, setup_s)
             };
             let nested = || workloads::w1(&robot, Path::Nested, points.point(0));
-            let table = (2 * W1_ORDER, None);
-            self.measure_generated(GeneratedTable::W1(model), job, nested, points, table)?;
+            self.measure_generated(GeneratedTable::W1(model), job, nested, points, None)?;
             if model == RobotModel::Kin && self.paths.contains(&Path::Taylor) {
                 self.w1_model_file(points, &key, &reference)?;
             }
@@ -586,8 +584,7 @@ impl Bench {
                 ..Job::new(Workload::W2, Path::Nested, width, setup_s)
             };
             let nested = || workloads::w2(&robot, Path::Nested, points.point(0));
-            let table = (width, None);
-            self.measure_generated(GeneratedTable::W2(model), job, nested, points, table)?;
+            self.measure_generated(GeneratedTable::W2(model), job, nested, points, None)?;
             self.push_array(
                 key,
                 vec![points.len(), workloads::W2_ORDER, 2, 6],
@@ -674,10 +671,7 @@ impl Bench {
                 };
                 let nested = || workloads::w3(&robot, Path::Nested, points.point(0));
                 let table = GeneratedTable::W3(model, output);
-                let finish = (
-                    4,
-                    Some(workloads::decoupling_into as fn(&[f64], &mut [f64])),
-                );
+                let finish = Some(workloads::decoupling_into as Finish);
                 self.measure_generated(table, job, nested, points, finish)?;
                 let taylor_a = columns(&outs[0], 5, 0..4);
                 if let [taylor, nested] = &outs[..] {
@@ -785,7 +779,7 @@ impl Bench {
                 };
                 let nested = || workloads::w5(&family, k, Path::Nested, points.point(0));
                 let table = GeneratedTable::W5 { n, k };
-                self.measure_generated(table, job, nested, &points, (1, None))?;
+                self.measure_generated(table, job, nested, &points, None)?;
                 self.push_array(key, vec![points.len()], outs.swap_remove(0));
             }
         }

@@ -13,7 +13,7 @@ use nalgebra::SMatrix;
 use std::cell::RefCell;
 use std::ops::RangeInclusive;
 
-use crate::generated::{self, GeneratedTable};
+use crate::generated::{self, Around, Finish, GeneratedTable};
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
 use crate::runner::timed;
 
@@ -124,65 +124,30 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
     })
 }
 
-/// How a workload turns a generated table's values at a point into its own (W3 adds det A).
-pub type Finish = fn(&[f64], &mut [f64]);
-
-/// The most values per point a generated table can have whose values a workload finishes
-/// (W3's four, to which it adds det A).
-const FINISHED_WIDTH: usize = 8;
-
 /// The generated path of `table` ([`generated::prepare`]), its function run at each point of a
 /// call into the workload's `out_width` values per point; a point the function refuses, and
 /// the single-point call, go to `nested`, the nested path's preparation of the same table in
-/// the workload's layout, whose bits the function has. `finish` turns the table's `width`
-/// values at a point into the workload's (W3 adds det A); without it they are the workload's.
+/// the workload's layout, whose bits the function has. `finish` turns the table's values at a
+/// point into the workload's (W3 adds det A); without it they are the workload's.
 pub fn generated<'a>(
     table: GeneratedTable,
-    n: usize,
-    (width, out_width): (usize, usize),
+    out_width: usize,
     nested: Prepared<'a>,
     finish: Option<Finish>,
 ) -> crate::error::Result<Prepared<'a>> {
-    let (setup_s, function) = generated::prepare(table)?;
+    let (setup_s, batch) = generated::prepare(table)?;
     let Prepared {
         work: fallback,
         single,
         ..
     } = nested;
-    let shape = move |found| lieflow_core::LieError::DimensionMismatch {
-        what: "generated function's output",
-        expected: width,
-        found,
-    };
-    if finish.is_some() && width > FINISHED_WIDTH {
-        return Err(lieflow_core::LieError::DimensionMismatch {
-            what: "generated table a workload finishes",
-            expected: FINISHED_WIDTH,
-            found: width,
-        }
-        .into());
-    }
     let work = move |xs: &[f64], out: &mut [f64]| {
-        let mut table = [0.0; FINISHED_WIDTH];
-        for (x, o) in xs.chunks_exact(n).zip(out.chunks_exact_mut(out_width)) {
-            let computed = match finish {
-                None => function(x, o),
-                Some(finish) => {
-                    let values = &mut table[..width];
-                    let computed = function(x, values);
-                    if computed == Some(true) {
-                        finish(values, o);
-                    }
-                    computed
-                }
-            };
-            match computed {
-                Some(true) => {}
-                Some(false) => fallback(x, o)?,
-                None => return Err(shape(o.len())),
-            }
-        }
-        Ok(())
+        let around = Around {
+            out_width,
+            finish,
+            fallback: &fallback,
+        };
+        batch(xs, out, &around)
     };
     Ok(Prepared {
         setup_s,
