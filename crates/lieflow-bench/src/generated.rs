@@ -19,13 +19,15 @@ use crate::workloads::PointFn;
 /// How a workload turns a generated table's values at a point into its own (W3 adds det A).
 pub type Finish = fn(&[f64], &mut [f64]);
 
-/// What a generated batch does besides running its function: the workload's values per point
-/// (`out_width`), the step that turns the table's values into them (`finish`; without it the
-/// table's values are the workload's), and the computation of a point the function refuses
-/// (`fallback`, the nested path's, whose bits the function has).
+/// What a generated batch does besides running its function.
 pub struct Around<'r> {
+    /// The workload's values per point.
     pub out_width: usize,
+    /// The step that turns the table's values at a point into the workload's; without it the
+    /// table's values are the workload's.
     pub finish: Option<Finish>,
+    /// The computation of a point the function refuses: the nested path's, whose bits the
+    /// function has.
     pub fallback: &'r PointFn<'r>,
 }
 
@@ -57,7 +59,12 @@ pub fn each_point<const N: usize, const W: usize>(
         Some(_) => around.out_width,
         None => W,
     };
-    if width == 0 || out.len() != points.len() * width {
+    if width == 0 {
+        return Err(lieflow_core::LieError::EmptyCount {
+            what: "values per point of a generated batch",
+        });
+    }
+    if out.len() != points.len() * width {
         return Err(mismatch(
             "generated batch's output",
             points.len() * width,
