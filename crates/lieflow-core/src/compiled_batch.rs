@@ -11,7 +11,9 @@ use crate::levels;
 use crate::map::check_point;
 use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
-use crate::{ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, taylor};
+use crate::{
+    ControlAffine, Drift, InputField, LieError, Output, Path, Result, SmoothMap, sweep, taylor,
+};
 use std::ops::RangeInclusive;
 
 /// The fewest points for which the batch functions ([`crate::lie_derivatives_batch`], …)
@@ -76,8 +78,16 @@ pub(crate) enum Table {
 ///
 /// A model that looks at its values (comparisons, `abs`, `atan2`, `re()`) may compute
 /// different operations at other points, so it is not compiled ([`CompiledBatch::is_compiled`]
-/// is `false`), and its points go one by one. On the Taylor path, L_f^k h goes through the
-/// coefficient sweep of [`taylor::lie_derivatives_batch`], the other tables point by point.
+/// is `false`), and its points go one by one.
+///
+/// **The Taylor path.** L_f^k h from order 2 on compiles the coefficient sweep itself (see
+/// [`taylor::lie_derivatives`]): f and h are recorded once at the point given, and the sweep's
+/// coefficient rules, run on tracing scalars, become the program, with the same operations
+/// lane by lane as the single-point sweep, so its values equal (`==`) that function's. For
+/// the robot's dynamics, L_f^1..8 h (look-ahead output) then runs at about 0.4–0.5 µs per
+/// point against the sweep's 1.1 µs and the nested program's 3.8 µs. A model that looks at a
+/// value goes through the sweep of [`taylor::lie_derivatives_batch`]; the other tables, and
+/// L_f^k h below order 2, go point by point.
 ///
 /// ```
 /// # use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
@@ -203,6 +213,13 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
                     batch.record(x, lower.as_deref(), results, checked);
                 })
                 .filter(|p| p.results() == batch.width());
+            } else if table == Table::Lie
+                && order >= taylor::SWEEP_MIN_ORDER
+                && system.signature().n() > 0
+            {
+                let (f, h) = (Drift(system), Output(system));
+                batch.program = sweep::compiled_lie_series(&f, &h, x, lowest, order)
+                    .filter(|p| p.results() == batch.width());
             }
         }
         Ok(batch)
@@ -262,8 +279,9 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     /// operations are the recording's, not a person's.
     ///
     /// # Errors
-    /// [`LieError::NotCompiled`] on the Taylor path and for a computation that reads its
-    /// values; [`LieError::InvalidIdentifier`] unless `name` is a Rust identifier.
+    /// [`LieError::NotCompiled`] for a table that is not compiled (one that reads its values;
+    /// on the Taylor path, L_g L_f^k h, ad_f^k g and L_f^k h below order 2);
+    /// [`LieError::InvalidIdentifier`] unless `name` is a Rust identifier.
     pub fn rust_source(&self, name: &str) -> Result<String> {
         let program = self.program.as_ref().ok_or_else(|| LieError::NotCompiled {
             what: format!(
@@ -331,7 +349,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         let n = self.system.signature().n();
         let width = self.width();
         check_output(points, n, width, out)?;
-        if self.table == Table::Lie && self.path == Path::Taylor {
+        if self.program.is_none() && self.table == Table::Lie && self.path == Path::Taylor {
             let (f, h) = (Drift(self.system), Output(self.system));
             if self.lowest == 0 {
                 return taylor::lie_derivatives_batch_into(&f, &h, points, self.order, out);

@@ -14,12 +14,18 @@
 //! Picard passes of [`crate::taylor`] re-evaluate f on jets at every degree (O(K³)). The
 //! coefficients are those of the same truncated Taylor arithmetic as the jets, summed in the
 //! same order, so the results agree with the Picard path to round-off.
+//!
+//! The rules are generic over the [`Coefficient`] they compute: lanes of `f64` for the sweep
+//! itself, or traces, which record the sweep as a program ([`compiled_lie_series`], the
+//! Taylor path of [`crate::CompiledBatch`]). Each rule is the same `f64` operations in the
+//! same order on both, so the program's values are the sweep's, bit for bit.
 
 use std::cell::RefCell;
 
 use num_traits::Zero;
 
 use crate::SmoothMap;
+use crate::compiled::{self, Program};
 use crate::trace::{Op, Purpose, Tape, Trace, Traced, record};
 
 /// Points swept together by [`lie_series_swept_batch`]: every coefficient rule runs on this
@@ -122,6 +128,90 @@ fn same_shape(a: &Recording, b: &Recording) -> bool {
         && same_kind(&a.hx, &b.hx)
 }
 
+/// A Taylor coefficient as the sweep computes it: one per lane (`[f64; L]`), or a trace of
+/// one (`Trace`, when the sweep itself is compiled). Every method is one `f64` operation per
+/// lane, so both compute the same bits.
+pub(crate) trait Coefficient: Copy {
+    /// 0.
+    fn zeros() -> Self;
+    /// a + b.
+    fn add(self, b: Self) -> Self;
+    /// a − b.
+    fn sub(self, b: Self) -> Self;
+    /// a·b.
+    fn mul(self, b: Self) -> Self;
+    /// a/b.
+    fn div(self, b: Self) -> Self;
+    /// a·s.
+    fn scale(self, s: f64) -> Self;
+    /// a/s.
+    fn quot(self, s: f64) -> Self;
+    /// −a.
+    fn neg(self) -> Self;
+}
+
+impl<const L: usize> Coefficient for [f64; L] {
+    #[inline(always)]
+    fn zeros() -> Self {
+        [0.0; L]
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        std::array::from_fn(|l| self[l] + b[l])
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        std::array::from_fn(|l| self[l] - b[l])
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        std::array::from_fn(|l| self[l] * b[l])
+    }
+    #[inline(always)]
+    fn div(self, b: Self) -> Self {
+        std::array::from_fn(|l| self[l] / b[l])
+    }
+    #[inline(always)]
+    fn scale(self, s: f64) -> Self {
+        std::array::from_fn(|l| self[l] * s)
+    }
+    #[inline(always)]
+    fn quot(self, s: f64) -> Self {
+        std::array::from_fn(|l| self[l] / s)
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        std::array::from_fn(|l| -self[l])
+    }
+}
+
+impl Coefficient for Trace {
+    fn zeros() -> Self {
+        <Trace as Zero>::zero()
+    }
+    fn add(self, b: Self) -> Self {
+        self + b
+    }
+    fn sub(self, b: Self) -> Self {
+        self - b
+    }
+    fn mul(self, b: Self) -> Self {
+        self * b
+    }
+    fn div(self, b: Self) -> Self {
+        self / b
+    }
+    fn scale(self, s: f64) -> Self {
+        self * s
+    }
+    fn quot(self, s: f64) -> Self {
+        self / s
+    }
+    fn neg(self) -> Self {
+        -self
+    }
+}
+
 /// The per-lane values of a traced result: coefficient k of its node, or of the constant
 /// `value(lane)` (which has only coefficient 0).
 #[inline(always)]
@@ -139,78 +229,56 @@ fn lanes_of<const L: usize>(
     }
 }
 
-/// Σ_{j=lo}^{hi} a_j b_{k−j} per lane, in increasing j starting from the first term (the order
-/// of the jets' `conv`); 0 for an empty range.
+/// Σ_{j=lo}^{hi} a_j b_{k−j}, in increasing j starting from the first term (the order of the
+/// jets' `conv`); 0 for an empty range.
 #[inline(always)]
-fn conv<const L: usize>(
-    a: &[[f64; L]],
-    b: &[[f64; L]],
-    k: usize,
-    lo: usize,
-    hi: usize,
-) -> [f64; L] {
+fn conv<C: Coefficient>(a: &[C], b: &[C], k: usize, lo: usize, hi: usize) -> C {
     if lo > hi {
-        return [0.0; L];
+        return C::zeros();
     }
     let mut terms = a[lo..=hi].iter().zip(b[k - hi..=k - lo].iter().rev());
-    let Some((x, y)) = terms.next() else {
-        return [0.0; L];
+    let Some((&x, &y)) = terms.next() else {
+        return C::zeros();
     };
-    let mut acc: [f64; L] = std::array::from_fn(|l| x[l] * y[l]);
-    for (x, y) in terms {
-        for l in 0..L {
-            acc[l] += x[l] * y[l];
-        }
+    let mut acc = x.mul(y);
+    for (&x, &y) in terms {
+        acc = acc.add(x.mul(y));
     }
     acc
 }
 
-/// Σ_{j=lo}^{hi} j·a_j b_{k−j} per lane, in increasing j starting from the first term (the
-/// order of the jets' `conv_weighted`); 0 for an empty range.
+/// Σ_{j=lo}^{hi} j·a_j b_{k−j}, in increasing j starting from the first term (the order of
+/// the jets' `conv_weighted`); 0 for an empty range.
 #[inline(always)]
-fn conv_weighted<const L: usize>(
-    a: &[[f64; L]],
-    b: &[[f64; L]],
-    k: usize,
-    lo: usize,
-    hi: usize,
-) -> [f64; L] {
+fn conv_weighted<C: Coefficient>(a: &[C], b: &[C], k: usize, lo: usize, hi: usize) -> C {
     if lo > hi {
-        return [0.0; L];
+        return C::zeros();
     }
     let mut terms = a[lo..=hi]
         .iter()
         .zip(b[k - hi..=k - lo].iter().rev())
         .zip(lo..);
-    let Some(((x, y), j)) = terms.next() else {
-        return [0.0; L];
+    let Some(((&x, &y), j)) = terms.next() else {
+        return C::zeros();
     };
-    let mut acc: [f64; L] = std::array::from_fn(|l| x[l] * y[l] * j as f64);
-    for ((x, y), j) in terms {
-        for l in 0..L {
-            acc[l] += x[l] * y[l] * j as f64;
-        }
+    let mut acc = x.mul(y).scale(j as f64);
+    for ((&x, &y), j) in terms {
+        acc = acc.add(x.mul(y).scale(j as f64));
     }
     acc
 }
 
-/// The lanes g(0), …, g(L − 1).
-#[inline(always)]
-fn each<const L: usize>(g: impl Fn(usize) -> f64) -> [f64; L] {
-    std::array::from_fn(g)
-}
-
-/// Coefficient k ≥ 1 of node `i` with rule `op` on every lane, from the coefficients before
-/// it. `c` holds `stride` coefficients per node, node-major; `flow` gives x_k for the states.
+/// Coefficient k ≥ 1 of node `i` with rule `op`, from the coefficients before it. `c` holds
+/// `stride` coefficients per node, node-major; `flow` gives x_k for the states.
 #[inline]
-fn coefficient<const L: usize>(
+pub(crate) fn coefficient<C: Coefficient>(
     op: Op,
     i: usize,
     k: usize,
-    c: &[[f64; L]],
+    c: &[C],
     stride: usize,
-    flow: impl Fn(usize) -> [f64; L],
-) -> [f64; L] {
+    flow: impl Fn(usize) -> C,
+) -> C {
     // Coefficients 0..=k of node n, and coefficient k alone.
     let row = |n: u32| {
         let at = n as usize * stride;
@@ -221,60 +289,41 @@ fn coefficient<const L: usize>(
     match op {
         Op::Var(s) => flow(s),
         Op::Copy(a) => top(a),
-        Op::Scale(a, s) => {
-            let a = top(a);
-            each(|l| a[l] * s)
-        }
-        Op::Quot(a, s) => {
-            let a = top(a);
-            each(|l| a[l] / s)
-        }
-        Op::Add(a, b) => {
-            let (a, b) = (top(a), top(b));
-            each(|l| a[l] + b[l])
-        }
-        Op::Sub(a, b) => {
-            let (a, b) = (top(a), top(b));
-            each(|l| a[l] - b[l])
-        }
+        Op::Scale(a, s) => top(a).scale(s),
+        Op::Quot(a, s) => top(a).quot(s),
+        Op::Add(a, b) => top(a).add(top(b)),
+        Op::Sub(a, b) => top(a).sub(top(b)),
         Op::Mul(a, b) => conv(row(a), row(b), k, 0, k),
         Op::Div(a, b) => {
             let (ak, b) = (top(a), row(b));
-            let s = conv(b, own, k, 1, k);
-            each(|l| (ak[l] - s[l]) / b[0][l])
+            ak.sub(conv(b, own, k, 1, k)).div(b[0])
         }
         Op::Recip(b) => {
             let b = row(b);
-            let s = conv(b, own, k, 1, k);
-            each(|l| -s[l] / b[0][l])
+            conv(b, own, k, 1, k).neg().div(b[0])
         }
-        Op::Sqrt(u) => {
-            let uk = top(u);
-            let s = conv(own, own, k, 1, k - 1);
-            each(|l| (uk[l] - s[l]) / (own[0][l] * 2.0))
-        }
+        Op::Sqrt(u) => top(u)
+            .sub(conv(own, own, k, 1, k - 1))
+            .div(own[0].scale(2.0)),
         Op::PowF(u, a) => {
             let u = row(u);
-            let mut s = [0.0; L];
+            let mut s = C::zeros();
             for j in 0..k {
                 let w = a * (k - j) as f64 - j as f64;
-                for l in 0..L {
-                    let t = u[k - j][l] * own[j][l] * w;
-                    s[l] = if j == 0 { t } else { s[l] + t };
-                }
+                let t = u[k - j].mul(own[j]).scale(w);
+                s = if j == 0 { t } else { s.add(t) };
             }
-            each(|l| s[l] / (u[0][l] * k as f64))
+            s.div(u[0].scale(k as f64))
         }
         Op::Ln(u) => {
             let u = row(u);
             let s = conv_weighted(own, u, k, 1, k - 1);
-            each(|l| (u[k][l] - s[l] / k as f64) / u[0][l])
+            u[k].sub(s.quot(k as f64)).div(u[0])
         }
         Op::Integral { u, q, s } => {
             // One division per node and order, not per lane.
             let t = conv_weighted(row(u), row(q), k, 1, k);
-            let w = s / k as f64;
-            each(|l| t[l] * w)
+            t.scale(s / k as f64)
         }
     }
 }
@@ -306,10 +355,7 @@ fn sweep<const L: usize>(recs: &[Recording], order: usize, coeffs: &mut Vec<f64>
         let per_k = (k as f64).recip();
         for (i, &(op, _)) in recs[0].tape.nodes.iter().enumerate() {
             // x_k = f_{k−1}/k, as f_{k−1}·(1/k): one division per order, not per lane.
-            let flow = |s: usize| {
-                let fk = lanes_of(fx[s], c, stride, k - 1, |l| fconst(s, l));
-                std::array::from_fn(|l| fk[l] * per_k)
-            };
+            let flow = |s: usize| lanes_of(fx[s], c, stride, k - 1, |l| fconst(s, l)).scale(per_k);
             let v = coefficient(op, i, k, c, stride, flow);
             c[i * stride + k] = v;
         }
@@ -383,6 +429,56 @@ fn sweep_points<const L: usize>(
     buffers.recs.append(&mut recs);
     BUFFERS.with(|b| *b.borrow_mut() = buffers);
     ok
+}
+
+/// L_f^k h for k = lo..=order (row-major `[k][i]`) as a compiled program: the tape of f and h
+/// recorded at `at` (which must be replayable: the model never looked at a value), its primal
+/// values recomputed from the traced point by their rules, and the sweep run on traces, so
+/// that the program makes, lane by lane, the `f64` operations of [`lie_series_swept`] in their
+/// order. f(x) is among the values it checks, as the single-point function checks it. `None`
+/// if the tape is not replayable or the program could not be compiled.
+pub(crate) fn compiled_lie_series(
+    f: &impl SmoothMap,
+    h: &impl SmoothMap,
+    at: &[f64],
+    lo: usize,
+    order: usize,
+) -> Option<Program> {
+    let mut rec = Recording::default();
+    if !rec.record(f, h, at, true) || !rec.tape.replayable() {
+        return None;
+    }
+    compiled::compile_at(at, |x, results, checked| {
+        let stride = order + 1;
+        let mut c = vec![<Trace as Zero>::zero(); rec.tape.nodes.len() * stride];
+        for (i, v) in rec.tape.replay_on(x).into_iter().enumerate() {
+            c[i * stride] = v;
+        }
+        // Coefficient k of a traced result.
+        let of = |c: &[Trace], t: Traced, k: usize| match t {
+            Traced::Node(m) => c[m as usize * stride + k],
+            Traced::Const(v) if k == 0 => Trace::from(v),
+            Traced::Const(_) => <Trace as Zero>::zero(),
+        };
+        checked.extend(rec.fx.iter().map(|&t| of(&c, t, 0)));
+        for k in 1..=order {
+            let per_k = (k as f64).recip();
+            for (i, &(op, _)) in rec.tape.nodes.iter().enumerate() {
+                let flow = |s: usize| of(&c, rec.fx[s], k - 1).scale(per_k);
+                let v = coefficient(op, i, k, &c, stride, flow);
+                c[i * stride + k] = v;
+            }
+        }
+        let mut kf = 1.0;
+        for k in 0..=order {
+            if k > 0 {
+                kf *= k as f64;
+            }
+            if k >= lo {
+                results.extend(rec.hx.iter().map(|&y| of(&c, y, k).scale(kf)));
+            }
+        }
+    })
 }
 
 /// L_f^k h(x₀) for k = 0..=order, row-major `[k][i]` (length (order+1)·p), by one Taylor

@@ -251,7 +251,7 @@ fn check_order(order: usize) -> Result<()> {
 /// batch (on the benchmark's models, eight-lane sweeps at order 2 took 0.6–0.7× the time of
 /// the Picard passes, at order 1 0.9–1.04×; for a single point at order 2 the two are within
 /// ±12 %, at order 1 the Picard passes are 15–30 % faster).
-const SWEEP_MIN_ORDER: usize = 2;
+pub(crate) const SWEEP_MIN_ORDER: usize = 2;
 
 /// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x) = k! [h(x(t))]ₖ.
 ///

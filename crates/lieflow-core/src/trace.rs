@@ -209,6 +209,46 @@ impl Tape {
     }
 }
 
+impl Tape {
+    /// This recording's primal values recomputed from the traces `x`, by its primal rules, on
+    /// the tape being recorded: for a [`replayable`](Tape::replayable) tape, the traces of its
+    /// nodes' values (coefficient 0 of each node), each computed by the `f64` operation that
+    /// computed it. The nodes' own Taylor rules are not recorded with them (a
+    /// [`Purpose::Compile`] recording, which reads only the primal rules).
+    pub(crate) fn replay_on(&self, x: &[Trace]) -> Vec<Trace> {
+        let mut values: Vec<Trace> = Vec::with_capacity(self.primal.len());
+        let mut partner = Trace::constant(f64::NAN);
+        for &rule in &self.primal {
+            let value = |t: Traced| match t {
+                Traced::Node(i) => values[i as usize],
+                Traced::Const(c) => Trace::constant(c),
+            };
+            let v = match rule {
+                Primal::Var(i) => x[i],
+                Primal::Arith(o, a, b) => {
+                    let (a, b) = (value(a), value(b));
+                    match o {
+                        Arith::Add => a + b,
+                        Arith::Sub => a - b,
+                        Arith::Mul => a * b,
+                        Arith::Div => a / b,
+                    }
+                }
+                Primal::Unary(phi, a) => value(a).applied(phi),
+                Primal::Binary(phi, a, b) => value(a).applied2(phi, value(b)),
+                Primal::Pair(phi, a) => {
+                    let (first, second) = value(a).pair_values(phi);
+                    partner = second;
+                    first
+                }
+                Primal::Partner => partner,
+            };
+            values.push(v);
+        }
+        values
+    }
+}
+
 thread_local! {
     /// The tape being recorded on this thread.
     static TAPE: RefCell<Tape> = const {
@@ -428,6 +468,41 @@ impl Trace {
             rule: Primal::Unary(phi, self.traced()),
             val: (phi.eval)(self.val),
         }
+    }
+
+    /// φ(a) as a value only: its primal rule, with no Taylor rule of its own (see
+    /// [`Tape::replay_on`]).
+    fn applied(self, phi: &'static Unary) -> Self {
+        let v = self.apply(phi);
+        if self.is_const() {
+            Self::constant(v.val)
+        } else {
+            Self::push(Op::Copy(self.node), v)
+        }
+    }
+
+    /// φ(a, b) as a value only (see [`Trace::applied`]).
+    fn applied2(self, phi: &'static Binary, b: Self) -> Self {
+        let v = self.apply2(phi, b);
+        match (self.is_const(), b.is_const()) {
+            (true, true) => Self::constant(v.val),
+            (false, _) => Self::push(Op::Copy(self.node), v),
+            (true, false) => Self::push(Op::Copy(b.node), v),
+        }
+    }
+
+    /// φ(a) = (p, r) as values only, the two nodes adjacent as [`Trace::pair`] records them
+    /// (see [`Trace::applied`]).
+    fn pair_values(self, phi: &'static Pair) -> (Self, Self) {
+        let (p0, r0) = (phi.eval)(self.val);
+        if self.is_const() {
+            return (Self::constant(p0), Self::constant(r0));
+        }
+        let rule = Primal::Pair(phi, self.traced());
+        let p = Self::push(Op::Copy(self.node), Valued { rule, val: p0 });
+        let rule = Primal::Partner;
+        let r = Self::push(Op::Copy(self.node), Valued { rule, val: r0 });
+        (p, r)
     }
 
     /// φ(a_0, b_0) and its rule.

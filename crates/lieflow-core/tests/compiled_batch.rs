@@ -406,11 +406,18 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
                 CompiledBatch::ad_sequence(&model, lo..=hi, path, at)?,
             ];
             let per_order = [2, 4, 6];
-            for ((table, single), per_order) in tables.iter().zip([lie, mixed, ad]).zip(per_order) {
-                let what = format!("orders {lo}..={hi}, {per_order} values per order");
+            for (((table, single), per_order), name) in tables
+                .iter()
+                .zip([lie, mixed, ad])
+                .zip(per_order)
+                .zip(["lie", "mixed", "ad"])
+            {
+                let what = format!("{name}, orders {lo}..={hi}, {per_order} values per order");
                 assert_eq!(table.orders(), lo..=hi);
                 assert_eq!(table.width(), (hi + 1 - lo) * per_order, "{what}");
-                let compiled = kind == Kind::Smooth && path == Path::Nested;
+                // The Taylor path compiles its sweep of L_f^k h from order 2 on.
+                let compiled =
+                    kind == Kind::Smooth && (path == Path::Nested || (name == "lie" && hi >= 2));
                 assert_eq!(table.is_compiled(), compiled, "{what}");
                 assert_equal(&table.eval(&xs)?, &single, &what);
             }

@@ -4,6 +4,7 @@
 
 use lieflow_core::{
     CompiledBatch, ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64,
+    lie_derivatives,
 };
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -138,8 +139,9 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
         CompiledBatch::lie_derivatives(&model, 2..=3, Path::Nested, at)?,
         CompiledBatch::mixed_lie_derivatives(&model, 0..=1, Path::Nested, at)?,
         CompiledBatch::ad_sequence(&model, 1..=2, Path::Nested, at)?,
+        CompiledBatch::lie_derivatives(&model, 1..=3, Path::Taylor, at)?,
     ];
-    let names = ["lie_0_2", "lie_2_3", "mixed_0_1", "ad_1_2"];
+    let names = ["lie_0_2", "lie_2_3", "mixed_0_1", "ad_1_2", "taylor_1_3"];
     let mut sources = Vec::new();
     for (table, name) in tables.iter().zip(names) {
         assert!(table.is_compiled(), "{name}");
@@ -167,6 +169,15 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
             }
         }
     }
+    // The Taylor table's program has the values of the single-point sweep, orders 1..=3.
+    for (p, x) in xs.chunks(3).enumerate().filter(|(p, _)| *p != 7) {
+        let single = lie_derivatives(&model, x, 3, Path::Taylor)?.transpose();
+        assert_eq!(
+            tables[4].eval(x)?,
+            single.as_slice()[2..],
+            "taylor_1_3: point {p}"
+        );
+    }
     Ok(())
 }
 
@@ -174,11 +185,18 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
 fn only_a_compiled_table_with_an_identifier_has_a_source() -> Result<()> {
     let model = model()?;
     let at = [0.1, 0.2, 0.3];
+    // On the Taylor path only L_f^k h from order 2 on is compiled (its sweep).
+    for taylor in [
+        CompiledBatch::lie_derivatives(&model, 0..=1, Path::Taylor, &at)?,
+        CompiledBatch::mixed_lie_derivatives(&model, 0..=2, Path::Taylor, &at)?,
+    ] {
+        assert!(matches!(
+            taylor.rust_source("f"),
+            Err(LieError::NotCompiled { .. })
+        ));
+    }
     let taylor = CompiledBatch::lie_derivatives(&model, 0..=2, Path::Taylor, &at)?;
-    assert!(matches!(
-        taylor.rust_source("f"),
-        Err(LieError::NotCompiled { .. })
-    ));
+    assert!(taylor.rust_source("f").is_ok());
     let nested = CompiledBatch::lie_derivatives(&model, 0..=1, Path::Nested, &at)?;
     for bad in ["", "_", "1a", "a-b", "fn", "gen", "lie derivative", "ẋ"] {
         assert_eq!(
