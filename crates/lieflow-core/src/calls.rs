@@ -237,8 +237,8 @@ impl Calls {
             } else {
                 match call {
                     Call::Var(i) => inputs[i],
-                    Call::Arith(o, a, b) => apply(o, v(a), v(b)),
-                    Call::Number(o, a, s) => apply(o, v(a), s),
+                    Call::Arith(o, a, b) => o.apply(v(a), v(b)),
+                    Call::Number(o, a, s) => o.apply(v(a), s),
                     Call::Neg(a) => -values[a as usize],
                     Call::Powi(a, n) => v(a).powi(n),
                     Call::Powf(a, s) => v(a).powf(s),
@@ -291,19 +291,6 @@ impl Calls {
             }
         }
         live
-    }
-}
-
-/// a ∘ b on any operands with arithmetic (two scalars, or a scalar and a number).
-fn apply<A, B>(o: Arith, a: A, b: B) -> A
-where
-    A: Add<B, Output = A> + Sub<B, Output = A> + Mul<B, Output = A> + Div<B, Output = A>,
-{
-    match o {
-        Arith::Add => a + b,
-        Arith::Sub => a - b,
-        Arith::Mul => a * b,
-        Arith::Div => a / b,
     }
 }
 

@@ -113,9 +113,13 @@ pub(crate) enum Arith {
 }
 
 impl Arith {
-    /// a ∘ b.
+    /// a ∘ b, on any operands with arithmetic (two `f64`, two scalars, or a scalar and a
+    /// number).
     #[inline(always)]
-    pub(crate) fn apply(self, a: f64, b: f64) -> f64 {
+    pub(crate) fn apply<A, B>(self, a: A, b: B) -> A
+    where
+        A: Add<B, Output = A> + Sub<B, Output = A> + Mul<B, Output = A> + Div<B, Output = A>,
+    {
         match self {
             Arith::Add => a + b,
             Arith::Sub => a - b,
@@ -207,9 +211,7 @@ impl Tape {
             nodes.push((op, v));
         }
     }
-}
 
-impl Tape {
     /// This recording's primal values recomputed from the traces `x`, by its primal rules, on
     /// the tape being recorded: for a [`replayable`](Tape::replayable) tape, the traces of its
     /// nodes' values (coefficient 0 of each node), each computed by the `f64` operation that
@@ -225,15 +227,7 @@ impl Tape {
             };
             let v = match rule {
                 Primal::Var(i) => x[i],
-                Primal::Arith(o, a, b) => {
-                    let (a, b) = (value(a), value(b));
-                    match o {
-                        Arith::Add => a + b,
-                        Arith::Sub => a - b,
-                        Arith::Mul => a * b,
-                        Arith::Div => a / b,
-                    }
-                }
+                Primal::Arith(o, a, b) => o.apply(value(a), value(b)),
                 Primal::Unary(phi, a) => value(a).applied(phi),
                 Primal::Binary(phi, a, b) => value(a).applied2(phi, value(b)),
                 Primal::Pair(phi, a) => {
