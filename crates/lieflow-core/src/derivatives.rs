@@ -36,9 +36,11 @@ pub fn lie_derivatives<Sys: ControlAffine>(
 
 /// L_f^k h at many points: `points` holds N states one after the other (length N·n), and
 /// block j of the result (length (order+1)·p, row-major `[k][i]`) is L_f^k hᵢ at state j for
-/// k = 0..=order, the entries of [`lie_derivatives`] there. On the Taylor path groups of points
-/// share one sweep ([`taylor::lie_derivatives_batch`]); on the nested path the computation is
-/// recorded once and compiled, as in [`ad_sequence_batch`] (`==` the single-point values).
+/// k = 0..=order, the entries of [`lie_derivatives`] there. The computation is recorded once
+/// and compiled, as in [`ad_sequence_batch`] (`==` the single-point values): on the Taylor path
+/// from order 2 on, the coefficient sweep itself ([`crate::CompiledBatch`]); a model that
+/// looks at a value goes through the sweep of [`taylor::lie_derivatives_batch`] instead, and
+/// a Taylor batch below order 2 point by point.
 pub fn lie_derivatives_batch<Sys: ControlAffine>(
     system: &Sys,
     points: &[f64],
