@@ -14,6 +14,8 @@
 //!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too — the
 //!   nested levels evaluate the model again and again on the same values;
 //! - **what no result needs is dropped**, such as the Taylor-rule helpers of `asin` or `tan`;
+//! - **products are fused into the sums** that alone read them, a·b + c and a·b + c·e as one
+//!   instruction ([`fused`]), with the same roundings;
 //! - values that are no longer needed free their **slot** for later ones, so the working set
 //!   stays small.
 //!
@@ -43,7 +45,10 @@ use crate::f64_fn::{Binary, Pair, Unary};
 use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
 use crate::word_hash::WordMap;
 
+mod fused;
 mod rust_source;
+
+use fused::Shape;
 
 /// An operand after folding: a value of the program (by its index) or a constant (by its
 /// bits, so that −0 and +0 stay apart).
@@ -67,6 +72,14 @@ impl Val {
             Val::Node(_) => None,
         }
     }
+
+    /// The value's index, if this is a value of the program.
+    fn node(self) -> Option<u32> {
+        match self {
+            Val::Node(i) => Some(i),
+            Val::Const(_) => None,
+        }
+    }
 }
 
 /// How one value of the program is computed.
@@ -84,6 +97,17 @@ enum Def {
     Pair(&'static Pair, Val),
     /// φ(a).1 of the [`Def::Pair`] value just before.
     Partner,
+}
+
+impl Def {
+    /// The values it reads.
+    fn operands(&self) -> [Option<u32>; 2] {
+        match self {
+            Def::Var(_) | Def::Partner => [None, None],
+            Def::Arith(_, a, b) | Def::Binary(_, a, b) => [a.node(), b.node()],
+            Def::Unary(_, a) | Def::Pair(_, a) => [a.node(), None],
+        }
+    }
 }
 
 /// What makes two values the same computation: the operation (functions by their
@@ -120,6 +144,12 @@ enum Instr {
     ArithConst(Arith, Slot, f64, Slot),
     /// dst = c ∘ b.
     ConstArith(Arith, f64, Slot, Slot),
+    /// dst = a·b + c, a product fused into the sum that reads it ([`fused`]).
+    MulAdd(Slot, Slot, Slot, Slot),
+    /// dst = a·k + c, a product by a constant fused into the sum that reads it.
+    MulConstAdd(Slot, f64, Slot, Slot),
+    /// dst = a·b + c·e, two products fused into the sum that reads them.
+    Dot([Slot; 4], Slot),
     /// dst = φ(a).
     Unary(&'static Unary, Slot, Slot),
     /// dst = φ(a, b), operands slots or constants.
@@ -314,18 +344,6 @@ impl Program {
     fn emit(inputs: usize, numbering: &Numbering, results: &[Val]) -> Self {
         let Numbering { defs, checks, .. } = numbering;
         let count = defs.len();
-        let operands = |def: &Def| -> [Option<u32>; 2] {
-            let node = |v: &Val| match v {
-                Val::Node(i) => Some(*i),
-                Val::Const(_) => None,
-            };
-            match def {
-                Def::Var(_) => [None, None],
-                Def::Arith(_, a, b) | Def::Binary(_, a, b) => [node(a), node(b)],
-                Def::Unary(_, a) | Def::Pair(_, a) => [node(a), None],
-                Def::Partner => [None, None],
-            }
-        };
         // Liveness, backwards: what the results and the checks need. A partner needs its pair.
         let mut live = vec![false; count];
         for v in results {
@@ -341,7 +359,7 @@ impl Program {
             if let Def::Partner = defs[i] {
                 live[i - 1] = true;
             }
-            for j in operands(&defs[i]).into_iter().flatten() {
+            for j in defs[i].operands().into_iter().flatten() {
                 live[j as usize] = true;
             }
         }
@@ -368,10 +386,25 @@ impl Program {
                 }
             }
         }
+        // Products read by one sum alone are fused into it: the reads of every value by the
+        // live values, the checks and the results.
+        let mut uses = vec![0u32; count];
+        for i in (0..count).filter(|&i| live[i]) {
+            uses[i] += u32::from(checks[i].is_some());
+            for j in defs[i].operands().into_iter().flatten() {
+                uses[j as usize] += 1;
+            }
+        }
+        for v in results {
+            if let Val::Node(i) = v {
+                uses[*i as usize] += 1;
+            }
+        }
+        let shapes = fused::shapes(defs, &live, &uses);
         // The last instruction reading each value (results are read at the end).
         let mut last_use = vec![None; count];
         for i in (0..count).filter(|&i| live[i]) {
-            for j in operands(&defs[i]).into_iter().flatten() {
+            for j in shapes[i].operands().into_iter().flatten() {
                 last_use[j as usize] = Some(i);
             }
         }
@@ -395,25 +428,49 @@ impl Program {
             Val::Const(bits) => Operand::Const(f64::from_bits(bits)),
         };
         for i in (0..count).filter(|&i| live[i]) {
-            let (a, b) = match defs[i] {
-                Def::Arith(_, a, b) | Def::Binary(_, a, b) => (a, b),
-                Def::Unary(_, a) | Def::Pair(_, a) => (a, a),
-                Def::Var(_) | Def::Partner => (Val::Const(0), Val::Const(0)),
-            };
-            let (a, b) = (operand(&slot_of, a), operand(&slot_of, b));
+            let none = Val::Const(0);
+            let [a, b, c, e] = match shapes[i] {
+                Shape::Def(Def::Arith(_, a, b) | Def::Binary(_, a, b)) => [a, b, none, none],
+                Shape::Def(Def::Unary(_, a) | Def::Pair(_, a)) => [a, none, none, none],
+                Shape::MulAdd(a, b, c) => [a, b, c, none],
+                Shape::Dot(a, b, c, e) => [a, b, c, e],
+                Shape::Def(Def::Var(_) | Def::Partner) | Shape::Fused => [none; 4],
+            }
+            .map(|v| operand(&slot_of, v));
             // The slots of operands read for the last time are free for the result (every
             // instruction reads all its operands before it writes).
-            for j in operands(&defs[i]).into_iter().flatten() {
+            for j in shapes[i].operands().into_iter().flatten() {
                 let j = j as usize;
                 if last_use[j] == Some(i) && slot_of[j] != Slot::MAX {
                     free.push(slot_of[j]);
                     slot_of[j] = Slot::MAX;
                 }
             }
-            match defs[i] {
+            let def = match shapes[i] {
+                // Computed by the sum that reads it.
+                Shape::Fused => continue,
+                Shape::MulAdd(..) => {
+                    let dst = alloc(&mut free);
+                    slot_of[i] = dst;
+                    instrs.push(match b {
+                        Operand::Slot(b) => Instr::MulAdd(slot(a), b, slot(c), dst),
+                        Operand::Const(k) => Instr::MulConstAdd(slot(a), k, slot(c), dst),
+                    });
+                    None
+                }
+                Shape::Dot(..) => {
+                    let dst = alloc(&mut free);
+                    slot_of[i] = dst;
+                    instrs.push(Instr::Dot([a, b, c, e].map(slot), dst));
+                    None
+                }
+                Shape::Def(def) => Some(def),
+            };
+            match def {
+                None => {}
                 // Written by its pair.
-                Def::Partner => {}
-                Def::Pair(phi, _) => {
+                Some(Def::Partner) => {}
+                Some(Def::Pair(phi, _)) => {
                     let first = alloc(&mut free);
                     let second = alloc(&mut free);
                     slot_of[i] = first;
@@ -424,7 +481,7 @@ impl Program {
                     }
                     instrs.push(Instr::Pair(phi, slot(a), first, second));
                 }
-                def => {
+                Some(def) => {
                     let dst = alloc(&mut free);
                     slot_of[i] = dst;
                     instrs.push(Self::instr(def, a, b, dst));
@@ -536,6 +593,9 @@ impl Program {
                     Arith::Mul => map::<L, W>(slots, b, d, |y| c * y),
                     Arith::Div => map::<L, W>(slots, b, d, |y| c / y),
                 },
+                Instr::MulAdd(a, b, c, d) => zip3::<L, W>(slots, [a, b, c], d, |x, y, z| x * y + z),
+                Instr::MulConstAdd(a, k, c, d) => zip::<L, W>(slots, a, c, d, |x, z| x * k + z),
+                Instr::Dot(operands, d) => zip4::<L, W>(slots, operands, d),
                 Instr::Unary(phi, a, d) => map::<L, W>(slots, a, d, phi.eval),
                 Instr::Binary(phi, a, b, d) => {
                     let get = |v: Operand, l: usize| match v {
@@ -656,8 +716,43 @@ fn zip<const L: usize, const W: usize>(
     }
 }
 
+/// dst = φ(a, b, c) lane by lane, `W` lanes at a time (`dst` may be any of them).
+#[inline(always)]
+fn zip3<const L: usize, const W: usize>(
+    slots: &mut [[f64; L]],
+    [a, b, c]: [Slot; 3],
+    dst: Slot,
+    phi: impl Fn(f64, f64, f64) -> f64,
+) {
+    for at in (0..L).step_by(W) {
+        let x: [f64; W] = part(&slots[a as usize], at);
+        let y: [f64; W] = part(&slots[b as usize], at);
+        let z: [f64; W] = part(&slots[c as usize], at);
+        let v: [f64; W] = std::array::from_fn(|l| phi(x[l], y[l], z[l]));
+        slots[dst as usize][at..at + W].copy_from_slice(&v);
+    }
+}
+
+/// dst = a·b + c·e lane by lane, `W` lanes at a time (`dst` may be any of them).
+#[inline(always)]
+fn zip4<const L: usize, const W: usize>(
+    slots: &mut [[f64; L]],
+    [a, b, c, e]: [Slot; 4],
+    dst: Slot,
+) {
+    for at in (0..L).step_by(W) {
+        let x: [f64; W] = part(&slots[a as usize], at);
+        let y: [f64; W] = part(&slots[b as usize], at);
+        let z: [f64; W] = part(&slots[c as usize], at);
+        let w: [f64; W] = part(&slots[e as usize], at);
+        let v: [f64; W] = std::array::from_fn(|l| x[l] * y[l] + z[l] * w[l]);
+        slots[dst as usize][at..at + W].copy_from_slice(&v);
+    }
+}
+
 /// The slot of an operand that folding guarantees is not a constant (the argument of a
-/// function: a function of a constant is folded).
+/// function: a function of a constant is folded; the factors of a fused product but the
+/// second of a [`Instr::MulConstAdd`], and the other term of its sum).
 fn slot(v: Operand) -> Slot {
     match v {
         Operand::Slot(s) => s,
@@ -961,12 +1056,14 @@ mod tests {
             results.push(s * x[1] + (Trace::from_re(2.0) - c) / x[0]);
             results.push((x[0] * x[0] + 1.0).powf(2.5) + x[1].exp() * 3.0);
             results.push((x[0] / 3.0).sin() - 1.5);
+            results.push(x[1] * x[1] + s * c);
             checked.push(x[1].recip());
         });
         let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
         let kinds: std::collections::HashSet<_> =
             program.instrs.iter().map(std::mem::discriminant).collect();
-        assert_eq!(kinds.len(), 8, "{:?}", program.instrs);
+        // Products fused into sums (s·x₁ + …, eˣ¹·3 + …, x₁·x₁ + s·c) among them.
+        assert_eq!(kinds.len(), 11, "{:?}", program.instrs);
         let run = |simd: &dyn Fn(Group<'_, LANES, REGISTER_LANES>) -> [bool; LANES]| {
             let (mut slots, mut out) = (Vec::new(), vec![0.0; LANES * program.results()]);
             let group = Group {

@@ -38,6 +38,16 @@ impl Program {
                 Instr::ConstArith(o, c, b, d) => {
                     format!("{} = {} {} {};", slot(d), literal(c), symbol(o), slot(b))
                 }
+                Instr::MulAdd(a, b, c, d) => {
+                    format!("{} = {} * {} + {};", slot(d), slot(a), slot(b), slot(c))
+                }
+                Instr::Dot([a, b, c, e], d) => {
+                    let [a, b, c, e] = [a, b, c, e].map(slot);
+                    format!("{} = {a} * {b} + {c} * {e};", slot(d))
+                }
+                Instr::MulConstAdd(a, k, c, d) => {
+                    format!("{} = {} * {} + {};", slot(d), slot(a), literal(k), slot(c))
+                }
                 Instr::Unary(phi, a, d) => format!("{} = {};", slot(d), phi.code(&[&slot(a)])),
                 Instr::Binary(phi, a, b, d) => {
                     format!("{} = {};", slot(d), phi.code(&[&operand(a), &operand(b)]))
