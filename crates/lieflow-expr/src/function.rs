@@ -139,10 +139,16 @@ impl Unary {
 ///
 /// (the branch is chosen on the values; both branches have the derivative
 /// (x dy − y dx)/(x² + y²), and the quotient never divides by a vanishing number). The value
-/// is the one of `f64::atan2`. At (0, 0) the derivatives are not finite.
+/// is the one of `f64::atan2`, at (0, 0) too (±0 or ±π by the zeros' signs), where there is
+/// no derivative: a scalar that carries derivatives is NaN there, value included, so that a
+/// derivative of the model at that point is an error.
 pub fn atan2<S: Scalar>(y: S, x: S) -> S {
     let (y0, x0) = (y.re(), x.re());
     let angle = y0.atan2(x0);
+    if S::NDERIV == 0 && y0 == 0.0 && x0 == 0.0 {
+        // A value alone: nothing to differentiate, and both branches would divide 0 by 0.
+        return S::from(angle);
+    }
     let branch = if x0.abs() >= y0.abs() {
         (y / x).atan()
     } else {

@@ -76,9 +76,12 @@ fn every_function_has_its_derivative() -> TestResult {
 fn atan2_is_differentiable_on_the_axes() -> TestResult {
     // d/dx atan2(y, x) = −y / (x² + y²), finite at x = 0 (y = 0.5).
     assert!((derivative("atan2(y, x)", 0.0)? + 2.0).abs() < 1e-15);
-    // Its value is f64's in every quadrant.
+    // Its value is f64's in every quadrant, and at the origin (0, ±π by the zeros' signs).
     let map = ExprMap::new(&["x", "y"], &["atan2(y, x)"])?;
     for (x, y) in [
+        (0.0, 0.0),
+        (-0.0, 0.0),
+        (-0.0, -0.0),
         (1.0, 0.0),
         (0.0, 1.0),
         (-1.0, 1e-300),
@@ -88,6 +91,10 @@ fn atan2_is_differentiable_on_the_axes() -> TestResult {
     ] {
         assert_eq!(eval_at(&map, &[x, y])?[0], f64::atan2(y, x));
     }
+    // Where it has no derivative, a dual number is NaN, not a silent value.
+    let mut out = [Dual64::from(0.0)];
+    map.eval(&[Dual64::new(0.0, 1.0), Dual64::from(0.0)], &mut out);
+    assert!(out[0].re.is_nan() && out[0].eps.is_nan());
     Ok(())
 }
 

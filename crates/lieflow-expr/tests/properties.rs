@@ -7,7 +7,8 @@ use lieflow_expr::{ExprMap, ExprModel};
 use num_dual::Dual64;
 use proptest::prelude::*;
 
-/// A random smooth formula of (x, y), as text and as a direct f64 evaluation.
+/// A random formula of (x, y), smooth but where an atan2 is taken at (0, 0), as text and as a
+/// direct f64 evaluation.
 #[derive(Debug, Clone)]
 enum Tree {
     X,
@@ -77,6 +78,24 @@ impl Tree {
             Log1Sq(a) => (1.0 + a.eval(x, y).powi(2)).ln(),
             ExpSin(a) => a.eval(x, y).sin().exp(),
             Atan2(a, b) => a.eval(x, y).atan2(b.eval(x, y)),
+        }
+    }
+
+    /// Whether the formula is differentiable at (x, y): no atan2 of it is taken at (0, 0).
+    fn differentiable_at(&self, x: f64, y: f64) -> bool {
+        use Tree::*;
+        match self {
+            X | Y | Const(_) => true,
+            Neg(a) | Square(a) | Sin(a) | Cos(a) | Atan(a) | Tanh(a) | Hypot1(a) | Log1Sq(a)
+            | ExpSin(a) => a.differentiable_at(x, y),
+            Add(a, b) | Sub(a, b) | Mul(a, b) | SafeDiv(a, b) => {
+                a.differentiable_at(x, y) && b.differentiable_at(x, y)
+            }
+            Atan2(a, b) => {
+                (a.eval(x, y), b.eval(x, y)) != (0.0, 0.0)
+                    && a.differentiable_at(x, y)
+                    && b.differentiable_at(x, y)
+            }
         }
     }
 }
@@ -180,6 +199,8 @@ proptest! {
 
     #[test]
     fn tape_derivatives_match_finite_differences(t in tree(), x in -2.0..2.0f64, y in -2.0..2.0f64) {
+        // atan2 has no derivative at (0, 0), where the tape's is NaN.
+        prop_assume!(t.differentiable_at(x, y));
         let map = ExprMap::new(&["x", "y"], &[&t.text()]).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for (dir, at) in [(0, [x, y]), (1, [x, y])] {
             let seeded: Vec<Dual64> = at.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == dir { 1.0 } else { 0.0 })).collect();
