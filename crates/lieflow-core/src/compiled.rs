@@ -182,7 +182,8 @@ pub(crate) struct Program {
     /// The vector instructions the program runs in, those of the processor it was compiled on
     /// (detected then): on x86-64, AVX2 where the processor has it, else SSE2. The results do
     /// not depend on them: sums, differences, products and quotients are rounded alike in every
-    /// instruction set, no operation is fused, and the functions (`sin`, …) are the same calls.
+    /// instruction set, no product and sum are rounded as one (no fused multiply-add), and the
+    /// functions (`sin`, …) are the same calls.
     arch: Arch,
 }
 
