@@ -14,8 +14,8 @@
 //!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too — the
 //!   nested levels evaluate the model again and again on the same values;
 //! - **what no result needs is dropped**, such as the Taylor-rule helpers of `asin` or `tan`;
-//! - **products are fused into the sums** that alone read them, a·b + c and a·b + c·e as one
-//!   instruction ([`fused`]), with the same roundings;
+//! - **products and sums are fused into the sums** that alone read them: a·b + c, a·b + c·e
+//!   and t₀ + t₁ + t₂ as one instruction each ([`fused`]), with the same roundings;
 //! - values that are no longer needed free their **slot** for later ones, so the working set
 //!   stays small.
 //!
@@ -48,7 +48,7 @@ use crate::word_hash::WordMap;
 mod fused;
 mod rust_source;
 
-use fused::Shape;
+use fused::{Shape, Term};
 
 /// An operand after folding: a value of the program (by its index) or a constant (by its
 /// bits, so that −0 and +0 stay apart).
@@ -150,6 +150,9 @@ enum Instr {
     MulConstAdd(Slot, f64, Slot, Slot),
     /// dst = a·b + c·e, two products fused into the sum that reads them.
     Dot([Slot; 4], Slot),
+    /// dst = t₀ + t₁ + t₂, summed from the left: term k is the product of slots 2k and
+    /// 2k + 1 where `products[k]`, else the value of slot 2k.
+    Three([bool; 3], [Slot; 6], Slot),
     /// dst = φ(a).
     Unary(&'static Unary, Slot, Slot),
     /// dst = φ(a, b), operands slots or constants.
@@ -435,9 +438,15 @@ impl Program {
                 Shape::Def(Def::Unary(_, a) | Def::Pair(_, a)) => [a, none, none, none],
                 Shape::MulAdd(a, b, c) => [a, b, c, none],
                 Shape::Dot(a, b, c, e) => [a, b, c, e],
-                Shape::Def(Def::Var(_) | Def::Partner) | Shape::Fused => [none; 4],
+                Shape::Def(Def::Var(_) | Def::Partner) | Shape::Three(_) | Shape::Fused => {
+                    [none; 4]
+                }
             }
             .map(|v| operand(&slot_of, v));
+            let three = match shapes[i] {
+                Shape::Three(terms) => Some(three(terms, |v| slot(operand(&slot_of, v)))),
+                _ => None,
+            };
             // The slots of operands read for the last time are free for the result (every
             // instruction reads all its operands before it writes).
             for j in shapes[i].operands().into_iter().flatten() {
@@ -463,6 +472,14 @@ impl Program {
                     let dst = alloc(&mut free);
                     slot_of[i] = dst;
                     instrs.push(Instr::Dot([a, b, c, e].map(slot), dst));
+                    None
+                }
+                Shape::Three(_) => {
+                    let dst = alloc(&mut free);
+                    slot_of[i] = dst;
+                    if let Some((products, operands)) = three {
+                        instrs.push(Instr::Three(products, operands, dst));
+                    }
                     None
                 }
                 Shape::Def(def) => Some(def),
@@ -597,6 +614,15 @@ impl Program {
                 Instr::MulAdd(a, b, c, d) => zip3::<L, W>(slots, [a, b, c], d, |x, y, z| x * y + z),
                 Instr::MulConstAdd(a, k, c, d) => zip::<L, W>(slots, a, c, d, |x, z| x * k + z),
                 Instr::Dot(operands, d) => zip4::<L, W>(slots, operands, d),
+                Instr::Three(products, operands, d) => match products {
+                    [false, false, false] => sum3::<L, W, false, false, false>(slots, operands, d),
+                    [false, false, true] => sum3::<L, W, false, false, true>(slots, operands, d),
+                    [true, false, false] => sum3::<L, W, true, false, false>(slots, operands, d),
+                    [true, false, true] => sum3::<L, W, true, false, true>(slots, operands, d),
+                    [true, true, false] => sum3::<L, W, true, true, false>(slots, operands, d),
+                    [true, true, true] => sum3::<L, W, true, true, true>(slots, operands, d),
+                    [false, true, _] => unreachable!("a fused pair's product comes first"),
+                },
                 Instr::Unary(phi, a, d) => map::<L, W>(slots, a, d, phi.eval),
                 Instr::Binary(phi, a, b, d) => {
                     let get = |v: Operand, l: usize| match v {
@@ -749,6 +775,53 @@ fn zip4<const L: usize, const W: usize>(
         let v: [f64; W] = std::array::from_fn(|l| x[l] * y[l] + z[l] * w[l]);
         slots[dst as usize][at..at + W].copy_from_slice(&v);
     }
+}
+
+/// dst = t₀ + t₁ + t₂ lane by lane, summed from the left, `W` lanes at a time: term k is the
+/// product of slots 2k and 2k + 1 of `operands` where `Pk`, else slot 2k (`dst` may be any
+/// of them).
+#[inline(always)]
+fn sum3<const L: usize, const W: usize, const P0: bool, const P1: bool, const P2: bool>(
+    slots: &mut [[f64; L]],
+    operands: [Slot; 6],
+    dst: Slot,
+) {
+    let [a0, b0, a1, b1, a2, b2] = operands.map(|s| s as usize);
+    for at in (0..L).step_by(W) {
+        let (x0, x1, x2): ([f64; W], [f64; W], [f64; W]) = (
+            part(&slots[a0], at),
+            part(&slots[a1], at),
+            part(&slots[a2], at),
+        );
+        let y0: [f64; W] = if P0 { part(&slots[b0], at) } else { [0.0; W] };
+        let y1: [f64; W] = if P1 { part(&slots[b1], at) } else { [0.0; W] };
+        let y2: [f64; W] = if P2 { part(&slots[b2], at) } else { [0.0; W] };
+        let v: [f64; W] = std::array::from_fn(|l| {
+            let t0 = if P0 { x0[l] * y0[l] } else { x0[l] };
+            let t1 = if P1 { x1[l] * y1[l] } else { x1[l] };
+            let t2 = if P2 { x2[l] * y2[l] } else { x2[l] };
+            t0 + t1 + t2
+        });
+        slots[dst as usize][at..at + W].copy_from_slice(&v);
+    }
+}
+
+/// The instruction form of the terms of a [`Shape::Three`], slots by `slot`: which terms are
+/// products, and the slots of term k at 2k (and 2k + 1 for a product).
+fn three(terms: [Term; 3], slot: impl Fn(Val) -> Slot) -> ([bool; 3], [Slot; 6]) {
+    let mut operands = [0; 6];
+    let products = std::array::from_fn(|k| match terms[k] {
+        Term::Value(v) => {
+            operands[2 * k] = slot(v);
+            false
+        }
+        Term::Product(a, b) => {
+            operands[2 * k] = slot(a);
+            operands[2 * k + 1] = slot(b);
+            true
+        }
+    });
+    (products, operands)
 }
 
 /// The slot of an operand that folding guarantees is not a constant (the argument of a
@@ -1058,13 +1131,14 @@ mod tests {
             results.push((x[0] * x[0] + 1.0).powf(2.5) + x[1].exp() * 3.0);
             results.push((x[0] / 3.0).sin() - 1.5);
             results.push(x[1] * x[1] + s * c);
+            results.push(x[0] * x[1] + x[0] + s * x[0]);
             checked.push(x[1].recip());
         });
         let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
         let kinds: std::collections::HashSet<_> =
             program.instrs.iter().map(std::mem::discriminant).collect();
-        // Products fused into sums (s·x₁ + …, eˣ¹·3 + …, x₁·x₁ + s·c) among them.
-        assert_eq!(kinds.len(), 11, "{:?}", program.instrs);
+        // Fused sums (s·x₁ + …, eˣ¹·3 + …, x₁·x₁ + s·c, x₀x₁ + x₀ + s·x₀) among them.
+        assert_eq!(kinds.len(), 12, "{:?}", program.instrs);
         let run = |simd: &dyn Fn(Group<'_, LANES, REGISTER_LANES>) -> [bool; LANES]| {
             let (mut slots, mut out) = (Vec::new(), vec![0.0; LANES * program.results()]);
             let group = Group {

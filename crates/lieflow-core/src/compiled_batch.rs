@@ -66,8 +66,8 @@ pub(crate) enum Table {
 /// long programs at low order (L_f h of its dynamics: 0.66 against 0.22 µs).
 ///
 /// For the robot of the paper (kinematic model, look-ahead output), L_g L_f h compiles to 36
-/// instructions, ad_f^0..4 g to 84, and L_f^0..8 h to 73, with the products that one sum alone
-/// reads fused into it (40, 84 and 91 without): the 2⁸ dual parts of L_f^0..8 h hold some
+/// instructions, ad_f^0..4 g to 84, and L_f^0..8 h to 73, with the products and sums that one sum
+/// alone reads fused into it (40, 84 and 91 without): the 2⁸ dual parts of L_f^0..8 h hold some
 /// 50 000 operations, of which about a hundred are distinct and not folded. Level by level,
 /// its preparation takes 0.1–0.2 ms instead of 0.7–2.2 ms.
 ///

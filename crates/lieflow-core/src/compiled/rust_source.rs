@@ -41,6 +41,17 @@ impl Program {
                 Instr::MulAdd(a, b, c, d) => {
                     format!("{} = {} * {} + {};", slot(d), slot(a), slot(b), slot(c))
                 }
+                Instr::Three(products, operands, d) => {
+                    let terms: Vec<String> = (0..3)
+                        .map(|k| match products[k] {
+                            true => {
+                                format!("{} * {}", slot(operands[2 * k]), slot(operands[2 * k + 1]))
+                            }
+                            false => slot(operands[2 * k]),
+                        })
+                        .collect();
+                    format!("{} = {};", slot(d), terms.join(" + "))
+                }
                 Instr::Dot([a, b, c, e], d) => {
                     let [a, b, c, e] = [a, b, c, e].map(slot);
                     format!("{} = {a} * {b} + {c} * {e};", slot(d))
