@@ -34,41 +34,30 @@ pub(super) enum Shape {
     /// t₀ + t₁ + t₂, summed from the left: a sum with a fused sum of two terms (or a sum of
     /// two values) that only it reads, and its other operand, a value or a product of values.
     Three([Term; 3]),
-    /// Not emitted: a product fused into the one sum that reads it.
+    /// Not emitted: a product or a sum fused into the one sum that reads it.
     Fused,
 }
 
 impl Shape {
     /// The values the emitted instruction reads.
     pub(super) fn operands(&self) -> [Option<u32>; 6] {
-        let mut read = [None; 6];
-        let vals: &[Val] = match self {
+        let read: [Option<Val>; 6] = match *self {
             Shape::Def(def) => {
                 let [a, b] = def.operands();
                 return [a, b, None, None, None, None];
             }
-            Shape::MulAdd(a, b, c) => &[*a, *b, *c],
-            Shape::Dot(a, b, c, e) => &[*a, *b, *c, *e],
+            Shape::MulAdd(a, b, c) => [Some(a), Some(b), Some(c), None, None, None],
+            Shape::Dot(a, b, c, e) => [Some(a), Some(b), Some(c), Some(e), None, None],
             Shape::Three(terms) => {
-                let mut at = 0;
-                for term in terms {
-                    let factors = match *term {
-                        Term::Value(v) => [Some(v), None],
-                        Term::Product(a, b) => [Some(a), Some(b)],
-                    };
-                    for v in factors.into_iter().flatten() {
-                        read[at] = v.node();
-                        at += 1;
-                    }
-                }
-                return read;
+                let [t0, t1, t2] = terms.map(|t| match t {
+                    Term::Value(v) => [Some(v), None],
+                    Term::Product(a, b) => [Some(a), Some(b)],
+                });
+                [t0[0], t0[1], t1[0], t1[1], t2[0], t2[1]]
             }
-            Shape::Fused => &[],
+            Shape::Fused => [None; 6],
         };
-        for (r, v) in read.iter_mut().zip(vals) {
-            *r = v.node();
-        }
-        read
+        read.map(|v| v.and_then(Val::node))
     }
 }
 
