@@ -7,7 +7,7 @@ use lieflow_expr::{ExprMap, ExprModel};
 use num_dual::Dual64;
 use proptest::prelude::*;
 
-/// A random formula of (x, y), smooth but where an atan2 is taken at (0, 0), as text and as a
+/// A random formula of (x, y), smooth except where an atan2 is taken at (0, 0), as text and as a
 /// direct f64 evaluation.
 #[derive(Debug, Clone)]
 enum Tree {
