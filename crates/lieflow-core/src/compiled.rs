@@ -459,30 +459,23 @@ impl Program {
             let def = match shapes[i] {
                 // Computed by the sum that reads it.
                 Shape::Fused => continue,
-                Shape::MulAdd(..) => {
+                Shape::Def(def) => Some(def),
+                fused => {
                     let dst = alloc(&mut free);
                     slot_of[i] = dst;
-                    instrs.push(match b {
-                        Operand::Slot(b) => Instr::MulAdd(slot(a), b, slot(c), dst),
-                        Operand::Const(k) => Instr::MulConstAdd(slot(a), k, slot(c), dst),
+                    instrs.push(match (fused, b, three) {
+                        (Shape::MulAdd(..), Operand::Slot(b), _) => {
+                            Instr::MulAdd(slot(a), b, slot(c), dst)
+                        }
+                        (Shape::MulAdd(..), Operand::Const(k), _) => {
+                            Instr::MulConstAdd(slot(a), k, slot(c), dst)
+                        }
+                        (Shape::Dot(..), ..) => Instr::Dot([a, b, c, e].map(slot), dst),
+                        (_, _, Some((products, operands))) => Instr::Three(products, operands, dst),
+                        _ => unreachable!("every fused shape has its instruction"),
                     });
                     None
                 }
-                Shape::Dot(..) => {
-                    let dst = alloc(&mut free);
-                    slot_of[i] = dst;
-                    instrs.push(Instr::Dot([a, b, c, e].map(slot), dst));
-                    None
-                }
-                Shape::Three(_) => {
-                    let dst = alloc(&mut free);
-                    slot_of[i] = dst;
-                    if let Some((products, operands)) = three {
-                        instrs.push(Instr::Three(products, operands, dst));
-                    }
-                    None
-                }
-                Shape::Def(def) => Some(def),
             };
             match def {
                 None => {}
