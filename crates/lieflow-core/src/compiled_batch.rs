@@ -81,14 +81,14 @@ pub(crate) enum Table {
 /// different operations at other points, so it is not compiled ([`CompiledBatch::is_compiled`]
 /// is `false`), and its points go one by one.
 ///
-/// **The Taylor path.** L_f^k h from order 2 on compiles the coefficient sweep itself (see
+/// **The Taylor path.** L_f^k h from order 1 on compiles the coefficient sweep itself (see
 /// [`taylor::lie_derivatives`]): f and h are recorded once at the point given, and the sweep's
 /// coefficient rules, run on tracing scalars, become the program, with the same operations
 /// lane by lane as the single-point sweep, so its values equal (`==`) that function's. For
 /// the robot's dynamics, L_f^1..8 h (look-ahead output) then runs at about 0.4–0.5 µs per
 /// point against the sweep's 1.1 µs and the nested program's 3.8 µs. A model that looks at a
 /// value goes through the sweep of [`taylor::lie_derivatives_batch`]; the other tables, and
-/// L_f^k h below order 2, go point by point.
+/// L_f^0 h alone, go point by point.
 ///
 /// ```
 /// # use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
@@ -281,7 +281,7 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     ///
     /// # Errors
     /// [`LieError::NotCompiled`] for a table that is not compiled (one that reads its values;
-    /// on the Taylor path, L_g L_f^k h, ad_f^k g and L_f^k h below order 2);
+    /// on the Taylor path, L_g L_f^k h, ad_f^k g and L_f^0 h alone);
     /// [`LieError::InvalidIdentifier`] unless `name` is a Rust identifier.
     pub fn rust_source(&self, name: &str) -> Result<String> {
         let program = self.program.as_ref().ok_or_else(|| LieError::NotCompiled {

@@ -38,9 +38,9 @@ pub fn lie_derivatives<Sys: ControlAffine>(
 /// block j of the result (length (order+1)·p, row-major `[k][i]`) is L_f^k hᵢ at state j for
 /// k = 0..=order, the entries of [`lie_derivatives`] there. The computation is recorded once
 /// and compiled, as in [`ad_sequence_batch`] (`==` the single-point values): on the Taylor path
-/// from order 2 on, the coefficient sweep itself ([`crate::CompiledBatch`]); a model that
+/// from order 1 on, the coefficient sweep itself ([`crate::CompiledBatch`]); a model that
 /// looks at a value goes through the sweep of [`taylor::lie_derivatives_batch`] instead, and
-/// a Taylor batch below order 2 point by point.
+/// a Taylor batch of order 0 point by point.
 pub fn lie_derivatives_batch<Sys: ControlAffine>(
     system: &Sys,
     points: &[f64],

@@ -246,16 +246,19 @@ fn check_order(order: usize) -> Result<()> {
 }
 
 /// The lowest order at which [`lie_derivatives`] records the model and sweeps the
-/// coefficients one order at a time instead of running the Picard passes: recording costs
-/// about two evaluations on jets, which the O(K³) → O(K²) saving repays from order 2 on in a
-/// batch (on the benchmark's models, eight-lane sweeps at order 2 took 0.6–0.7× the time of
-/// the Picard passes, at order 1 0.9–1.04×; for a single point at order 2 the two are within
-/// ±12 %, at order 1 the Picard passes are 15–30 % faster).
-pub(crate) const SWEEP_MIN_ORDER: usize = 2;
+/// coefficients one order at a time instead of running the Picard passes. Recording costs
+/// about two evaluations on jets, which the O(K³) → O(K²) saving repays from order 2 on.
+/// Order 1 is swept too, because only the sweep compiles ([`crate::CompiledBatch`]): on the
+/// robot (look-ahead output), a compiled table of L_f^1 h ran 26–38 ns per point for the
+/// kinematics and 40–50 ns for the dynamics, against 259–370 and 649–825 ns point by point,
+/// and 110–127 and 256–294 ns at one point. A single call at order 1 pays for it: 0.57–0.60
+/// µs (kinematics) and 0.99–1.69 µs (dynamics) on the sweep, against 0.26–0.42 and 0.77–0.83
+/// µs for the Picard passes (3 alternating rounds of a scratch binary, 2026-12-21).
+pub(crate) const SWEEP_MIN_ORDER: usize = 1;
 
 /// L_f^k h(x) for k = 0..=order on the Taylor path; row k, column i is L_f^k hᵢ(x) = k! [h(x(t))]ₖ.
 ///
-/// From order 2 on (`SWEEP_MIN_ORDER`), f and h are recorded once at x and the flow's
+/// From order 1 on (`SWEEP_MIN_ORDER`), f and h are recorded once at x and the flow's
 /// coefficients are swept one order at a time (O(K²) per operation of the model, see
 /// `sweep.rs`); lower orders, and models using a function without a tape rule (the spherical
 /// Bessel functions), take the Picard passes of [`lie_series`].
@@ -310,7 +313,7 @@ pub const BATCH_LANES: usize = crate::sweep::LANES;
 /// L_f^k hᵢ at point j, k = 0..=order — the values of [`lie_derivatives`] at that point, bit
 /// for bit.
 ///
-/// From order 2 on, the points go in groups of [`BATCH_LANES`], and a group is swept once, with
+/// From order 1 on, the points go in groups of [`BATCH_LANES`], and a group is swept once, with
 /// the coefficient rules running on one lane per point, which amortises the per-operation cost
 /// of the sweep. The model runs once per group when it never looks at a value (no comparison,
 /// `abs`, `re()`, …): its tape at the first point is replayed at the others, which gives their

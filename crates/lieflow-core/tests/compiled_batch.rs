@@ -398,7 +398,7 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
         let model = Model::new(kind)?;
         let xs = points(count, 21);
         let at = &xs[..3];
-        for (lo, hi) in [(0, 2), (1, 3), (2, 2), (3, 3), (1, 4)] {
+        for (lo, hi) in [(0, 0), (1, 1), (0, 2), (1, 3), (2, 2), (3, 3), (1, 4)] {
             let [lie, mixed, ad] = tables_of_orders(&model, &xs, lo..=hi, path)?;
             let tables = [
                 CompiledBatch::lie_derivatives(&model, lo..=hi, path, at)?,
@@ -415,9 +415,9 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
                 let what = format!("{name}, orders {lo}..={hi}, {per_order} values per order");
                 assert_eq!(table.orders(), lo..=hi);
                 assert_eq!(table.width(), (hi + 1 - lo) * per_order, "{what}");
-                // The Taylor path compiles its sweep of L_f^k h from order 2 on.
+                // The Taylor path compiles its sweep of L_f^k h from order 1 on.
                 let compiled =
-                    kind == Kind::Smooth && (path == Path::Nested || (name == "lie" && hi >= 2));
+                    kind == Kind::Smooth && (path == Path::Nested || (name == "lie" && hi >= 1));
                 assert_eq!(table.is_compiled(), compiled, "{what}");
                 assert_equal(&table.eval(&xs)?, &single, &what);
             }

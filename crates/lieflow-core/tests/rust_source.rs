@@ -185,9 +185,9 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
 fn only_a_compiled_table_with_an_identifier_has_a_source() -> Result<()> {
     let model = model()?;
     let at = [0.1, 0.2, 0.3];
-    // On the Taylor path only L_f^k h from order 2 on is compiled (its sweep).
+    // On the Taylor path only L_f^k h from order 1 on is compiled (its sweep).
     for taylor in [
-        CompiledBatch::lie_derivatives(&model, 0..=1, Path::Taylor, &at)?,
+        CompiledBatch::lie_derivatives(&model, 0..=0, Path::Taylor, &at)?,
         CompiledBatch::mixed_lie_derivatives(&model, 0..=2, Path::Taylor, &at)?,
     ] {
         assert!(matches!(
@@ -195,7 +195,7 @@ fn only_a_compiled_table_with_an_identifier_has_a_source() -> Result<()> {
             Err(LieError::NotCompiled { .. })
         ));
     }
-    let taylor = CompiledBatch::lie_derivatives(&model, 0..=2, Path::Taylor, &at)?;
+    let taylor = CompiledBatch::lie_derivatives(&model, 0..=1, Path::Taylor, &at)?;
     assert!(taylor.rust_source("f").is_ok());
     let nested = CompiledBatch::lie_derivatives(&model, 0..=1, Path::Nested, &at)?;
     for bad in ["", "_", "1a", "a-b", "fn", "gen", "lie derivative", "ẋ"] {

@@ -377,7 +377,7 @@ impl Eval for Nothing {
 #[test]
 fn empty_states_and_outputs() {
     use lieflow_core::taylor::lie_derivatives_batch;
-    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 2).
+    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 1).
     let (f, h) = (map(0, 0, Nothing), map(0, 1, Nothing));
     let t = lie_derivatives(&f, &h, &[], 4).unwrap();
     assert_eq!(t.column(0).as_slice(), &[0.5, 0.0, 0.0, 0.0, 0.0]);
