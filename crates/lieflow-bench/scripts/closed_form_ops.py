@@ -16,8 +16,10 @@ subexpression-eliminated result (the expressions lambdify evaluates), so that
 docs/performance.md can set them beside lieflow's instruction counts.
 
 The counts are SymPy's `count_ops` over the CSE'd assignments and results: every
-+, -, *, /, power and function call is one operation, as an instruction is in
-lieflow's programs. Deterministic: the same output on every run.
++, -, *, /, power and function call is one operation. An instruction of lieflow's
+programs is one such operation, or two to five of them where products are fused into
+a sum, so its instruction counts understate its arithmetic. Deterministic: the same
+output on every run.
 """
 
 from sympy import (Matrix, Rational, cos, count_ops, cse, expand, sin, symbols,
