@@ -1,0 +1,181 @@
+//! Evaluation of a graph at a point, on `f64` or on any num-dual number.
+
+use num_dual::DualNum;
+
+use crate::error::{GraphError, Result};
+use crate::graph::Graph;
+use crate::op::{Fun, Op};
+
+/// φ(u) on a num-dual number.
+#[inline]
+pub(crate) fn apply<S: DualNum<Primitive = f64> + Copy>(fun: Fun, u: S) -> S {
+    match fun {
+        Fun::Sqrt => u.sqrt(),
+        Fun::Cbrt => u.cbrt(),
+        Fun::Exp => u.exp(),
+        Fun::ExpM1 => u.exp_m1(),
+        Fun::Ln => u.ln(),
+        Fun::Ln1p => u.ln_1p(),
+        Fun::Sin => u.sin(),
+        Fun::Cos => u.cos(),
+        Fun::Tan => u.tan(),
+        Fun::Asin => u.asin(),
+        Fun::Acos => u.acos(),
+        Fun::Atan => u.atan(),
+        Fun::Sinh => u.sinh(),
+        Fun::Cosh => u.cosh(),
+        Fun::Tanh => u.tanh(),
+        Fun::Asinh => u.asinh(),
+        Fun::Acosh => u.acosh(),
+        Fun::Atanh => u.atanh(),
+        Fun::Abs => {
+            // |u| = sign(u₀)·u, so that the derivative parts follow (num-dual's abs does too).
+            if u.re() < 0.0 { -u } else { u }
+        }
+    }
+}
+
+/// The values of every node of `graph` at the inputs `x` and parameters `p`, written to
+/// `values` (resized to the graph's length).
+///
+/// A solve is computed by Gaussian elimination with partial pivoting on the primal values
+/// (one factorization for all right-hand sides); a singular A gives non-finite entries, which
+/// the caller reports. Guards are not checked here ([`Graph::guards`]).
+pub fn eval_into<S: DualNum<Primitive = f64> + Copy>(
+    graph: &Graph,
+    x: &[S],
+    p: &[f64],
+    values: &mut Vec<S>,
+) -> Result<()> {
+    check_len("point", graph.n_inputs(), x.len())?;
+    check_len("parameters", graph.n_params(), p.len())?;
+    values.clear();
+    values.resize(graph.len(), S::zero());
+    for (i, op) in graph.nodes().iter().enumerate() {
+        let v = |id: &crate::Id| values[id.index()];
+        let value = match op {
+            Op::Input(k) => x[*k as usize],
+            Op::Param(j) => S::from(p[*j as usize]),
+            Op::Const(c) => S::from(*c),
+            Op::Add(a, b) => v(a) + v(b),
+            Op::Sub(a, b) => v(a) - v(b),
+            Op::Mul(a, b) => v(a) * v(b),
+            Op::Div(a, b) => v(a) / v(b),
+            Op::Neg(a) => -v(a),
+            Op::Powf(a, e) => v(a).powf(*e),
+            Op::Unary(f, a) => apply(*f, v(a)),
+            Op::Atan2(y, x) => v(y).atan2(v(x)),
+            Op::Solve { n, r, args } => {
+                let (n, r) = (*n as usize, *r as usize);
+                let mut a: Vec<S> = args[..n * n].iter().map(v).collect();
+                let mut b: Vec<S> = args[n * n..].iter().map(v).collect();
+                solve_in_place(n, r, &mut a, &mut b);
+                values[i + 1..i + n * r].copy_from_slice(&b[1..]);
+                b[0]
+            }
+            Op::SolveOut(..) => values[i],
+        };
+        values[i] = value;
+    }
+    Ok(())
+}
+
+/// The values of `graph` at `x` and `p` (see [`eval_into`]).
+pub fn eval<S: DualNum<Primitive = f64> + Copy>(graph: &Graph, x: &[S], p: &[f64]) -> Result<Vec<S>> {
+    let mut values = Vec::new();
+    eval_into(graph, x, p, &mut values)?;
+    Ok(values)
+}
+
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(GraphError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+/// Solves A X = B in place (A n×n, B n×r, both row-major; X overwrites B) by Gaussian
+/// elimination with partial pivoting on the primal values. A singular A gives non-finite
+/// entries.
+pub(crate) fn solve_in_place<S: DualNum<Primitive = f64> + Copy>(n: usize, r: usize, a: &mut [S], b: &mut [S]) {
+    for col in 0..n {
+        let pivot = (col..n)
+            .max_by(|&i, &j| {
+                a[i * n + col]
+                    .re()
+                    .abs()
+                    .total_cmp(&a[j * n + col].re().abs())
+            })
+            .unwrap_or(col);
+        if pivot != col {
+            for k in 0..n {
+                a.swap(col * n + k, pivot * n + k);
+            }
+            for k in 0..r {
+                b.swap(col * r + k, pivot * r + k);
+            }
+        }
+        let d = a[col * n + col];
+        for row in col + 1..n {
+            let factor = a[row * n + col] / d;
+            for k in col..n {
+                let t = a[col * n + k];
+                a[row * n + k] -= factor * t;
+            }
+            for k in 0..r {
+                let t = b[col * r + k];
+                b[row * r + k] -= factor * t;
+            }
+        }
+    }
+    for col in (0..n).rev() {
+        let d = a[col * n + col];
+        for k in 0..r {
+            let mut s = b[col * r + k];
+            for j in col + 1..n {
+                s -= a[col * n + j] * b[j * r + k];
+            }
+            b[col * r + k] = s / d;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Builder;
+    use num_dual::Dual64;
+
+    #[test]
+    fn values_and_derivatives_of_a_small_graph() {
+        let mut b = Builder::new(2, 1);
+        let (x, y, p) = (b.input(0), b.input(1), b.param(0));
+        let s = b.unary(Fun::Sin, x);
+        let t = b.mul(s, y);
+        let out = b.add(t, p);
+        let g = b.finish();
+        let v = eval(&g, &[0.5, 2.0], &[3.0]).expect("lengths match");
+        assert_eq!(v[out.index()], 0.5f64.sin() * 2.0 + 3.0);
+        let d = eval(&g, &[Dual64::new(0.5, 1.0), Dual64::from(2.0)], &[3.0]).expect("lengths");
+        assert_eq!(d[out.index()].eps, 0.5f64.cos() * 2.0);
+        assert!(eval(&g, &[0.5], &[3.0]).is_err());
+    }
+
+    #[test]
+    fn a_solve_needs_pivoting_and_gives_every_entry() {
+        // A = [[0, 1], [2, 3]], B = [[1, 0], [0, 1]]: X = A⁻¹ = [[−1.5, 0.5], [1, 0]].
+        let mut b = Builder::new(4, 0);
+        let a: Vec<_> = (0..4).map(|i| b.input(i)).collect();
+        let (zero, one) = (b.constant(0.0), b.constant(1.0));
+        let x = b.solve(2, &a, &[one, zero, zero, one]);
+        let g = b.finish();
+        let v = eval(&g, &[0.0, 1.0, 2.0, 3.0], &[]).expect("lengths match");
+        let got: Vec<f64> = x.iter().map(|id| v[id.index()]).collect();
+        assert_eq!(got, vec![-1.5, 0.5, 1.0, 0.0]);
+    }
+}
