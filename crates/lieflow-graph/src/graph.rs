@@ -65,6 +65,14 @@ impl Graph {
         builder
     }
 
+    /// A builder that extends this graph with more inputs (`n_inputs ≥` this graph's): the
+    /// nodes keep their ids, the new inputs follow the old ones.
+    pub fn extend_with_inputs(&self, n_inputs: usize) -> Builder {
+        let mut builder = self.extend();
+        builder.n_inputs = builder.n_inputs.max(n_inputs);
+        builder
+    }
+
     /// The graph shared.
     pub fn into_shared(self) -> Arc<Self> {
         Arc::new(self)
