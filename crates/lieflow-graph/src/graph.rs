@@ -119,10 +119,11 @@ impl Key {
 
 /// Builds a [`Graph`] node by node. Every node is merged with an equal earlier one (value
 /// numbering; sums and products are commutative), operations on constants are folded in
-/// `f64`, and the exact identities a + 0 = a, a·1 = a, a·0 = 0, a/1 = a, a − a = 0, −(−a) = a
-/// are applied, so that the graphs the transforms build (derivatives are full of zeros and
-/// ones) stay small. a·0 = 0 and a − a = 0 hold for finite a, the only values the graph is
-/// differentiated at.
+/// `f64`, and the exact identities a + 0 = a, a·1 = a, a·(−1) = −a, a·0 = 0, a/1 = a,
+/// a − a = 0, −(−a) = a are applied, so that the graphs the transforms build (derivatives are
+/// full of zeros and ones) stay small. a·0 = 0 and a − a = 0 hold for finite a: a system
+/// checks that f, g and h are finite at a point before it differentiates there. Nothing is
+/// folded through a division (0/b stays, so that b = 0 still gives NaN).
 #[derive(Debug, Clone)]
 pub struct Builder {
     nodes: Vec<Op>,
@@ -227,8 +228,8 @@ impl Builder {
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.constant_value(a), self.constant_value(b)) {
             (Some(x), Some(y)) => self.constant(x + y),
-            (Some(z), _) if z == 0.0 => b,
-            (_, Some(z)) if z == 0.0 => a,
+            (Some(0.0), _) => b,
+            (_, Some(0.0)) => a,
             _ => self.push_verbatim(Op::Add(a, b)),
         }
     }
@@ -237,8 +238,8 @@ impl Builder {
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         match (self.constant_value(a), self.constant_value(b)) {
             (Some(x), Some(y)) => self.constant(x - y),
-            (Some(z), _) if z == 0.0 => self.neg(b),
-            (_, Some(z)) if z == 0.0 => a,
+            (Some(0.0), _) => self.neg(b),
+            (_, Some(0.0)) => a,
             _ if a == b => self.constant(0.0),
             _ => self.push_verbatim(Op::Sub(a, b)),
         }
@@ -248,11 +249,11 @@ impl Builder {
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.constant_value(a), self.constant_value(b)) {
             (Some(x), Some(y)) => self.constant(x * y),
-            (Some(z), _) | (_, Some(z)) if z == 0.0 => self.constant(0.0),
-            (Some(o), _) if o == 1.0 => b,
-            (_, Some(o)) if o == 1.0 => a,
-            (Some(m), _) if m == -1.0 => self.neg(b),
-            (_, Some(m)) if m == -1.0 => self.neg(a),
+            (Some(0.0), _) | (_, Some(0.0)) => self.constant(0.0),
+            (Some(1.0), _) => b,
+            (_, Some(1.0)) => a,
+            (Some(-1.0), _) => self.neg(b),
+            (_, Some(-1.0)) => self.neg(a),
             _ => self.push_verbatim(Op::Mul(a, b)),
         }
     }
@@ -261,8 +262,7 @@ impl Builder {
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.constant_value(a), self.constant_value(b)) {
             (Some(x), Some(y)) => self.constant(x / y),
-            (Some(z), _) if z == 0.0 => self.constant(0.0),
-            (_, Some(o)) if o == 1.0 => a,
+            (_, Some(1.0)) => a,
             _ => self.push_verbatim(Op::Div(a, b)),
         }
     }
