@@ -49,6 +49,8 @@
 //! - [`tape::Tape`]: the compiled form, instruction k writing register k, constants folded;
 //! - [`ExprModel`]: the file compiled, a [`ControlAffine`](lieflow_core::ControlAffine)
 //!   system, with [`ExprModel::diagnose`] naming the expression behind a non-finite value;
+//! - [`graph`]: the model compiled straight into the runtime graph, a
+//!   [`System`](lieflow_core::System) ([`ExprModel::to_system`], or `System::try_from(&model)`);
 //! - [`ExprMap`]: a list of expressions as a [`SmoothMap`](lieflow_core::SmoothMap);
 //! - [`ModelFile`]: a model's parts as text, printed as a model file;
 //! - [`ModelError`]: every error with its file, line, column and what was expected.
@@ -59,6 +61,7 @@ mod diagnose;
 mod document;
 mod error;
 pub mod function;
+pub mod graph;
 mod map;
 mod model;
 pub mod parse;

@@ -68,6 +68,16 @@ impl Tape {
         self.outputs.len()
     }
 
+    /// The instructions, in order: instruction k writes register k.
+    pub fn instructions(&self) -> &[Instr] {
+        &self.instrs
+    }
+
+    /// The register of each output, in order.
+    pub fn output_registers(&self) -> &[usize] {
+        &self.outputs
+    }
+
     /// Marks register `r` as the next output.
     pub fn push_output(&mut self, r: usize) {
         self.outputs.push(r);
