@@ -1,6 +1,7 @@
 //! The engine against independent reference values: `tests/reference/derive_core.py` derives
 //! them with SymPy (exact rationals, 40-digit evaluation) into `tests/reference/core.json`.
-//! Every quantity must agree to 1e-12 normwise relative error, on both engine paths.
+//! Every quantity must agree to 1e-12 normwise relative error, on both engine paths and on
+//! the runtime form (the model recorded into a graph).
 
 #![expect(
     clippy::expect_used,
@@ -11,12 +12,13 @@ mod common;
 
 use common::{Stress, assert_close, core_reference, floats};
 use lieflow::core::{
-    ControlAffine, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, ad_sequence,
-    eval_at, lie_derivatives, mixed_lie_derivatives,
+    ControlAffine, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, System,
+    ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow::models::{
     BallBeam, ConstraintFields, FlexibleJoint, ReducedRobot, RobotOutput, RobotParams,
 };
+use nalgebra::DMatrix;
 use serde_json::Value;
 
 const TOL: f64 = 1e-12;
@@ -82,17 +84,48 @@ fn check_system<Sys: ControlAffine>(system: &Sys, reference: &Value) -> Result<(
                 }
             }
             let ad = ad_sequence(system, &x, ad_order, path)?;
-            for (k, table) in ad.iter().enumerate() {
-                for j in 0..m {
-                    let col: Vec<f64> = table.column(j).iter().copied().collect();
-                    let want = floats(&reference["ad"][pi][k][j]);
-                    assert_eq!(want.len(), n);
-                    assert_close(&col, &want, TOL, &at(&format!("ad_f^{k} g{j} ({path:?})")));
-                }
+            check_ad(&ad, &reference["ad"][pi], n, m, &at(&format!("{path:?}")));
+        }
+        // The runtime form: the model recorded once into a graph.
+        let runtime = System::snapshot(system)?;
+        let lie = runtime.lie_derivatives(&x, lie_order)?;
+        for k in 0..=lie_order {
+            let row: Vec<f64> = lie.row(k).iter().copied().collect();
+            let want = floats(&reference["lie"][pi][k]);
+            assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h (graph)")));
+        }
+        for (k, table) in runtime
+            .mixed_lie_derivatives(&x, mixed_order)?
+            .iter()
+            .enumerate()
+        {
+            for i in 0..system.signature().p() {
+                let row: Vec<f64> = table.row(i).iter().copied().collect();
+                let want = floats(&reference["mixed"][pi][k][i]);
+                assert_close(&row, &want, TOL, &at(&format!("L_g L_f^{k} h{i} (graph)")));
             }
         }
+        check_ad(
+            &runtime.ad(&x, ad_order)?,
+            &reference["ad"][pi],
+            n,
+            m,
+            &at("graph"),
+        );
     }
     Ok(())
+}
+
+/// ad_f^k gⱼ against the reference `ad[pt]`.
+fn check_ad(ad: &[DMatrix<f64>], reference: &Value, n: usize, m: usize, what: &str) {
+    for (k, table) in ad.iter().enumerate() {
+        for j in 0..m {
+            let col: Vec<f64> = table.column(j).iter().copied().collect();
+            let want = floats(&reference[k][j]);
+            assert_eq!(want.len(), n);
+            assert_close(&col, &want, TOL, &format!("{what}: ad_f^{k} g{j}"));
+        }
+    }
 }
 
 #[test]

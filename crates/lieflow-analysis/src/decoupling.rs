@@ -3,10 +3,10 @@
 
 use std::fmt;
 
-use lieflow_core::taylor::{lie_series, lie_series_in, mixed_series, mixed_series_in};
+use lieflow_core::taylor::{lie_series, mixed_series};
 use lieflow_core::{
-    ControlAffine, Drift, InputField, LieError, Output, Path, Scalar, SmoothMap, lie_derivatives,
-    majority, numerical_rank_with_terms,
+    ControlAffine, Drift, InputField, LieError, Output, Path, Scalar, lie_derivatives, majority,
+    numerical_rank_with_terms,
 };
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -55,7 +55,10 @@ pub fn decoupling_matrix<Sys: ControlAffine>(
         });
     }
     let reach = input_reach(system, x, r_max)?;
-    let lie = lie_derivatives(system, x, r_max, Path::Taylor)?;
+    let lie = match system.as_system() {
+        Some(runtime) => runtime.lie_derivatives(x, r_max)?,
+        None => lie_derivatives(system, x, r_max, Path::Taylor)?,
+    };
     let mut a = DMatrix::zeros(p, m);
     let mut terms = DMatrix::zeros(p, m);
     let mut b = DVector::zeros(p);
@@ -75,87 +78,16 @@ pub fn decoupling_generic<Sys: ControlAffine, S: Scalar>(
     degrees: &[usize],
     x: &[S],
 ) -> (DMatrix<S>, DVector<S>) {
-    decoupling_with::<AnyOrder, Sys, S>(system, degrees, x)
-}
-
-/// [`decoupling_generic`] in jets of capacity [`NESTED_FEEDBACK_CAPACITY`], for feedback laws
-/// that are themselves nested in differentiated code (the steps of the dynamic extension):
-/// relative degrees up to `NESTED_FEEDBACK_CAPACITY − 1`. One capacity per nesting level keeps
-/// the number of compiled instances of a model small.
-pub(crate) fn decoupling_nested<Sys: ControlAffine, S: Scalar>(
-    system: &Sys,
-    degrees: &[usize],
-    x: &[S],
-) -> (DMatrix<S>, DVector<S>) {
-    decoupling_with::<SmallCapacity, Sys, S>(system, degrees, x)
-}
-
-/// The jet capacity of feedback laws nested in differentiated code.
-pub const NESTED_FEEDBACK_CAPACITY: usize = 4;
-
-/// Which Taylor kernel computes L_f^k h and L_g L_f^k h.
-trait Kernel {
-    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S>;
-    fn mixed<S: Scalar>(
-        f: &impl SmoothMap,
-        g: &impl SmoothMap,
-        h: &impl SmoothMap,
-        x: &[S],
-        order: usize,
-    ) -> Vec<S>;
-}
-
-/// Any order: the capacity is chosen from the order.
-struct AnyOrder;
-
-impl Kernel for AnyOrder {
-    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S> {
-        lie_series(f, h, x, order)
-    }
-    fn mixed<S: Scalar>(
-        f: &impl SmoothMap,
-        g: &impl SmoothMap,
-        h: &impl SmoothMap,
-        x: &[S],
-        order: usize,
-    ) -> Vec<S> {
-        mixed_series(f, g, h, x, order)
-    }
-}
-
-/// One small capacity, [`NESTED_FEEDBACK_CAPACITY`].
-struct SmallCapacity;
-
-impl Kernel for SmallCapacity {
-    fn lie<S: Scalar>(f: &impl SmoothMap, h: &impl SmoothMap, x: &[S], order: usize) -> Vec<S> {
-        lie_series_in::<S, NESTED_FEEDBACK_CAPACITY>(f, h, x, order)
-    }
-    fn mixed<S: Scalar>(
-        f: &impl SmoothMap,
-        g: &impl SmoothMap,
-        h: &impl SmoothMap,
-        x: &[S],
-        order: usize,
-    ) -> Vec<S> {
-        mixed_series_in::<S, NESTED_FEEDBACK_CAPACITY>(f, g, h, x, order)
-    }
-}
-
-fn decoupling_with<K: Kernel, Sys: ControlAffine, S: Scalar>(
-    system: &Sys,
-    degrees: &[usize],
-    x: &[S],
-) -> (DMatrix<S>, DVector<S>) {
     let (m, p) = (system.signature().m(), system.signature().p());
     let r_max = degrees.iter().copied().max().unwrap_or(1);
     let (f, h) = (Drift(system), Output(system));
-    let series = K::lie(&f, &h, x, r_max);
+    let series = lie_series(&f, &h, x, r_max);
     let mut a = DMatrix::<S>::zeros(p, m);
     for j in 0..m {
         let Ok(g) = InputField::new(system, j) else {
             continue;
         };
-        let reach = K::mixed(&f, &g, &h, x, r_max - 1);
+        let reach = mixed_series(&f, &g, &h, x, r_max - 1);
         for (i, &r) in degrees.iter().enumerate() {
             a[(i, j)] = reach[(r - 1) * p + i];
         }

@@ -54,6 +54,7 @@ mod config;
 mod decoupling;
 mod dynamic_extension;
 mod error;
+mod extension_step;
 mod input_state;
 mod normal_form;
 mod relative_degree;
@@ -64,8 +65,8 @@ pub use computed_torque::ComputedTorque;
 pub use config::AnalysisConfig;
 pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
 pub use dynamic_extension::{
-    DynamicExtension, DynamicExtensionReport, Extended, ExtensionOutcome, ExtensionStep,
-    MAX_EXTENSION_STEPS, StepReport, dynamic_extension,
+    DynamicExtension, DynamicExtensionReport, ExtensionOutcome, StepReport, dynamic_extension,
+    dynamic_extension_with_steps,
 };
 pub use error::{AnalysisError, Result};
 pub use input_state::{DistributionStep, InputStateReport, input_state_linearizability};

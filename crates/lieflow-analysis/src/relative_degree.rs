@@ -54,6 +54,20 @@ pub fn input_reach<Sys: ControlAffine>(
             terms: Vec::new(),
         });
     }
+    // The runtime form computes the gradients on its graph at any order.
+    // Only the states that some gⱼ(x) moves enter ∇(L_f^k hᵢ)·gⱼ and its terms.
+    if let Some(runtime) = system.as_system() {
+        let (_, g, _) = runtime.fields_at(x)?;
+        let moved: Vec<usize> = (0..n)
+            .filter(|&l| g.row(l).iter().any(|v| *v != 0.0))
+            .collect();
+        let g = g.select_rows(&moved);
+        let gradients = runtime.lie_gradients(x, orders, &moved)?;
+        return Ok(InputReach {
+            values: gradients.iter().map(|rows| rows * &g).collect(),
+            terms: gradients.iter().map(|rows| rows.abs() * g.abs()).collect(),
+        });
+    }
     let series = LieSeries::new(Drift(system), Output(system), orders - 1)?;
     let grad = jacobian(&series, x)?;
     let mut g = vec![0.0; n * m];

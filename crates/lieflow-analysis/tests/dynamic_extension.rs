@@ -79,7 +79,6 @@ fn unicycle_needs_one_integrator_and_is_fully_linearized() -> Result<()> {
 }
 
 #[test]
-#[ignore = "two nested extension steps take minutes; .ci/run runs the ignored tests"]
 fn pvtol_without_coupling_needs_two_integrators() -> Result<()> {
     let pvtol = Pvtol::new(0.0)?;
     let result = dynamic_extension(&pvtol, &AnalysisConfig::default())?;
@@ -282,16 +281,13 @@ fn a_system_that_is_not_right_invertible_gets_a_report_not_a_loop() -> Result<()
     println!("{}", result.report);
     assert_eq!(result.report.outcome, ExtensionOutcome::StepLimit);
     assert_eq!(result.report.differential_output_rank, 1);
-    assert_eq!(
-        result.report.steps.len(),
-        lieflow_analysis::MAX_EXTENSION_STEPS
-    );
+    // The default bound on the steps is n, the number of states.
+    assert_eq!(result.report.steps.len(), system.signature().n());
     assert!(result.closed_loop().is_err());
     Ok(())
 }
 
 #[test]
-#[ignore = "two nested extension steps take minutes; .ci/run runs the ignored tests"]
 fn kinematic_car_needs_two_integrators_on_the_speed() -> Result<()> {
     let car = lieflow_models::KinematicCar::new(0.5)?;
     let result = dynamic_extension(&car, &AnalysisConfig::default().with_samples(16)?)?;

@@ -6,11 +6,13 @@
 //! (k = 1..12 Taylor, 1..8 nested), over points drawn as in `shared/bench/WORKLOADS.md` §7. The
 //! summary gives the growth t(16)/t(8) of the Taylor path (polynomial: at most 8 for cubic
 //! growth; the nested path doubles per order) and the speed-up of the Taylor path at k = 8.
+//! The runtime form (`lieflow_core::System`, the model recorded into a graph) is timed too, at
+//! k = 1..48, with t(2k)/t(k) for k = 12 and 24 (target ≤ 4.5: quadratic growth).
 
 use std::hint::black_box;
 use std::time::Instant;
 
-use lieflow_core::{Domain, Path, Result, ad_sequence, lie_derivatives};
+use lieflow_core::{Domain, Path, Result, System, ad_sequence, lie_derivatives};
 use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 
 const POINTS: usize = 200;
@@ -76,6 +78,12 @@ fn main() -> Result<()> {
     let (lie_taylor_json, lie_taylor) = series("lie_taylor", 1..=24, lie(Path::Taylor))?;
     let (ad_nested_json, ad_nested) = series("ad_nested", 1..=8, ad(Path::Nested))?;
     let (ad_taylor_json, ad_taylor) = series("ad_taylor", 1..=12, ad(Path::Taylor))?;
+    let graph = System::record(robot.clone())?;
+    let (lie_graph_json, lie_graph) =
+        series("lie_graph", [1, 2, 4, 8, 12, 16, 24, 48].into_iter(), |k| {
+            per_point(&points, |x| Ok(graph.lie_derivatives(x, k)?[(k, 0)]))
+        })?;
+    let graph_growth = [12, 24].map(|k| at(&lie_graph, 2 * k) / at(&lie_graph, k));
     let growth = at(&lie_taylor, 16) / at(&lie_taylor, 8);
     let speedup = at(&lie_nested, 8) / at(&lie_taylor, 8);
     let ad_growth = at(&ad_taylor, 12) / at(&ad_taylor, 6);
@@ -85,14 +93,23 @@ fn main() -> Result<()> {
     println!("  \"model\": \"robot reduced system (30), look-ahead output (46)\",");
     println!("  \"points\": {POINTS}, \"repeats\": {REPEATS}, \"statistic\": \"median\",");
     println!("  \"series\": {{");
-    println!("{lie_nested_json},\n{lie_taylor_json},\n{ad_nested_json},\n{ad_taylor_json}");
+    println!(
+        "{lie_nested_json},\n{lie_taylor_json},\n{ad_nested_json},\n{ad_taylor_json},\n{lie_graph_json}"
+    );
     println!("  }},");
     println!("  \"summary\": {{");
     println!("    \"lie_taylor_t16_over_t8\": {growth:.3},");
     println!("    \"lie_taylor_t16_over_t8_target\": \"<= 8\",");
     println!("    \"lie_nested_over_taylor_at_k8\": {speedup:.3},");
     println!("    \"ad_taylor_t12_over_t6\": {ad_growth:.3},");
-    println!("    \"ad_nested_over_taylor_at_k8\": {ad_speedup:.3}");
+    println!("    \"ad_nested_over_taylor_at_k8\": {ad_speedup:.3},");
+    println!("    \"lie_graph_t24_over_t12\": {:.3},", graph_growth[0]);
+    println!("    \"lie_graph_t48_over_t24\": {:.3},", graph_growth[1]);
+    println!("    \"lie_graph_t2k_over_tk_target\": \"<= 4.5\",");
+    println!(
+        "    \"lie_graph_over_taylor_at_k8\": {:.3}",
+        at(&lie_graph, 8) / at(&lie_taylor, 8)
+    );
     println!("  }}");
     println!("}}");
     Ok(())

@@ -88,7 +88,7 @@ pub fn mixed_lie_derivatives<Sys: ControlAffine>(
                     let put = |k: usize, i: usize, v: f64| tables[k][(i, j)] = v;
                     nested::mixed_series_into(&f, &h, x, gj, order, put)?;
                 }
-                Ok(())
+                Ok::<(), crate::LieError>(())
             })?;
         }
     }

@@ -168,6 +168,20 @@ pub enum LieError {
         /// Columns of the matrix.
         cols: usize,
     },
+    /// The recorded graph of a composed system does not hold at the point: the model took
+    /// another branch there, and a composed system cannot record it again.
+    #[error(
+        "{system}: the recorded graph does not hold at x = {point:?} (another branch of the model)"
+    )]
+    OutsideRecording {
+        /// The system.
+        system: String,
+        /// The point.
+        point: Vec<f64>,
+    },
+    /// The runtime graph could not be built or evaluated.
+    #[error(transparent)]
+    Graph(#[from] lieflow_graph::GraphError),
 }
 
 /// Shorthand for results of the engine.

@@ -85,6 +85,7 @@ mod domain;
 mod error;
 mod f64_fn;
 mod family;
+mod graph_system;
 mod jacobian;
 mod jet;
 mod levels;
@@ -118,10 +119,13 @@ pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_wi
 pub use domain::{Domain, Sampling, SplitMix64};
 pub use error::{LieError, Result};
 pub use family::{FieldFamily, InputFields, SystemFields};
+pub use graph_system::System;
 pub use jacobian::jacobian;
 pub use jet::Jet;
 pub use lie_derivative::LieDerivative;
 pub use lie_word::{LieWord, MAX_BRACKET_DEPTH};
+/// The runtime graph a [`System`] is recorded into.
+pub use lieflow_graph as graph;
 pub use map::{SmoothMap, eval_at};
 pub use orthogonal::OrthogonalChange;
 pub use rescaled::Rescaled;

@@ -151,6 +151,12 @@ pub trait ControlAffine {
         self.input_fields(x, &mut g);
         gj.copy_from_slice(&g[j * n..(j + 1) * n]);
     }
+
+    /// The system's runtime form, if it is one: the analyses then compute on its graph (any
+    /// order, no cap) instead of on jets of the generic evaluation.
+    fn as_system(&self) -> Option<&crate::System> {
+        None
+    }
 }
 
 impl<T: ControlAffine + ?Sized> ControlAffine for &T {
@@ -168,6 +174,9 @@ impl<T: ControlAffine + ?Sized> ControlAffine for &T {
     }
     fn input_field<S: Scalar>(&self, j: usize, x: &[S], gj: &mut [S]) {
         (**self).input_field(j, x, gj);
+    }
+    fn as_system(&self) -> Option<&crate::System> {
+        (**self).as_system()
     }
 }
 

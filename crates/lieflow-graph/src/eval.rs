@@ -81,7 +81,11 @@ pub fn eval_into<S: DualNum<Primitive = f64> + Copy>(
 }
 
 /// The values of `graph` at `x` and `p` (see [`eval_into`]).
-pub fn eval<S: DualNum<Primitive = f64> + Copy>(graph: &Graph, x: &[S], p: &[f64]) -> Result<Vec<S>> {
+pub fn eval<S: DualNum<Primitive = f64> + Copy>(
+    graph: &Graph,
+    x: &[S],
+    p: &[f64],
+) -> Result<Vec<S>> {
     let mut values = Vec::new();
     eval_into(graph, x, p, &mut values)?;
     Ok(values)
@@ -102,7 +106,12 @@ fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
 /// Solves A X = B in place (A n×n, B n×r, both row-major; X overwrites B) by Gaussian
 /// elimination with partial pivoting on the primal values. A singular A gives non-finite
 /// entries.
-pub(crate) fn solve_in_place<S: DualNum<Primitive = f64> + Copy>(n: usize, r: usize, a: &mut [S], b: &mut [S]) {
+pub(crate) fn solve_in_place<S: DualNum<Primitive = f64> + Copy>(
+    n: usize,
+    r: usize,
+    a: &mut [S],
+    b: &mut [S],
+) {
     for col in 0..n {
         let pivot = (col..n)
             .max_by(|&i, &j| {

@@ -6,7 +6,7 @@ use crate::graph::{Builder, Graph};
 use crate::op::{Id, Op};
 
 /// The part of a graph that computes `outputs`: dead nodes dropped, the rest renumbered in the
-/// same order (so still topological). Evaluation ([`crate::eval`]) and Taylor propagation
+/// same order (so still topological). Evaluation ([`crate::eval()`]) and Taylor propagation
 /// ([`crate::taylor`]) run over programs. The guards of the graph whose nodes the outputs
 /// need are kept.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,7 +116,10 @@ mod tests {
         let g = b.finish();
         let p = Program::new(&g, &[e]).expect("valid outputs");
         assert_eq!(p.graph().len(), 2);
-        assert!(matches!(p.graph().op(p.outputs()[0]), Op::Unary(crate::Fun::Exp, _)));
+        assert!(matches!(
+            p.graph().op(p.outputs()[0]),
+            Op::Unary(crate::Fun::Exp, _)
+        ));
         assert!(Program::new(&g, &[Id(99)]).is_err());
     }
 }

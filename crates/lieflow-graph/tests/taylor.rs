@@ -43,7 +43,7 @@ fn derivatives(phi: impl Fn(D) -> D, x0: f64) -> [f64; 7] {
 
 /// The single-state system ẋ = 1 (x(t) = x₀ + t) with outputs `h(builder, x)`: the program
 /// whose coefficients are [hᵢ]_k = hᵢ⁽ᵏ⁾(x₀)/k!.
-#[allow(
+#[expect(
     clippy::expect_used,
     reason = "a test helper: a failure fails the test"
 )]
@@ -74,7 +74,7 @@ fn quadratic_d(x: D, c: [f64; 3]) -> D {
 }
 
 /// Checks the 0..=6 coefficients of h = φ(u(x)) along ẋ = 1 against φ∘u on nested duals.
-#[allow(
+#[expect(
     clippy::expect_used,
     reason = "a test helper: a failure fails the test"
 )]
@@ -309,7 +309,7 @@ fn quadratic_blow_up() {
 }
 
 /// The pendulum f = (x₂, −sin x₁) with h = (x₁, x₂).
-#[allow(
+#[expect(
     clippy::expect_used,
     reason = "a test helper: a failure fails the test"
 )]
@@ -638,28 +638,4 @@ fn dimension_mismatches_are_errors() {
         lie_derivatives(&pendulum(), &[0.1, 0.2], &[], 0),
         Ok(vec![0.1, 0.2])
     );
-}
-
-/// The cost of L_f^k h is polynomial in k: t(2k)/t(k) ≤ 4.5 (O(k²) per node). Timing: run in
-/// release with `--ignored`.
-#[test]
-#[ignore = "timing; run with --release --ignored"]
-fn cost_is_quadratic_in_the_order() {
-    let program = pendulum();
-    let time = |order: usize| {
-        let runs = 20;
-        let mut best = f64::INFINITY;
-        for _ in 0..runs {
-            let start = std::time::Instant::now();
-            let r = lie_derivatives(&program, &[0.7, -0.4], &[], order).expect("lengths");
-            std::hint::black_box(r);
-            best = best.min(start.elapsed().as_secs_f64());
-        }
-        best
-    };
-    for k in [50, 100, 200] {
-        let ratio = time(2 * k) / time(k);
-        println!("t({})/t({k}) = {ratio:.2}", 2 * k);
-        assert!(ratio <= 4.5, "t({})/t({k}) = {ratio}", 2 * k);
-    }
 }

@@ -20,6 +20,7 @@
 //! | [`Unicycle`] | 3, 2, 2 | drift-free, accessible, singular decoupling; one integrator fixes it |
 //! | [`KinematicCar`] | 4, 2, 2 | drift-free, singular decoupling; two integrators on v fix it |
 //! | [`BrockettIntegrator`] | 3, 2, 2 | drift-free, accessible, not involutive |
+//! | [`ChainedForm`] | n, 2, 2 | drift-free, singular decoupling; n − 2 steps of one integrator on u₁ |
 //! | [`Pvtol`] | 6, 2, 2 | $\varepsilon = 0$: needs two integrators; $\varepsilon \ne 0$: non-minimum phase |
 //! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics $\dot x_1 = x_1$ |
 //! | [`LinearSystem`] | n, m, p | $\dot x = Ax + Bu$, $y = Cx$; [`LinearSystem::controllable_chain`], [`LinearSystem::uncontrollable`] |
@@ -40,6 +41,7 @@
 
 mod ball_beam;
 mod brockett;
+mod chained_form;
 mod constraints;
 mod flexible_joint;
 mod kinematic_car;
@@ -56,6 +58,7 @@ mod unicycle;
 
 pub use ball_beam::BallBeam;
 pub use brockett::BrockettIntegrator;
+pub use chained_form::ChainedForm;
 pub use constraints::{ConstraintFields, constraint_matrix};
 pub use flexible_joint::FlexibleJoint;
 pub use kinematic_car::KinematicCar;

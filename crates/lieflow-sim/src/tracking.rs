@@ -1,9 +1,9 @@
 //! The closed loop of a plant, its decoupling feedback (static, or the static feedback of a
 //! dynamically extended plant) and the linear outer loop that tracks a reference.
 
-use lieflow_analysis::{DynamicExtension, Extended, StaticDecoupling};
+use lieflow_analysis::{DynamicExtension, StaticDecoupling};
 use lieflow_core::taylor::lie_series;
-use lieflow_core::{ControlAffine, Drift, Output, Scalar};
+use lieflow_core::{ControlAffine, Drift, Output, Scalar, System};
 
 use crate::reference::{MAX_REFERENCE_ORDER, reference_derivatives};
 use crate::{Dynamics, Reference, Result, SimError, Singularity, gains_from_poles};
@@ -131,13 +131,13 @@ impl<'a, P: ControlAffine, R: Reference> Tracking<'a, P, R> {
     }
 }
 
-impl<'a, 'b, Sys: ControlAffine, R: Reference> Tracking<'a, Extended<'b, Sys>, R> {
+impl<'a, R: Reference> Tracking<'a, System, R> {
     /// The tracking loop of a dynamic compensator found by
     /// [`dynamic_extension`](lieflow_analysis::dynamic_extension): the extended plant (x, ξ)
     /// under its decoupling feedback, yᵢ^(rᵢ) = vᵢ with the extended relative degrees. An
     /// error when the algorithm did not decouple the system.
     pub fn with_compensator(
-        extension: &'a DynamicExtension<'b, Sys>,
+        extension: &'a DynamicExtension,
         reference: R,
         poles: &[Vec<f64>],
     ) -> Result<Self> {
