@@ -25,6 +25,9 @@
 //! | [`NonMinimumPhase`] | 2, 1, 1 | relative degree 1, unstable zero dynamics $\dot x_1 = x_1$ |
 //! | [`LinearSystem`] | n, m, p | $\dot x = Ax + Bu$, $y = Cx$; [`LinearSystem::controllable_chain`], [`LinearSystem::uncontrollable`] |
 //!
+//! Every built-in model is also in the [`catalogue`], by name with its parameters, as a
+//! runtime [`System`](lieflow_core::System): [`catalogue::builtin`]`("pvtol", …)`.
+//!
 //! ```
 //! use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 //! use lieflow_core::{Path, lie_derivatives};
@@ -41,6 +44,7 @@
 
 mod ball_beam;
 mod brockett;
+pub mod catalogue;
 mod chained_form;
 mod constraints;
 mod flexible_joint;
@@ -58,6 +62,7 @@ mod unicycle;
 
 pub use ball_beam::BallBeam;
 pub use brockett::BrockettIntegrator;
+pub use catalogue::{Builtin, CatalogueError};
 pub use chained_form::ChainedForm;
 pub use constraints::{ConstraintFields, constraint_matrix};
 pub use flexible_joint::FlexibleJoint;
