@@ -52,7 +52,9 @@
 //! - [`graph`]: the model compiled straight into the runtime graph, a
 //!   [`System`](lieflow_core::System) ([`ExprModel::to_system`], or `System::try_from(&model)`);
 //! - [`ExprMap`]: a list of expressions as a [`SmoothMap`](lieflow_core::SmoothMap);
-//! - [`ModelFile`]: a model's parts as text, printed as a model file;
+//! - [`ModelFile`]: a model's parts as text, printed as a model file, and
+//!   [`ModelFile::from_system`]: any runtime system's graph written as one (defs for the
+//!   nodes read more than once);
 //! - [`ModelError`]: every error with its file, line, column and what was expected.
 
 pub mod ast;
@@ -60,6 +62,7 @@ mod compile;
 mod diagnose;
 mod document;
 mod error;
+mod from_system;
 pub mod function;
 pub mod graph;
 mod map;
@@ -71,6 +74,7 @@ mod writer;
 
 pub use diagnose::NonFiniteExpression;
 pub use error::{ErrorKind, Location, ModelError, Result};
+pub use from_system::PrintError;
 pub use map::ExprMap;
 pub use model::{DEFAULT_INTERVAL, ExprModel};
 pub use writer::ModelFile;

@@ -86,7 +86,11 @@ impl ModelFile {
         }
         let _ = writeln!(out, "f = {}", list(&self.f));
         let columns: Vec<String> = self.g.iter().map(|c| list(c)).collect();
-        let _ = writeln!(out, "g = [\n    {},\n]", columns.join(",\n    "));
+        if columns.is_empty() {
+            let _ = writeln!(out, "g = []");
+        } else {
+            let _ = writeln!(out, "g = [\n    {},\n]", columns.join(",\n    "));
+        }
         if !self.h.is_empty() {
             let _ = writeln!(out, "h = {}", list(&self.h));
         }
