@@ -7,11 +7,11 @@ use lieflow_analysis::{
     AnalysisConfig, AnalysisError, ExtensionOutcome, SingularSample, decoupling, dynamic_extension,
     input_state_linearizability, relative_degree,
 };
-use lieflow_core::{Algebra, ControlAffine, Sampling, accessibility};
+use lieflow_core::{Algebra, Sampling, accessibility};
 use serde::Serialize;
 
 use crate::exit::CliError;
-use crate::model::{Model, parse_param};
+use crate::model::{LoadedModel, parse_param};
 
 /// Arguments of `lieflow analyze`.
 #[derive(Debug, ClapArgs)]
@@ -54,6 +54,25 @@ pub struct Extension {
     pub fully_linearizable: bool,
     /// How the algorithm ended: `Decoupled`, `NotRightInvertible` or `StepLimit`.
     pub outcome: ExtensionOutcome,
+    /// The steps taken, in order.
+    pub steps: Vec<Step>,
+}
+
+/// One step of the dynamic extension.
+#[derive(Debug, Serialize)]
+pub struct Step {
+    /// 1, 2, …
+    pub step: usize,
+    /// The relative degrees of the system the step starts from.
+    pub relative_degree: Vec<usize>,
+    /// The generic rank of its decoupling matrix.
+    pub decoupling_rank: usize,
+    /// The pivot outputs, decoupled by the step's feedback.
+    pub pivot_outputs: Vec<String>,
+    /// The pivot inputs, solved for.
+    pub pivot_inputs: Vec<String>,
+    /// The integrators the step adds, named after the pivot outputs whose input they integrate.
+    pub integrators: Vec<String>,
 }
 
 /// The samples where the decisive decoupling matrix loses rank.
@@ -111,9 +130,10 @@ pub struct AnalyzeReport {
 pub const SINGULAR_EXAMPLES: usize = 3;
 
 /// Runs the analyses.
-pub fn analyze(model: &Model, config: &AnalysisConfig) -> Result<AnalyzeReport, CliError> {
+pub fn analyze(loaded: &LoadedModel, config: &AnalysisConfig) -> Result<AnalyzeReport, CliError> {
+    let model = &loaded.system;
     let explain = |e: AnalysisError| match e {
-        AnalysisError::Engine(e) => model.explain(e),
+        AnalysisError::Engine(e) => loaded.explain(e),
         e => CliError::from(e),
     };
     let s = model.signature();
@@ -124,7 +144,7 @@ pub fn analyze(model: &Model, config: &AnalysisConfig) -> Result<AnalyzeReport, 
         config.sampling(),
         config.rank_policy(),
     )
-    .map_err(|e| model.explain(e))?;
+    .map_err(|e| loaded.explain(e))?;
     let input_state = input_state_linearizability(model, config).map_err(explain)?;
     let degrees = relative_degree(model, config).map_err(explain)?;
     let mut decoupling_rank = None;
@@ -153,6 +173,18 @@ pub fn analyze(model: &Model, config: &AnalysisConfig) -> Result<AnalyzeReport, 
                 relative_degree: e.relative_degree.clone(),
                 fully_linearizable: e.fully_linearizable,
                 outcome: e.outcome,
+                steps: e
+                    .steps
+                    .iter()
+                    .map(|s| Step {
+                        step: s.step,
+                        relative_degree: s.relative_degree.clone(),
+                        decoupling_rank: s.decoupling_rank,
+                        pivot_outputs: s.pivot_outputs.clone(),
+                        pivot_inputs: s.pivot_inputs.clone(),
+                        integrators: s.integrators.clone(),
+                    })
+                    .collect(),
             });
         }
     }
@@ -203,7 +235,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .with_samples(args.samples)
         .and_then(|c| c.with_seed(args.seed))
         .map_err(|e| CliError::Usage(e.to_string()))?;
-    let model = Model::load(&args.model, &args.params)?;
+    let model = LoadedModel::load(&args.model, &args.params)?;
     let report = analyze(&model, &config)?;
     if args.json {
         crate::json::print(&report)
@@ -293,6 +325,18 @@ fn text(r: &AnalyzeReport) -> String {
             e.outcome,
             yes(e.fully_linearizable)
         );
+        for s in &e.steps {
+            let _ = writeln!(
+                out,
+                "  step {}: relative degrees ({}), decoupling rank {}; pivots ({}) by ({}); integrators on ({})",
+                s.step,
+                list(&s.relative_degree),
+                s.decoupling_rank,
+                s.pivot_outputs.join(", "),
+                s.pivot_inputs.join(", "),
+                s.integrators.join(", ")
+            );
+        }
     }
     match r.zero_dynamics_dim {
         Some(d) => {

@@ -4,13 +4,13 @@
 use clap::Args as ClapArgs;
 use lieflow_analysis::{AnalysisConfig, decoupling_matrix, relative_degree};
 use lieflow_core::{
-    ControlAffine, Drift, InputField, Output, Path, Sampling, ad_sequence, eval_at,
-    lie_derivatives, mixed_lie_derivatives,
+    Drift, InputField, Output, Path, Sampling, ad_sequence, eval_at, lie_derivatives,
+    mixed_lie_derivatives,
 };
 use serde::Serialize;
 
 use crate::exit::CliError;
-use crate::model::{Model, parse_param};
+use crate::model::{LoadedModel, parse_param};
 
 /// Arguments of `lieflow eval`.
 #[derive(Debug, ClapArgs)]
@@ -132,14 +132,15 @@ pub fn parse_point(flag: &str, text: &str, states: &[String]) -> Result<Vec<f64>
 
 /// Computes the report.
 pub fn evaluate(
-    model: &Model,
+    loaded: &LoadedModel,
     x: &[f64],
     order: usize,
     config: &AnalysisConfig,
 ) -> Result<EvalReport, CliError> {
+    let model = &loaded.system;
     let s = model.signature();
     let (m, p) = (s.m(), s.p());
-    let explain = |e| model.explain(e);
+    let explain = |e| loaded.explain(e);
     let f = eval_at(&Drift(model), x).map_err(explain)?;
     let g = (0..m)
         .map(|j| eval_at(&InputField::new(model, j)?, x))
@@ -219,8 +220,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .with_samples(args.samples)
         .and_then(|c| c.with_seed(args.seed))
         .map_err(|e| CliError::Usage(e.to_string()))?;
-    let model = Model::load(&args.model, &args.params)?;
-    let s = model.signature();
+    let model = LoadedModel::load(&args.model, &args.params)?;
+    let s = model.system.signature();
     let x = match (&args.at, args.at_index) {
         (Some(text), _) => parse_point("--at", text, s.states())?,
         (None, Some(index)) => {

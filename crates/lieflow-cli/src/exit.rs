@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use lieflow_analysis::AnalysisError;
 use lieflow_core::LieError;
 use lieflow_expr::{ErrorKind, ModelError};
+use lieflow_models::CatalogueError;
 
 /// The exit code of a usage error (as clap's own).
 pub const USAGE: u8 = 2;
@@ -66,5 +67,17 @@ impl From<LieError> for CliError {
 impl From<AnalysisError> for CliError {
     fn from(e: AnalysisError) -> Self {
         CliError::Numerical(e.to_string())
+    }
+}
+
+impl From<CatalogueError> for CliError {
+    fn from(e: CatalogueError) -> Self {
+        match e {
+            // The name or the parameter came from the command line.
+            CatalogueError::UnknownModel { .. }
+            | CatalogueError::UnknownParameter { .. }
+            | CatalogueError::InvalidParameter { .. } => CliError::Usage(e.to_string()),
+            _ => CliError::Model(e.to_string()),
+        }
     }
 }

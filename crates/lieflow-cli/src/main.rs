@@ -15,7 +15,6 @@
 //! of [`Command`] and one arm of the `match` in `main`.
 
 mod analyze;
-mod builtin;
 mod eval;
 mod exit;
 mod json;

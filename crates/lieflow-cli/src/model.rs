@@ -1,21 +1,23 @@
-//! The MODEL argument: a model file or a built-in, loaded with its parameters.
+//! The MODEL argument: a model file or a built-in, loaded with its parameters into the
+//! engine's runtime form.
 
 use std::path::Path;
 
-use lieflow_core::{ControlAffine, LieError, Scalar, Signature};
+use lieflow_core::{LieError, System};
 use lieflow_expr::ExprModel;
+use lieflow_models::{CatalogueError, catalogue};
 
-use crate::builtin::{self, BuiltinSystem};
 use crate::exit::CliError;
 
-/// A loaded model: from a file or built in. Both are one type, so the engine and the
-/// analyses are compiled once for the command line.
+/// A loaded model: its runtime [`System`] (a built-in from the catalogue, a file compiled
+/// into its graph), and for a model file the file itself, which names the expression behind
+/// a non-finite value.
 #[derive(Debug, Clone)]
-pub enum Model {
-    /// A model file.
-    File(ExprModel),
-    /// A built-in model.
-    Builtin(BuiltinSystem),
+pub struct LoadedModel {
+    /// The system every command works on.
+    pub system: System,
+    /// The model file it was compiled from, if any.
+    file: Option<ExprModel>,
 }
 
 /// Parses one `--param k=v`.
@@ -33,66 +35,38 @@ pub fn parse_param(text: &str) -> Result<(String, f64), String> {
     Ok((k.trim().to_string(), value))
 }
 
-impl Model {
+impl LoadedModel {
     /// Loads MODEL: an existing file is read as a model file, otherwise the name must be a
     /// built-in (`lieflow models` lists them).
     pub fn load(model: &str, params: &[(String, f64)]) -> Result<Self, CliError> {
         let path = Path::new(model);
         if path.is_file() {
-            return Ok(Model::File(ExprModel::load(path, params)?));
+            let file = ExprModel::load(path, params)?;
+            let system = file
+                .to_system()
+                .map_err(|e| CliError::Model(format!("{model}: {e}")))?;
+            return Ok(Self {
+                system,
+                file: Some(file),
+            });
         }
-        match builtin::find(model) {
-            Some(b) => {
-                let values = builtin::values(b, params)?;
-                Ok(Model::Builtin(builtin::build(b, &values)?))
-            }
-            None => Err(CliError::Model(format!(
+        match catalogue::builtin(model, params) {
+            Ok(system) => Ok(Self { system, file: None }),
+            Err(CatalogueError::UnknownModel { .. }) => Err(CliError::Model(format!(
                 "{model}: no such file, and no built-in model of that name (`lieflow models` lists them)"
             ))),
+            Err(e) => Err(CliError::from(e)),
         }
     }
 
     /// The error of a failed computation, naming the expression at fault when the model is a
     /// file and the failure is a non-finite value.
     pub fn explain(&self, error: LieError) -> CliError {
-        if let (Model::File(file), LieError::NonFinite { point, .. }) = (self, &error)
+        if let (Some(file), LieError::NonFinite { point, .. }) = (&self.file, &error)
             && let Some(culprit) = file.diagnose(point)
         {
             return CliError::Numerical(format!("{error}: {culprit}"));
         }
         CliError::from(error)
-    }
-}
-
-impl ControlAffine for Model {
-    fn signature(&self) -> &Signature {
-        match self {
-            Model::File(m) => m.signature(),
-            Model::Builtin(m) => m.signature(),
-        }
-    }
-    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        match self {
-            Model::File(m) => m.drift(x, f),
-            Model::Builtin(m) => m.drift(x, f),
-        }
-    }
-    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
-        match self {
-            Model::File(m) => m.input_fields(x, g),
-            Model::Builtin(m) => m.input_fields(x, g),
-        }
-    }
-    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        match self {
-            Model::File(m) => m.output(x, y),
-            Model::Builtin(m) => m.output(x, y),
-        }
-    }
-    fn input_field<S: Scalar>(&self, j: usize, x: &[S], gj: &mut [S]) {
-        match self {
-            Model::File(m) => m.input_field(j, x, gj),
-            Model::Builtin(m) => m.input_field(j, x, gj),
-        }
     }
 }

@@ -1,10 +1,11 @@
-//! `lieflow models`: the built-in models, and `--export NAME` to print one as a model file.
+//! `lieflow models`: the built-in models of the catalogue, and `--export NAME` to print one
+//! as a model file (written from its recorded graph by `ModelFile::from_system`).
 
 use clap::Args as ClapArgs;
-use lieflow_core::ControlAffine;
+use lieflow_expr::ModelFile;
+use lieflow_models::catalogue::{self, BUILTINS, Builtin};
 use serde::Serialize;
 
-use crate::builtin::{self, BUILTINS};
 use crate::exit::CliError;
 use crate::model::parse_param;
 
@@ -54,23 +55,38 @@ pub struct Param {
     pub value: f64,
 }
 
+/// The model file of the built-in `b` with the parameters `overrides`: its recorded graph
+/// written out, described by its summary and its parameter values.
+fn export(b: &Builtin, overrides: &[(String, f64)]) -> Result<ModelFile, CliError> {
+    let values = b.values(overrides)?;
+    let system = b.system(overrides)?;
+    let mut file = ModelFile::from_system(&system).map_err(|e| CliError::Model(e.to_string()))?;
+    let params: Vec<String> = b
+        .params
+        .iter()
+        .zip(&values)
+        .map(|(p, v)| format!("{} = {v:?}", p.name))
+        .collect();
+    file.description = if params.is_empty() {
+        format!("{}: {}.", b.name, b.summary)
+    } else {
+        format!("{}: {}; with {}.", b.name, b.summary, params.join(", "))
+    };
+    Ok(file)
+}
+
 /// Runs `lieflow models`.
 pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(name) = &args.export {
-        let b = builtin::find(name).ok_or_else(|| {
-            CliError::Usage(format!(
-                "no built-in model `{name}` (`lieflow models` lists them)"
-            ))
-        })?;
-        let values = builtin::values(b, &args.params)?;
-        return crate::json::print_text(&builtin::export(b, &values)?.to_toml());
+        let b = catalogue::find(name)?;
+        return crate::json::print_text(&export(b, &args.params)?.to_toml());
     }
     if !args.params.is_empty() {
         return Err(CliError::Usage("--param needs --export NAME".into()));
     }
     let mut entries = Vec::with_capacity(BUILTINS.len());
     for b in BUILTINS {
-        let system = builtin::build(b, &builtin::values(b, &[])?)?;
+        let system = b.system(&[])?;
         let s = system.signature();
         entries.push(Entry {
             name: b.name,
@@ -84,7 +100,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             params: b
                 .params
                 .iter()
-                .map(|&(name, value)| Param { name, value })
+                .map(|p| Param {
+                    name: p.name,
+                    value: p.default,
+                })
                 .collect(),
         });
     }

@@ -4,7 +4,7 @@
 
 use clap::Args as ClapArgs;
 use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, decoupling, dynamic_extension};
-use lieflow_core::{ControlAffine, Output, Scalar, eval_at};
+use lieflow_core::{ControlAffine, Output, Scalar, System, eval_at};
 use lieflow_sim::{
     Circle, Constant, Reference, Settings, SimError, Simulation, StraightLine, Tracking,
     plot_tracking, simulate, write_csv,
@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::eval::parse_point;
 use crate::exit::CliError;
-use crate::model::{Model, parse_param};
+use crate::model::{LoadedModel, parse_param};
 
 /// Arguments of `lieflow simulate`.
 #[derive(Debug, ClapArgs)]
@@ -158,7 +158,7 @@ fn reference(text: &str, y0: &[f64]) -> Result<CliReference, CliError> {
 /// Runs the loop `tracking` from `x0`, writes the files and builds the report.
 fn run_loop<P: ControlAffine>(
     args: &Args,
-    model: &Model,
+    model: &System,
     tracking: &Tracking<'_, P, CliReference>,
     x0: &[f64],
     closed_loop: &'static str,
@@ -215,19 +215,20 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             args.pole
         )));
     }
-    let model = Model::load(&args.model, &args.params)?;
+    let loaded = LoadedModel::load(&args.model, &args.params)?;
+    let model = &loaded.system;
     let config = AnalysisConfig::default();
-    let (degrees, report) = decoupling(&model, &config).map_err(CliError::from)?;
+    let (degrees, report) = decoupling(model, &config).map_err(CliError::from)?;
     let poles = |r: &[usize]| -> Vec<Vec<f64>> { r.iter().map(|&k| vec![args.pole; k]).collect() };
     let result = if report.static_decouplable {
         let x0 = parse_point("--x0", &args.x0, model.signature().states())?;
-        let y0 = eval_at(&Output(&model), &x0).map_err(|e| model.explain(e))?;
+        let y0 = eval_at(&Output(model), &x0).map_err(|e| loaded.explain(e))?;
         let r = degrees.vector.clone().unwrap_or_default();
-        let tracking = Tracking::new(&model, &r, reference(&args.reference, &y0)?, &poles(&r))
+        let tracking = Tracking::new(model, &r, reference(&args.reference, &y0)?, &poles(&r))
             .map_err(sim_error)?;
-        run_loop(args, &model, &tracking, &x0, "static", 0)?
+        run_loop(args, model, &tracking, &x0, "static", 0)?
     } else {
-        let extension = dynamic_extension(&model, &config).map_err(CliError::from)?;
+        let extension = dynamic_extension(model, &config).map_err(CliError::from)?;
         if extension.report.outcome != ExtensionOutcome::Decoupled {
             return Err(CliError::Numerical(format!(
                 "no feedback decouples {}: the dynamic extension ended with {:?}",
@@ -237,14 +238,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         }
         let x0 = parse_point("--x0", &args.x0, extension.extended.signature().states())?;
         let n = model.signature().n();
-        let y0 = eval_at(&Output(&model), &x0[..n]).map_err(|e| model.explain(e))?;
+        let y0 = eval_at(&Output(model), &x0[..n]).map_err(|e| loaded.explain(e))?;
         let r = extension.report.relative_degree.clone();
         let tracking =
             Tracking::with_compensator(&extension, reference(&args.reference, &y0)?, &poles(&r))
                 .map_err(sim_error)?;
         run_loop(
             args,
-            &model,
+            model,
             &tracking,
             &x0,
             "dynamic",

@@ -1,16 +1,17 @@
-//! The catalogue as model files: `models/` is what `--export` prints, the exported files
-//! evaluate like the built-ins, and `lieflow analyze` of each file gives the answers of the
-//! Rust API on the Rust models.
+//! The catalogue as model files: what `--export` prints (each built-in's recorded graph
+//! written out) reads back and evaluates like the built-in, the hand-written files of
+//! `models/` evaluate like the built-ins, and `lieflow analyze` of each file gives the
+//! answers of the Rust API on the Rust models.
 
 mod common;
 
-use common::{close, json, lieflow, root};
+use common::{close, json, lieflow};
 use lieflow_analysis::{
     AnalysisConfig, decoupling, dynamic_extension, input_state_linearizability, relative_degree,
 };
 use lieflow_core::{Algebra, ControlAffine, accessibility};
 use lieflow_models::{
-    BallBeam, BrockettIntegrator, FlexibleJoint, LinearSystem, NonMinimumPhase, Pvtol,
+    BallBeam, BrockettIntegrator, ChainedForm, FlexibleJoint, LinearSystem, NonMinimumPhase, Pvtol,
     ReducedRobot, RobotDynamics, RobotOutput, RobotParams, Unicycle,
 };
 
@@ -25,19 +26,41 @@ fn builtin_names() -> Vec<String> {
         .unwrap_or_default()
 }
 
+/// `lieflow eval MODEL --at-index INDEX --order 3 --samples 16 --json`.
+fn eval_json(model: &str, index: &str) -> serde_json::Value {
+    json(&[
+        "eval",
+        model,
+        "--at-index",
+        index,
+        "--order",
+        "3",
+        "--samples",
+        "16",
+        "--json",
+    ])
+}
+
 #[test]
-fn the_model_files_are_the_exports() {
+fn exports_read_back_evaluate_like_the_built_ins() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
     for name in builtin_names() {
         let export = lieflow(&["models", "--export", &name]);
         assert_eq!(export.code, 0, "{name}: {}", export.stderr);
-        let path = root().join("models").join(format!("{name}.toml"));
-        let file =
-            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(
-            export.stdout, file,
-            "models/{name}.toml is not `lieflow models --export {name}`"
-        );
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, &export.stdout).unwrap_or_else(|e| panic!("{e}"));
+        let file = path.display().to_string();
+        // Two random points and the centre of the box (the first probe).
+        for index in ["0", "5", "16"] {
+            let a = eval_json(&name, index);
+            let b = eval_json(&file, index);
+            if let Err(e) = close(&b, &a, 1e-12) {
+                panic!("the export of {name} differs from the built-in at sample {index}: {e}");
+            }
+        }
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -46,26 +69,8 @@ fn exported_files_evaluate_like_the_built_ins() {
         let file = format!("models/{name}.toml");
         // Two random points and the centre of the box (the first probe).
         for index in ["0", "5", "16"] {
-            let args = |model: &str| {
-                vec![
-                    "eval",
-                    model,
-                    "--at-index",
-                    index,
-                    "--order",
-                    "3",
-                    "--samples",
-                    "16",
-                    "--json",
-                ]
-                .into_iter()
-                .map(String::from)
-                .collect::<Vec<_>>()
-            };
-            let builtin_args = args(&name);
-            let file_args = args(&file);
-            let a = json(&builtin_args.iter().map(String::as_str).collect::<Vec<_>>());
-            let b = json(&file_args.iter().map(String::as_str).collect::<Vec<_>>());
+            let a = eval_json(&name, index);
+            let b = eval_json(&file, index);
             if let Err(e) = close(&b, &a, 1e-12) {
                 panic!("{file} differs from the built-in {name} at sample {index}: {e}");
             }
@@ -182,6 +187,11 @@ fn the_command_line_analyses_the_files_as_the_rust_api_the_models() {
         "models/linear_uncontrollable.toml",
         &[],
         &LinearSystem::uncontrollable().unwrap_or_else(|e| r(e)),
+    );
+    same_answers(
+        "models/chained_form.toml",
+        &[],
+        &ChainedForm::new(5).unwrap_or_else(|e| r(e)),
     );
     same_answers(
         "models/pvtol.toml",

@@ -14,13 +14,14 @@ fn models_lists_the_catalogue_with_the_robot() {
         "robot_dynamics_center",
         "robot_dynamics_look_ahead",
         "unicycle",
+        "chained_form",
         "pvtol",
     ] {
         assert!(run.stdout.contains(name), "{name} missing:\n{}", run.stdout);
     }
     let list = json(&["models", "--json"]);
     let entries = list.as_array().map(Vec::len).unwrap_or(0);
-    assert_eq!(entries, 13);
+    assert_eq!(entries, 14);
     let robot = &list[0];
     assert_eq!(robot["name"], "robot_reduced_center");
     assert_eq!(
@@ -32,14 +33,25 @@ fn models_lists_the_catalogue_with_the_robot() {
 }
 
 #[test]
-fn export_prints_a_model_file_with_parameters() {
+fn export_prints_a_model_file_with_the_parameter_values() {
     let run = lieflow(&["models", "--export", "pvtol", "--param", "epsilon=0.25"]);
     assert_eq!(run.code, 0, "{}", run.stderr);
-    assert!(run.stdout.contains("epsilon = 0.25"), "{}", run.stdout);
+    // The values are numbers of the graph; the description names them.
     assert!(
-        run.stdout.contains("\"epsilon*cos(theta)\""),
+        run.stdout.contains("with epsilon = 0.25."),
         "{}",
         run.stdout
+    );
+    assert!(!run.stdout.contains("[params]"), "{}", run.stdout);
+    // ε cos θ, with cos θ (read twice) a def.
+    assert!(run.stdout.contains("*0.25"), "{}", run.stdout);
+    assert!(run.stdout.contains(" = \"cos(theta)\""), "{}", run.stdout);
+    let run = lieflow(&["models", "--export", "pvtol", "--param", "eps=0.25"]);
+    assert_eq!(run.code, 2, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("its parameters are epsilon"),
+        "{}",
+        run.stderr
     );
 }
 
