@@ -144,16 +144,39 @@ pub(crate) fn decoupling_rank(
     numerical_rank_with_terms(&covectors, &sizes, &vec![1.0; m], config.rank_policy())
 }
 
-/// The decoupling matrix of `system` over its samples, using its relative degrees.
+/// The decoupling matrix of `system` over its samples, using its relative degrees: the
+/// relative degrees by [`relative_degree`], then [`decoupling_from`] them.
 pub fn decoupling<Sys: ControlAffine>(
     system: &Sys,
     config: &AnalysisConfig,
 ) -> Result<(RelativeDegreeReport, DecouplingReport)> {
     let degrees_report = relative_degree(system, config)?;
-    let degrees = match &degrees_report.vector {
+    let report = decoupling_from(system, &degrees_report, config)?;
+    Ok((degrees_report, report))
+}
+
+/// The decoupling matrix A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ(x)] of `system` over its samples, for the
+/// relative degrees already decided in `degrees` (a [`relative_degree`] report of the same
+/// system, decided with `config`): its generic rank and the samples where it drops. An
+/// output without relative degree is [`AnalysisError::NoRelativeDegree`].
+pub fn decoupling_from<Sys: ControlAffine>(
+    system: &Sys,
+    degrees: &RelativeDegreeReport,
+    config: &AnalysisConfig,
+) -> Result<DecouplingReport> {
+    let (p, m) = (system.signature().p(), system.signature().m());
+    if degrees.outputs.len() != p {
+        return Err(LieError::DimensionMismatch {
+            what: "relative degrees",
+            expected: p,
+            found: degrees.outputs.len(),
+        }
+        .into());
+    }
+    let degrees = match &degrees.vector {
         Some(v) => v.clone(),
         None => {
-            let output = degrees_report
+            let output = degrees
                 .outputs
                 .iter()
                 .position(|o| o.relative_degree.is_none())
@@ -183,8 +206,7 @@ pub fn decoupling<Sys: ControlAffine>(
             min_margin = min_margin.min(report.margin);
         }
     }
-    let (p, m) = (system.signature().p(), system.signature().m());
-    let report = DecouplingReport {
+    Ok(DecouplingReport {
         relative_degree: degrees,
         shape: (p, m),
         generic_rank,
@@ -194,8 +216,7 @@ pub fn decoupling<Sys: ControlAffine>(
         samples: evaluated.total,
         skipped: evaluated.skipped,
         config: *config,
-    };
-    Ok((degrees_report, report))
+    })
 }
 
 impl fmt::Display for DecouplingReport {

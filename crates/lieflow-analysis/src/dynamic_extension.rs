@@ -116,23 +116,27 @@ fn plan<B: ControlAffine>(system: &B, degrees: &[usize], config: &AnalysisConfig
 /// What the algorithm found at one stage.
 enum Stage {
     /// The decoupling matrix is generically nonsingular.
-    Decoupled(Vec<usize>, DecouplingReport),
+    Decoupled(DecouplingReport),
     /// Singular: another step is needed.
-    Singular(Vec<usize>, DecouplingReport),
+    Singular(DecouplingReport),
     /// An output that no input reaches: the system is not right-invertible.
     Unreachable(usize),
 }
 
+impl Stage {
+    /// The stage a decoupling report decides.
+    fn of(report: DecouplingReport) -> Self {
+        if report.static_decouplable {
+            Stage::Decoupled(report)
+        } else {
+            Stage::Singular(report)
+        }
+    }
+}
+
 fn stage<B: ControlAffine>(system: &B, config: &AnalysisConfig) -> Result<Stage> {
     match decoupling(system, config) {
-        Ok((degrees, report)) => {
-            let degrees = degrees.vector.unwrap_or_default();
-            Ok(if report.static_decouplable {
-                Stage::Decoupled(degrees, report)
-            } else {
-                Stage::Singular(degrees, report)
-            })
-        }
+        Ok((_, report)) => Ok(Stage::of(report)),
         Err(AnalysisError::NoRelativeDegree { output, .. }) => Ok(Stage::Unreachable(output)),
         Err(e) => Err(e),
     }
@@ -207,6 +211,16 @@ pub struct DynamicExtension {
     /// The original input u = c(z) + d(z) v as nodes of the extended graph (`None` when no
     /// step was taken: u = v).
     compensator: Option<Compensator>,
+}
+
+/// A dynamic extension serializes as its report (the extended system is a graph).
+impl Serialize for DynamicExtension {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        self.report.serialize(serializer)
+    }
 }
 
 impl DynamicExtension {
@@ -356,6 +370,38 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
     config: &AnalysisConfig,
     max_steps: usize,
 ) -> Result<DynamicExtension> {
+    square(system)?;
+    let current = System::snapshot(system)?;
+    let start = stage(&current, config)?;
+    extend(system, current, start, config, max_steps)
+}
+
+/// The dynamic-extension algorithm (at most n steps, as [`dynamic_extension`]) on a square
+/// system whose decoupling matrix is already decided: `decoupling` is the
+/// [`crate::decoupling_from`] report of `system` with `config`, and the algorithm starts from
+/// its relative degrees and generic rank instead of computing them again.
+pub fn dynamic_extension_from<Sys: ControlAffine>(
+    system: &Sys,
+    decoupling: &DecouplingReport,
+    config: &AnalysisConfig,
+) -> Result<DynamicExtension> {
+    square(system)?;
+    let s = system.signature();
+    if decoupling.shape != (s.p(), s.m()) || decoupling.relative_degree.len() != s.p() {
+        return Err(LieError::DimensionMismatch {
+            what: "decoupling report (outputs)",
+            expected: s.p(),
+            found: decoupling.relative_degree.len(),
+        }
+        .into());
+    }
+    let current = System::snapshot(system)?;
+    let start = Stage::of(decoupling.clone());
+    extend(system, current, start, config, s.n())
+}
+
+/// p = m, or [`AnalysisError::NotSquare`].
+fn square<Sys: ControlAffine>(system: &Sys) -> Result<()> {
     let s = system.signature();
     if s.p() != s.m() {
         return Err(AnalysisError::NotSquare {
@@ -363,15 +409,28 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
             inputs: s.m(),
         });
     }
+    Ok(())
+}
+
+/// The loop of the algorithm from the stage `start` of `current` (the runtime form of
+/// `system`), at most `max_steps` steps.
+fn extend<Sys: ControlAffine>(
+    system: &Sys,
+    mut current: System,
+    start: Stage,
+    config: &AnalysisConfig,
+    max_steps: usize,
+) -> Result<DynamicExtension> {
+    let s = system.signature();
     let n0 = s.n();
     let name = s.name().to_string();
     let finish = |extended: System,
                   compensator: Option<Compensator>,
                   steps: Vec<StepReport>,
                   outcome,
-                  degrees: Vec<usize>,
                   report: DecouplingReport| {
         let n = extended.signature().n();
+        let degrees = report.relative_degree.clone();
         let total: usize = degrees.iter().sum();
         DynamicExtension {
             report: DynamicExtensionReport {
@@ -389,28 +448,21 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
             compensator,
         }
     };
-    let mut current = System::snapshot(system)?;
     let mut compensator: Option<Compensator> = None;
     let mut steps = Vec::new();
-    let (mut degrees, mut report) = match stage(&current, config)? {
-        Stage::Decoupled(d, r) => {
-            return Ok(finish(
-                current,
-                None,
-                steps,
-                ExtensionOutcome::Decoupled,
-                d,
-                r,
-            ));
+    let mut report = match start {
+        Stage::Decoupled(r) => {
+            return Ok(finish(current, None, steps, ExtensionOutcome::Decoupled, r));
         }
-        Stage::Singular(d, r) => (d, r),
+        Stage::Singular(r) => r,
         Stage::Unreachable(i) => return Err(unreachable_output(system, i)),
     };
     for step in 1..=max_steps {
-        let plan = plan(&current, &degrees, config)?;
+        let degrees = &report.relative_degree;
+        let plan = plan(&current, degrees, config)?;
         steps.push(step_report(
             &current,
-            &degrees,
+            degrees,
             report.generic_rank,
             step,
             &plan,
@@ -422,7 +474,7 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
         };
         let (next, carried) = extension_step(
             &current,
-            &degrees,
+            degrees,
             &pivots,
             step,
             compensator.as_ref(),
@@ -430,18 +482,17 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
         )?;
         compensator = Some(carried);
         match stage(&next, config)? {
-            Stage::Decoupled(d, r) => {
+            Stage::Decoupled(r) => {
                 return Ok(finish(
                     next,
                     compensator,
                     steps,
                     ExtensionOutcome::Decoupled,
-                    d,
                     r,
                 ));
             }
-            Stage::Singular(d, r) => {
-                (degrees, report) = (d, r);
+            Stage::Singular(r) => {
+                report = r;
                 current = next;
             }
             Stage::Unreachable(_) => {
@@ -450,7 +501,6 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
                     compensator,
                     steps,
                     ExtensionOutcome::NotRightInvertible,
-                    degrees,
                     report,
                 ));
             }
@@ -461,7 +511,6 @@ pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
         compensator,
         steps,
         ExtensionOutcome::StepLimit,
-        degrees,
         report,
     ))
 }

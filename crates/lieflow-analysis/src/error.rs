@@ -60,6 +60,15 @@ pub enum AnalysisError {
         /// n.
         n: usize,
     },
+    /// A part of a [`crate::StructuralReport`] that was not computed, because what it needs
+    /// is not there (e.g. the dynamic extension of a system that static feedback decouples).
+    #[error("the {part} was not computed: {reason}")]
+    NotApplicable {
+        /// The part, e.g. `"dynamic extension"`.
+        part: &'static str,
+        /// Why not.
+        reason: String,
+    },
 }
 
 /// Shorthand for results of the analyses.

@@ -39,6 +39,10 @@
 //!   (29) turns the robot's dynamics (28) into (30).
 //! - [`dynamic_extension`]: integrators and static feedback until the decoupling matrix is
 //!   nonsingular, generically (the paper's section 4.2).
+//! - [`structural_report`]: all of the above decided once, each result passed on to the
+//!   analyses built on it (the relative degrees to the decoupling matrix, the decoupling
+//!   matrix to the dynamic extension and the normal form), every [`Part`] decided or failed
+//!   on its own.
 //! - [`StaticDecoupling`]: the closed loop under $u = A(x)^{-1} \big(v - b(x)\big)$ with
 //!   $b_i = L_f^{r_i} h_i$, a system again.
 //!
@@ -57,16 +61,20 @@ mod error;
 mod extension_step;
 mod input_state;
 mod normal_form;
+mod part;
 mod relative_degree;
 mod samples;
 mod static_feedback;
+mod structure;
 
 pub use computed_torque::ComputedTorque;
 pub use config::AnalysisConfig;
-pub use decoupling::{DecouplingAt, DecouplingReport, decoupling, decoupling_matrix};
+pub use decoupling::{
+    DecouplingAt, DecouplingReport, decoupling, decoupling_from, decoupling_matrix,
+};
 pub use dynamic_extension::{
     DynamicExtension, DynamicExtensionReport, ExtensionOutcome, StepReport, dynamic_extension,
-    dynamic_extension_with_steps,
+    dynamic_extension_from, dynamic_extension_with_steps,
 };
 pub use error::{AnalysisError, Result};
 pub use input_state::{DistributionStep, InputStateReport, input_state_linearizability};
@@ -74,8 +82,10 @@ pub use normal_form::{
     InternalDynamics, NormalCoordinates, NormalFormReport, automatic_normal_coordinates,
     normal_form_report,
 };
+pub use part::Part;
 pub use relative_degree::{
     InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
 };
 pub use samples::SingularSample;
 pub use static_feedback::StaticDecoupling;
+pub use structure::{Decoupler, StructuralReport, ZeroDynamics, structural_report};
