@@ -1,13 +1,14 @@
-//! `lieflow analyze`: the structural report — accessibility, the input-state test, relative
-//! degrees, decoupling, the dynamic extension when static feedback cannot decouple, and the
-//! dimension of the zero dynamics.
+//! `lieflow analyze`: the structural report of lieflow-analysis (`structural_report`) —
+//! accessibility, the input-state test, relative degrees, decoupling, the dynamic extension
+//! when static feedback cannot decouple, the normal form and the dimension of the zero
+//! dynamics, each decided once — as text or JSON; a part that failed is shown as its error.
 
 use clap::Args as ClapArgs;
 use lieflow_analysis::{
-    AnalysisConfig, AnalysisError, ExtensionOutcome, SingularSample, decoupling, dynamic_extension,
-    input_state_linearizability, relative_degree,
+    AnalysisConfig, AnalysisError, ExtensionOutcome, Part, SingularSample, StructuralReport,
+    structural_report,
 };
-use lieflow_core::{Algebra, ControlAffine, Sampling, accessibility};
+use lieflow_core::{ControlAffine, Sampling};
 use serde::Serialize;
 
 use crate::exit::CliError;
@@ -30,6 +31,33 @@ pub struct Args {
     /// Print JSON (the schema is in docs/cli.md).
     #[arg(long)]
     json: bool,
+}
+
+/// One field of the report: its value, `null` when the analysis behind it does not apply
+/// (e.g. the decoupling matrix when an output has no relative degree), or
+/// `{"error": "<message>"}` when that analysis failed.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum Entry<T> {
+    /// The value.
+    Value(T),
+    /// The analysis failed: why.
+    Failed {
+        /// The message.
+        error: String,
+    },
+    /// The analysis does not apply.
+    Null,
+}
+
+impl<T> Entry<T> {
+    /// The value, if there is one.
+    pub fn value(&self) -> Option<&T> {
+        match self {
+            Entry::Value(v) => Some(v),
+            _ => None,
+        }
+    }
 }
 
 /// One distribution Dₖ = span{ad_f^i g : i < k} of the input-state test.
@@ -56,6 +84,18 @@ pub struct Extension {
     pub outcome: ExtensionOutcome,
 }
 
+/// The normal-form coordinates z = (ξ, η), ξ = (hᵢ, L_f hᵢ, …, L_f^(rᵢ−1) hᵢ), η chosen among
+/// the states.
+#[derive(Debug, Serialize)]
+pub struct NormalForm {
+    /// The states taken as η.
+    pub complement: Vec<String>,
+    /// The generic rank of ∂z/∂x.
+    pub jacobian_rank: usize,
+    /// rank ∂z/∂x = n: z is a local diffeomorphism at generic points.
+    pub local_diffeomorphism: bool,
+}
+
 /// The samples where the decisive decoupling matrix loses rank.
 #[derive(Debug, Serialize)]
 pub struct SingularSamples {
@@ -65,7 +105,7 @@ pub struct SingularSamples {
     pub examples: Vec<SingularSample>,
 }
 
-/// The output of `lieflow analyze --json`.
+/// The output of `lieflow analyze --json`, read off the library's [`StructuralReport`].
 #[derive(Debug, Serialize)]
 pub struct AnalyzeReport {
     /// The model's name.
@@ -84,143 +124,205 @@ pub struct AnalyzeReport {
     /// the most that any of the analyses skipped.
     pub skipped_samples: usize,
     /// Generic rank of the accessibility algebra Lie{f, g₁, …, g_m}.
-    pub accessibility_rank: usize,
+    pub accessibility_rank: Entry<usize>,
     /// Whether D₁ ⊂ … ⊂ Dₙ are involutive and of constant rank, Dₙ of dimension n.
-    pub input_state_linearizable: bool,
+    pub input_state_linearizable: Entry<bool>,
     /// D₁, …, Dₙ.
-    pub distributions: Vec<Distribution>,
+    pub distributions: Entry<Vec<Distribution>>,
     /// Per output, the generic relative degree (null: no input reaches it).
-    pub relative_degree: Vec<Option<usize>>,
+    pub relative_degree: Entry<Vec<Option<usize>>>,
     /// Per output, the samples where L_g L_f^(r−1) hᵢ vanishes though not identically.
-    pub relative_degree_not_well_defined: Vec<usize>,
+    pub relative_degree_not_well_defined: Entry<Vec<usize>>,
     /// Generic rank of the decoupling matrix (null when an output has no relative degree).
-    pub decoupling_rank: Option<usize>,
-    /// Square with a generically nonsingular decoupling matrix.
-    pub static_decouplable: bool,
+    pub decoupling_rank: Entry<usize>,
+    /// Square with a generically nonsingular decoupling matrix (false when an output has no
+    /// relative degree).
+    pub static_decouplable: Entry<bool>,
     /// The dynamic extension (null unless square, every degree defined and decoupling singular).
-    pub dynamic_extension: Option<Extension>,
+    pub dynamic_extension: Entry<Extension>,
+    /// The normal-form coordinates (null unless the decoupling matrix has full row rank p).
+    pub normal_form: Entry<NormalForm>,
     /// n − Σ rᵢ of the decoupled system (with the integrators, after an extension that
     /// decouples); null when no feedback decouples.
-    pub zero_dynamics_dim: Option<usize>,
+    pub zero_dynamics_dim: Entry<usize>,
     /// The samples where the decisive decoupling matrix (the extended one after an
     /// extension) has lower rank than generically.
-    pub singular_samples: SingularSamples,
+    pub singular_samples: Entry<SingularSamples>,
 }
 
 /// How many singular samples the report lists.
 pub const SINGULAR_EXAMPLES: usize = 3;
 
-/// Runs the analyses.
-pub fn analyze(model: &Model, config: &AnalysisConfig) -> Result<AnalyzeReport, CliError> {
-    let explain = |e: AnalysisError| match e {
-        AnalysisError::Engine(e) => model.explain(e),
-        e => CliError::from(e),
-    };
-    let s = model.signature();
-    let (n, m, p) = (s.n(), s.m(), s.p());
-    let access = accessibility(
-        model,
-        Algebra::WithDrift,
-        config.sampling(),
-        config.rank_policy(),
-    )
-    .map_err(|e| model.explain(e))?;
-    let input_state = input_state_linearizability(model, config).map_err(explain)?;
-    let degrees = relative_degree(model, config).map_err(explain)?;
-    let mut decoupling_rank = None;
-    let mut static_decouplable = false;
-    let mut extension = None;
-    let mut zero_dynamics_dim = None;
-    let mut singular: Vec<SingularSample> = Vec::new();
-    if let Some(r) = &degrees.vector {
-        let (_, report) = decoupling(model, config).map_err(explain)?;
-        decoupling_rank = Some(report.generic_rank);
-        static_decouplable = report.static_decouplable;
-        singular = report.singular_samples.clone();
-        let total: usize = r.iter().sum();
-        if static_decouplable {
-            zero_dynamics_dim = n.checked_sub(total);
-        } else if p == m && p > 0 {
-            let ext = dynamic_extension(model, config).map_err(explain)?;
-            let e = &ext.report;
-            singular = e.final_decoupling.singular_samples.clone();
-            if e.outcome == ExtensionOutcome::Decoupled {
-                let total: usize = e.relative_degree.iter().sum();
-                zero_dynamics_dim = (n + e.integrators).checked_sub(total);
-            }
-            extension = Some(Extension {
+/// A field from a part of the structural report: `value` of a decided part, `absent` of one
+/// that does not apply, the (explained) error of a failed one.
+fn entry<T, U>(
+    part: &Part<T>,
+    explain: &impl Fn(AnalysisError) -> CliError,
+    absent: Entry<U>,
+    value: impl FnOnce(&T) -> U,
+) -> Entry<U> {
+    match part {
+        Part::Decided(v) => Entry::Value(value(v)),
+        Part::NotApplicable { .. } => absent,
+        Part::Failed(e) => Entry::Failed {
+            error: message(explain(e.clone())),
+        },
+    }
+}
+
+/// The message of an error, without its kind.
+fn message(error: CliError) -> String {
+    match error {
+        CliError::Usage(m) | CliError::Model(m) | CliError::Numerical(m) => m,
+    }
+}
+
+/// The command line's report from the library's structural report; `explain` turns an
+/// analysis error into the command's error (naming the expression at fault of a model file).
+pub fn analyze_report(
+    report: &StructuralReport,
+    explain: &impl Fn(AnalysisError) -> CliError,
+) -> AnalyzeReport {
+    let config = &report.config;
+    let singular = report.decisive_decoupling();
+    AnalyzeReport {
+        model: report.system.clone(),
+        n: report.n,
+        m: report.m,
+        p: report.p,
+        samples: config.sampling().count(),
+        seed: config.sampling().seed(),
+        skipped_samples: report.skipped_samples(),
+        accessibility_rank: entry(&report.accessibility, explain, Entry::Null, |a| a.rank),
+        input_state_linearizable: entry(&report.input_state, explain, Entry::Null, |r| {
+            r.linearizable
+        }),
+        distributions: entry(&report.input_state, explain, Entry::Null, |r| {
+            r.distributions
+                .iter()
+                .map(|d| Distribution {
+                    order: d.order,
+                    dim: d.dim,
+                    involutive: d.involutive,
+                })
+                .collect()
+        }),
+        relative_degree: entry(&report.relative_degree, explain, Entry::Null, |r| {
+            r.outputs.iter().map(|o| o.relative_degree).collect()
+        }),
+        relative_degree_not_well_defined: entry(
+            &report.relative_degree,
+            explain,
+            Entry::Null,
+            |r| r.outputs.iter().map(|o| o.not_well_defined.len()).collect(),
+        ),
+        decoupling_rank: entry(&report.decoupling, explain, Entry::Null, |d| d.generic_rank),
+        static_decouplable: entry(&report.decoupling, explain, Entry::Value(false), |d| {
+            d.static_decouplable
+        }),
+        dynamic_extension: entry(&report.dynamic_extension, explain, Entry::Null, |e| {
+            let e = &e.report;
+            Extension {
                 integrators: e.integrators,
                 relative_degree: e.relative_degree.clone(),
                 fully_linearizable: e.fully_linearizable,
                 outcome: e.outcome,
-            });
-        }
+            }
+        }),
+        normal_form: entry(&report.normal_form, explain, Entry::Null, |r| NormalForm {
+            complement: r.complement.clone(),
+            jacobian_rank: r.jacobian_rank,
+            local_diffeomorphism: r.local_diffeomorphism,
+        }),
+        zero_dynamics_dim: entry(&report.zero_dynamics, explain, Entry::Null, |z| z.dimension),
+        singular_samples: entry(
+            &singular,
+            explain,
+            Entry::Value(SingularSamples {
+                count: 0,
+                examples: Vec::new(),
+            }),
+            |d| SingularSamples {
+                count: d.singular_samples.len(),
+                examples: d
+                    .singular_samples
+                    .iter()
+                    .take(SINGULAR_EXAMPLES)
+                    .cloned()
+                    .collect(),
+            },
+        ),
     }
-    Ok(AnalyzeReport {
-        model: s.name().to_string(),
-        n,
-        m,
-        p,
-        samples: config.sampling().count(),
-        seed: config.sampling().seed(),
-        skipped_samples: access
-            .closure
-            .skipped
-            .len()
-            .max(input_state.skipped)
-            .max(degrees.skipped),
-        accessibility_rank: access.rank,
-        input_state_linearizable: input_state.linearizable,
-        distributions: input_state
-            .distributions
-            .iter()
-            .map(|d| Distribution {
-                order: d.order,
-                dim: d.dim,
-                involutive: d.involutive,
-            })
-            .collect(),
-        relative_degree: degrees.outputs.iter().map(|o| o.relative_degree).collect(),
-        relative_degree_not_well_defined: degrees
-            .outputs
-            .iter()
-            .map(|o| o.not_well_defined.len())
-            .collect(),
-        decoupling_rank,
-        static_decouplable,
-        dynamic_extension: extension,
-        zero_dynamics_dim,
-        singular_samples: SingularSamples {
-            count: singular.len(),
-            examples: singular.into_iter().take(SINGULAR_EXAMPLES).collect(),
-        },
-    })
 }
 
-/// Runs `lieflow analyze`.
+/// Runs the analyses: the structural report of `system` and the command line's view of it,
+/// with the error of the first part that failed (the report still holds the others).
+pub fn analyze(
+    system: &impl ControlAffine,
+    config: &AnalysisConfig,
+    explain: &impl Fn(AnalysisError) -> CliError,
+) -> Result<(AnalyzeReport, Option<CliError>), CliError> {
+    let report = structural_report(system, config).map_err(explain)?;
+    let failed = report
+        .failures()
+        .first()
+        .map(|(part, e)| match explain((*e).clone()) {
+            CliError::Numerical(m) => CliError::Numerical(format!("{part}: {m}")),
+            other => other,
+        });
+    Ok((analyze_report(&report, explain), failed))
+}
+
+/// Runs `lieflow analyze`: prints the report, then fails (exit 4) if a part of it failed.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let config = AnalysisConfig::default()
         .with_samples(args.samples)
         .and_then(|c| c.with_seed(args.seed))
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let model = Model::load(&args.model, &args.params)?;
-    let report = analyze(&model, &config)?;
+    let explain = |e: AnalysisError| match e {
+        AnalysisError::Engine(e) => model.explain(e),
+        e => CliError::from(e),
+    };
+    let (report, failed) = analyze(&model, &config, &explain)?;
     if args.json {
-        crate::json::print(&report)
+        crate::json::print(&report)?;
     } else {
-        crate::json::print_text(&text(&report))
+        crate::json::print_text(&text(&report))?;
     }
+    failed.map_or(Ok(()), Err)
 }
 
 fn list<T: ToString>(v: &[T]) -> String {
     v.iter().map(T::to_string).collect::<Vec<_>>().join(", ")
 }
 
-/// The report for people.
+/// The report for people: one line (or block) per field, `FAILED: <message>` for a failed
+/// analysis.
 fn text(r: &AnalyzeReport) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let yes = |b: bool| if b { "yes" } else { "no" };
+    // A field's line: `decided` for a value, `absent` when it does not apply.
+    fn show<T>(
+        out: &mut String,
+        label: &str,
+        entry: &Entry<T>,
+        absent: Option<&str>,
+        decided: impl FnOnce(&mut String, &T),
+    ) {
+        match entry {
+            Entry::Value(v) => decided(out, v),
+            Entry::Failed { error } => {
+                let _ = writeln!(out, "{label}: FAILED: {error}");
+            }
+            Entry::Null => {
+                if let Some(absent) = absent {
+                    let _ = writeln!(out, "{label}: {absent}");
+                }
+            }
+        }
+    }
     let _ = writeln!(
         out,
         "{} (n = {}, m = {}, p = {}; {} samples, seed {})",
@@ -233,85 +335,145 @@ fn text(r: &AnalyzeReport) -> String {
             r.skipped_samples
         );
     }
-    let _ = writeln!(
-        out,
-        "accessibility rank: {} of {} ({})",
-        r.accessibility_rank,
-        r.n,
-        if r.accessibility_rank == r.n {
-            "accessible"
-        } else {
-            "not accessible"
+    show(
+        &mut out,
+        "accessibility rank",
+        &r.accessibility_rank,
+        None,
+        |out, &rank| {
+            let _ = writeln!(
+                out,
+                "accessibility rank: {rank} of {} ({})",
+                r.n,
+                if rank == r.n {
+                    "accessible"
+                } else {
+                    "not accessible"
+                }
+            );
+        },
+    );
+    show(
+        &mut out,
+        "input-state linearizable",
+        &r.input_state_linearizable,
+        None,
+        |out, &b| {
+            let _ = writeln!(out, "input-state linearizable: {}", yes(b));
+        },
+    );
+    if let Some(distributions) = r.distributions.value() {
+        for d in distributions {
+            let _ = writeln!(
+                out,
+                "  D{}: dim {}, {}",
+                d.order,
+                d.dim,
+                if d.involutive {
+                    "involutive"
+                } else {
+                    "not involutive"
+                }
+            );
         }
+    }
+    show(
+        &mut out,
+        "relative degrees",
+        &r.relative_degree,
+        None,
+        |out, degrees| {
+            let degrees: Vec<String> = degrees
+                .iter()
+                .map(|d| d.map_or("none".to_string(), |d| d.to_string()))
+                .collect();
+            let _ = writeln!(out, "relative degrees: ({})", degrees.join(", "));
+        },
     );
-    let _ = writeln!(
-        out,
-        "input-state linearizable: {}",
-        yes(r.input_state_linearizable)
+    if let Some(counts) = r.relative_degree_not_well_defined.value()
+        && counts.iter().any(|&c| c > 0)
+    {
+        let _ = writeln!(out, "  not well defined at ({}) samples", list(counts));
+    }
+    show(
+        &mut out,
+        "decoupling matrix",
+        &r.decoupling_rank,
+        Some("not defined"),
+        |out, rank| {
+            let _ = writeln!(out, "decoupling matrix: generic rank {rank}");
+        },
     );
-    for d in &r.distributions {
+    show(
+        &mut out,
+        "static decoupling",
+        &r.static_decouplable,
+        None,
+        |out, &b| {
+            let _ = writeln!(out, "static decoupling: {}", yes(b));
+        },
+    );
+    show(
+        &mut out,
+        "dynamic extension",
+        &r.dynamic_extension,
+        None,
+        |out, e| {
+            let _ = writeln!(
+                out,
+                "dynamic extension: {} integrator(s), relative degrees ({}), {:?}, fully linearizable: {}",
+                e.integrators,
+                list(&e.relative_degree),
+                e.outcome,
+                yes(e.fully_linearizable)
+            );
+        },
+    );
+    show(&mut out, "normal form", &r.normal_form, None, |out, z| {
+        let complement = if z.complement.is_empty() {
+            "none".to_string()
+        } else {
+            z.complement.join(", ")
+        };
         let _ = writeln!(
             out,
-            "  D{}: dim {}, {}",
-            d.order,
-            d.dim,
-            if d.involutive {
-                "involutive"
+            "normal form: complementary coordinates ({complement}), rank {} of {} ({})",
+            z.jacobian_rank,
+            r.n,
+            if z.local_diffeomorphism {
+                "a local diffeomorphism"
             } else {
-                "not involutive"
+                "not a diffeomorphism"
             }
         );
-    }
-    let degrees: Vec<String> = r
-        .relative_degree
-        .iter()
-        .map(|d| d.map_or("none".to_string(), |d| d.to_string()))
-        .collect();
-    let _ = writeln!(out, "relative degrees: ({})", degrees.join(", "));
-    if r.relative_degree_not_well_defined.iter().any(|&c| c > 0) {
-        let _ = writeln!(
-            out,
-            "  not well defined at ({}) samples",
-            list(&r.relative_degree_not_well_defined)
-        );
-    }
-    match r.decoupling_rank {
-        Some(rank) => {
-            let _ = writeln!(out, "decoupling matrix: generic rank {rank}");
-        }
-        None => {
-            let _ = writeln!(out, "decoupling matrix: not defined");
-        }
-    }
-    let _ = writeln!(out, "static decoupling: {}", yes(r.static_decouplable));
-    if let Some(e) = &r.dynamic_extension {
-        let _ = writeln!(
-            out,
-            "dynamic extension: {} integrator(s), relative degrees ({}), {:?}, fully linearizable: {}",
-            e.integrators,
-            list(&e.relative_degree),
-            e.outcome,
-            yes(e.fully_linearizable)
-        );
-    }
-    match r.zero_dynamics_dim {
-        Some(d) => {
+    });
+    show(
+        &mut out,
+        "zero dynamics",
+        &r.zero_dynamics_dim,
+        Some("not defined (no decoupling feedback)"),
+        |out, d| {
             let _ = writeln!(out, "zero dynamics: dimension {d}");
-        }
-        None => {
-            let _ = writeln!(out, "zero dynamics: not defined (no decoupling feedback)");
-        }
-    }
-    let _ = writeln!(out, "singular samples: {}", r.singular_samples.count);
-    for s in &r.singular_samples.examples {
-        let point: Vec<String> = s.point.iter().map(|v| format!("{v:+.4}")).collect();
-        let _ = writeln!(
-            out,
-            "  sample {}: x = ({}), rank {}",
-            s.index,
-            point.join(", "),
-            s.value
-        );
-    }
+        },
+    );
+    show(
+        &mut out,
+        "singular samples",
+        &r.singular_samples,
+        None,
+        |out, singular| {
+            let _ = writeln!(out, "singular samples: {}", singular.count);
+            for s in &singular.examples {
+                let point: Vec<String> = s.point.iter().map(|v| format!("{v:+.4}")).collect();
+                let _ = writeln!(
+                    out,
+                    "  sample {}: x = ({}), rank {}",
+                    s.index,
+                    point.join(", "),
+                    s.value
+                );
+            }
+        },
+    );
     out
 }

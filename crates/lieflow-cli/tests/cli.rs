@@ -271,6 +271,57 @@ fn analyze_skips_and_counts_samples_where_the_model_is_not_finite() {
 }
 
 #[test]
+fn analyze_keeps_what_it_decided_when_a_part_fails() {
+    let dir = std::env::temp_dir().join(format!("lieflow-cli-part-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.join("root.toml");
+    // The double integrator with the output √(x − 1/2): not finite at most samples, so the
+    // relative degrees fail; f and g are finite everywhere.
+    std::fs::write(
+        &file,
+        "name = \"root\"\nstates = [\"x\", \"y\"]\ninputs = [\"u\"]\nf = [\"y\", \"0\"]\ng = [[\"0\", \"1\"]]\nh = [\"sqrt(x - 0.5)\"]\n",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let path = file.display().to_string();
+    let run = lieflow(&["analyze", &path, "--samples", "8", "--json"]);
+    assert_eq!(run.code, 4, "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("numerical failure: relative degrees: only"),
+        "{}",
+        run.stderr
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("{e}: {}", run.stdout));
+    assert_eq!(report["accessibility_rank"], 2, "{report}");
+    assert_eq!(report["input_state_linearizable"], true, "{report}");
+    for field in [
+        "relative_degree",
+        "decoupling_rank",
+        "static_decouplable",
+        "dynamic_extension",
+        "normal_form",
+        "zero_dynamics_dim",
+        "singular_samples",
+    ] {
+        let error = report[field]["error"].as_str().unwrap_or("");
+        assert!(
+            error.contains("sample points are usable"),
+            "{field}: {report}"
+        );
+    }
+    let text = lieflow(&["analyze", &path, "--samples", "8"]);
+    assert_eq!(text.code, 4);
+    assert!(
+        text.stdout.contains("accessibility rank: 2 of 2")
+            && text.stdout.contains("relative degrees: FAILED: only"),
+        "{}",
+        text.stdout
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn simulate_tracks_and_writes_csv_and_svg() {
     let dir = std::env::temp_dir().join(format!("lieflow-cli-sim-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
