@@ -88,4 +88,6 @@ pub use relative_degree::{
 };
 pub use samples::SingularSample;
 pub use static_feedback::StaticDecoupling;
-pub use structure::{Decoupler, StructuralReport, ZeroDynamics, structural_report};
+pub use structure::{
+    Decoupler, StructuralReport, ZeroDynamics, structural_report, structural_report_for_output,
+};

@@ -154,9 +154,41 @@ pub fn structural_report<Sys: ControlAffine>(
     system: &Sys,
     config: &AnalysisConfig,
 ) -> Result<StructuralReport> {
+    config.sampling().points(system.signature().domain())?;
+    let (accessibility, input_state) = state_parts(system, config);
+    Ok(with_output(system, config, accessibility, input_state))
+}
+
+/// The structural report of `system` with the parts that depend on f and g alone —
+/// accessibility and the input-state test — taken from `other`, the report of a system with
+/// the same drift and input fields (the same model with another output, e.g. the robot's
+/// centre point and look-ahead point): only the parts that depend on the output h are
+/// computed. **The fields are not compared**: that they are the same is the caller's promise.
+/// When `other` has other dimensions n, m or was decided with another `config`, nothing is
+/// taken from it and this is [`structural_report`].
+pub fn structural_report_for_output<Sys: ControlAffine>(
+    system: &Sys,
+    config: &AnalysisConfig,
+    other: &StructuralReport,
+) -> Result<StructuralReport> {
     let s = system.signature();
-    let (n, m, p) = (s.n(), s.m(), s.p());
+    if (other.n, other.m, &other.config) != (s.n(), s.m(), config) {
+        return structural_report(system, config);
+    }
     config.sampling().points(s.domain())?;
+    Ok(with_output(
+        system,
+        config,
+        other.accessibility.clone(),
+        other.input_state.clone(),
+    ))
+}
+
+/// Accessibility and the input-state test: the parts that depend on f and g alone.
+fn state_parts<Sys: ControlAffine>(
+    system: &Sys,
+    config: &AnalysisConfig,
+) -> (Part<AccessibilityReport>, Part<InputStateReport>) {
     let accessibility = Part::from_result(
         accessibility(
             system,
@@ -166,7 +198,22 @@ pub fn structural_report<Sys: ControlAffine>(
         )
         .map_err(AnalysisError::from),
     );
-    let input_state = Part::from_result(input_state_linearizability(system, config));
+    (
+        accessibility,
+        Part::from_result(input_state_linearizability(system, config)),
+    )
+}
+
+/// The report from the parts of f and g, with the parts that depend on the output computed
+/// once each, in order.
+fn with_output<Sys: ControlAffine>(
+    system: &Sys,
+    config: &AnalysisConfig,
+    accessibility: Part<AccessibilityReport>,
+    input_state: Part<InputStateReport>,
+) -> StructuralReport {
+    let s = system.signature();
+    let (n, m, p) = (s.n(), s.m(), s.p());
     let relative_degree = Part::from_result(relative_degree(system, config));
     let decoupling = after(
         &relative_degree,
@@ -236,7 +283,7 @@ pub fn structural_report<Sys: ControlAffine>(
             }
         })
     });
-    Ok(StructuralReport {
+    StructuralReport {
         system: s.name().to_string(),
         n,
         m,
@@ -249,7 +296,7 @@ pub fn structural_report<Sys: ControlAffine>(
         normal_form,
         zero_dynamics,
         config: *config,
-    })
+    }
 }
 
 /// The zero dynamics of a decoupled system with `states` states and relative degrees

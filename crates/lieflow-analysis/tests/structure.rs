@@ -7,6 +7,7 @@ use lieflow_analysis::{
     AnalysisConfig, AnalysisError, Decoupler, ExtensionOutcome, Part, Result, StructuralReport,
     automatic_normal_coordinates, decoupling, decoupling_from, dynamic_extension,
     dynamic_extension_from, input_state_linearizability, relative_degree, structural_report,
+    structural_report_for_output,
 };
 use lieflow_core::{Algebra, ControlAffine, Domain, Scalar, Signature, accessibility};
 use lieflow_models::{
@@ -404,5 +405,27 @@ fn a_non_square_system_has_no_dynamic_extension() -> Result<()> {
     assert_eq!(report.normal_form.result()?.zero_dynamics_dim, 0);
     assert!(report.zero_dynamics.result().is_err());
     assert!(report.failures().is_empty());
+    Ok(())
+}
+
+#[test]
+fn another_output_of_the_same_fields_shares_their_parts() -> Result<()> {
+    let config = config();
+    let params = RobotParams::default();
+    let center = structural_report(&ReducedRobot::new(params, RobotOutput::Center)?, &config)?;
+    let look_ahead = ReducedRobot::new(params, RobotOutput::LookAhead)?;
+    let shared = structural_report_for_output(&look_ahead, &config, &center)?;
+    let alone = structural_report(&look_ahead, &config)?;
+    let json = |r: &StructuralReport| serde_json::to_value(r).unwrap_or_default();
+    assert_eq!(json(&shared), json(&alone));
+    assert_eq!(shared.input_state, center.input_state);
+    // Another configuration shares nothing.
+    let other = config.with_seed(7)?;
+    let fresh = structural_report_for_output(&look_ahead, &other, &center)?;
+    assert_eq!(fresh.config, other);
+    assert_eq!(
+        fresh.input_state,
+        Part::from_result(input_state_linearizability(&look_ahead, &other))
+    );
     Ok(())
 }
