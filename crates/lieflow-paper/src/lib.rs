@@ -52,8 +52,8 @@ pub use parameters::{PARAMETER_NAMES, ParameterRecord, set_parameter};
 pub use report::{AbstractResult, Paper, TITLE};
 pub use simulations::SimulationRecord;
 
-use lieflow_analysis::AnalysisConfig;
-use lieflow_models::RobotParams;
+use lieflow_analysis::{AnalysisConfig, structural_report, structural_report_for_output};
+use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
 
 /// Every claim of the paper recomputed for the robot `params`, each sampled analysis drawing
 /// the samples of `config`, and the closed-loop simulations that show them in time: what
@@ -73,16 +73,26 @@ pub fn reproduce_claims(params: &RobotParams, config: &AnalysisConfig) -> Result
 /// When the look-ahead point does not decouple (L = 0, where it is the centre point), the
 /// claims built on its static feedback — the normal form and the internal motion — are
 /// reported as [`Verdict::Degenerate`] with the reason, not as errors.
+///
+/// The structure of the reduced system (30) is decided once per output, by one
+/// [`structural_report`] each (the look-ahead point's sharing the centre point's
+/// accessibility and input-state test, which do not depend on the output): the claims take
+/// their input-state test, relative degrees, decoupling matrices and dynamic extension from
+/// them.
 fn reproduce_with(params: &RobotParams, config: &AnalysisConfig, simulate: bool) -> Result<Paper> {
-    let look_ahead = claims::look_ahead(params, config)?;
+    let look_ahead_robot = ReducedRobot::new(*params, RobotOutput::LookAhead)?;
+    let center_robot = ReducedRobot::new(*params, RobotOutput::Center)?;
+    let center = structural_report(&center_robot, config)?;
+    let look_ahead_structure = structural_report_for_output(&look_ahead_robot, config, &center)?;
+    let look_ahead = claims::look_ahead(params, config, &look_ahead_robot, &look_ahead_structure)?;
     let look_ahead_verdict = look_ahead.verdict;
     let mut list = vec![
         claims::constraints(params, config.sampling())?,
         claims::dynamics(params, config)?,
-        claims::theorem_1(params, config)?,
+        claims::theorem_1(&center_robot, &center, config)?,
         claims::corollary_1(params, config)?,
-        claims::center_point(params, config)?,
-        claims::dynamic_feedback(params, config)?,
+        claims::center_point(params, config, &center_robot, &center)?,
+        claims::dynamic_feedback(params, config, &center)?,
         look_ahead,
     ];
     let mut internal_errata = None;

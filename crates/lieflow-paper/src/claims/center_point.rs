@@ -1,8 +1,8 @@
 //! Section 4.1: the centre point P₀ as output, its singular decoupling matrix (32).
 
-use lieflow_analysis::{AnalysisConfig, decoupling, decoupling_matrix};
+use lieflow_analysis::{AnalysisConfig, StructuralReport, decoupling_matrix};
 use lieflow_core::ControlAffine;
-use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
+use lieflow_models::{ReducedRobot, RobotParams};
 
 use crate::deviation::{AGREES, relative_deviation};
 use crate::{Claim, Figure, Result, Verdict};
@@ -10,14 +10,21 @@ use crate::{Claim, Figure, Result, Verdict};
 /// y = (x₁, x₂) (31): ÿ = S₁(x) μ + Ṡ₁(x) η (32) with the printed
 /// S₁ = cb [[cos φ, cos φ], [sin φ, sin φ]] and Ṡ₁η = c²b (η₁² − η₂²) (−sin φ, cos φ):
 /// compares A(x) = [L_gⱼ L_f hᵢ] and b(x) = [L_f² hᵢ] with them and reports the generic rank.
-pub(crate) fn center_point(params: &RobotParams, config: &AnalysisConfig) -> Result<Claim> {
-    let robot = ReducedRobot::new(*params, RobotOutput::Center)?;
-    let (degrees, report) = decoupling(&robot, config)?;
+/// The relative degrees and the generic rank are those of the centre point's structural
+/// report.
+pub(crate) fn center_point(
+    params: &RobotParams,
+    config: &AnalysisConfig,
+    robot: &ReducedRobot,
+    structure: &StructuralReport,
+) -> Result<Claim> {
+    let degrees = structure.relative_degree.result()?;
+    let report = structure.decoupling.result()?;
     let (c, cb) = (params.c(), params.cb());
     let (mut a_pairs, mut b_pairs) = (Vec::new(), Vec::new());
     let points = config.sampling().points(robot.signature().domain())?;
     for x in &points {
-        let at = decoupling_matrix(&robot, &report.relative_degree, x)?;
+        let at = decoupling_matrix(robot, &report.relative_degree, x)?;
         let (sin, cos) = (c * (x[2] - x[3])).sin_cos();
         let s1 = [[cb * cos, cb * cos], [cb * sin, cb * sin]];
         let drift = c * c * params.b * (x[4] * x[4] - x[5] * x[5]);

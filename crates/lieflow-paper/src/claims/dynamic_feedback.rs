@@ -1,8 +1,8 @@
 //! Section 4.2: the dynamic feedback (36)–(45) for the centre point.
 
-use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, decoupling_matrix, dynamic_extension};
+use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, StructuralReport, decoupling_matrix};
 use lieflow_core::ControlAffine;
-use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
+use lieflow_models::RobotParams;
 
 use crate::closed_loop::{ClosedLoopCheck, check_closed_loop};
 use crate::deviation::{AGREES, relative_deviation};
@@ -17,10 +17,14 @@ const CLOSED_LOOP_SAMPLES: usize = 16;
 /// own decoupling matrix, to the engine's precision relative to the size of its terms (the
 /// closed loop is a difference of terms much larger than 1). The compensator divides by
 /// Q₄ = 2c²b(η₁ + η₂)/cos φ (40): det of the extended decoupling matrix is a constant times
-/// Q₄, so the singular set is η₁ + η₂ = 0, and the feedback is unbounded as cos φ → 0.
-pub(crate) fn dynamic_feedback(params: &RobotParams, config: &AnalysisConfig) -> Result<Claim> {
-    let robot = ReducedRobot::new(*params, RobotOutput::Center)?;
-    let extension = dynamic_extension(&robot, config)?;
+/// Q₄, so the singular set is η₁ + η₂ = 0, and the feedback is unbounded as cos φ → 0. The
+/// extension is the one of the centre point's structural report.
+pub(crate) fn dynamic_feedback(
+    params: &RobotParams,
+    config: &AnalysisConfig,
+    structure: &StructuralReport,
+) -> Result<Claim> {
+    let extension = structure.dynamic_extension.result()?;
     let report = &extension.report;
     let decoupled = report.outcome == ExtensionOutcome::Decoupled;
     let mut computed = vec![

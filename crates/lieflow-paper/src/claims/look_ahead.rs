@@ -1,8 +1,8 @@
 //! Section 4.3: the look-ahead point P_r as output, static decoupling (46)–(49).
 
-use lieflow_analysis::{AnalysisConfig, StaticDecoupling, decoupling, decoupling_matrix};
+use lieflow_analysis::{AnalysisConfig, StaticDecoupling, StructuralReport, decoupling_matrix};
 use lieflow_core::ControlAffine;
-use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
+use lieflow_models::{ReducedRobot, RobotParams};
 
 use crate::closed_loop::check_closed_loop;
 use crate::deviation::{AGREES, relative_deviation};
@@ -14,17 +14,23 @@ use crate::{Claim, Figure, Result, Verdict};
 /// det A(x) with −2c²bL, and checks the closed loop's decoupling matrix is I with b = 0 — the
 /// determinant and the closed loop to the engine's precision times the condition number of
 /// A(x). A rank decided with a margin below [`DECISIVE_MARGIN`] (L → 0) is
-/// [`Verdict::Undecided`].
-pub(crate) fn look_ahead(params: &RobotParams, config: &AnalysisConfig) -> Result<Claim> {
-    let robot = ReducedRobot::new(*params, RobotOutput::LookAhead)?;
-    let (degrees, report) = decoupling(&robot, config)?;
+/// [`Verdict::Undecided`]. The relative degrees and the generic rank are those of the
+/// look-ahead point's structural report.
+pub(crate) fn look_ahead(
+    params: &RobotParams,
+    config: &AnalysisConfig,
+    robot: &ReducedRobot,
+    structure: &StructuralReport,
+) -> Result<Claim> {
+    let degrees = structure.relative_degree.result()?;
+    let report = structure.decoupling.result()?;
     let (c, cb, l) = (params.c(), params.cb(), params.look_ahead);
     let printed_det = -2.0 * c * c * params.b * l;
     let points = config.sampling().points(robot.signature().domain())?;
     let (mut a_pairs, mut det_pairs) = (Vec::new(), Vec::new());
     let mut condition = 1.0f64;
     for x in &points {
-        let at = decoupling_matrix(&robot, &report.relative_degree, x)?;
+        let at = decoupling_matrix(robot, &report.relative_degree, x)?;
         let sigma = at.a.singular_values();
         condition = condition.max(sigma.max() / sigma.min());
         let (sin, cos) = (c * (x[2] - x[3])).sin_cos();
@@ -98,7 +104,7 @@ pub(crate) fn look_ahead(params: &RobotParams, config: &AnalysisConfig) -> Resul
         });
     }
     // The closed loop (47): its own decoupling matrix is I and its drift terms vanish.
-    let closed = StaticDecoupling::new(&robot, &report.relative_degree)?;
+    let closed = StaticDecoupling::new(robot, &report.relative_degree)?;
     let check = check_closed_loop(&closed, &report.relative_degree, &points);
     let (i_gap, b_gap) = (check.identity_gap, check.drift_gap);
     computed.extend([

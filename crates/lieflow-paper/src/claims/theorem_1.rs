@@ -1,6 +1,8 @@
 //! Section 3: Theorem 1 and Corollary 1, the robot is not input-state linearizable.
 
-use lieflow_analysis::{AnalysisConfig, InputStateReport, input_state_linearizability};
+use lieflow_analysis::{
+    AnalysisConfig, InputStateReport, StructuralReport, input_state_linearizability,
+};
 use lieflow_core::{Algebra, ControlAffine, accessibility};
 use lieflow_models::{ReducedRobot, RobotDynamics, RobotOutput, RobotParams};
 
@@ -11,18 +13,18 @@ fn dimensions(report: &InputStateReport) -> Vec<usize> {
     report.distributions.iter().map(|d| d.dim).collect()
 }
 
-/// The claim for one system: Dⱼ = span{ad_f^k g : k < j}; linearizable iff dim Dₙ = n and
-/// D₁ … D_(n−1) are involutive. The paper's proof: D₂ = span{g, ad_f g} ⊇ span S is not
-/// involutive. Strong accessibility (rank 6) shows the failure is not for want of
-/// controllability.
+/// The claim for one system from its input-state test `report`: Dⱼ = span{ad_f^k g : k < j};
+/// linearizable iff dim Dₙ = n and D₁ … D_(n−1) are involutive. The paper's proof:
+/// D₂ = span{g, ad_f g} ⊇ span S is not involutive. Strong accessibility (rank 6) shows the
+/// failure is not for want of controllability.
 fn claim(
     system: &impl ControlAffine,
+    report: &InputStateReport,
     config: &AnalysisConfig,
     id: &'static str,
     equations: &'static str,
     paper: &'static str,
 ) -> Result<Claim> {
-    let report = input_state_linearizability(system, config)?;
     let strong = accessibility(
         system,
         Algebra::Strong,
@@ -47,7 +49,7 @@ fn claim(
         ),
         computed: vec![
             Figure::new("samples", report.samples),
-            Figure::new("dim D₁ … Dₙ", dimensions(&report)),
+            Figure::new("dim D₁ … Dₙ", dimensions(report)),
             Figure::new(
                 "first non-involutive Dⱼ",
                 report.first_non_involutive.map_or(0, |j| j),
@@ -68,11 +70,16 @@ fn claim(
     })
 }
 
-/// Theorem 1 on the reduced system (30).
-pub(crate) fn theorem_1(params: &RobotParams, config: &AnalysisConfig) -> Result<Claim> {
-    let reduced = ReducedRobot::new(*params, RobotOutput::Center)?;
+/// Theorem 1 on the reduced system (30) `reduced`, its input-state test taken from its
+/// structural report.
+pub(crate) fn theorem_1(
+    reduced: &ReducedRobot,
+    structure: &StructuralReport,
+    config: &AnalysisConfig,
+) -> Result<Claim> {
     claim(
-        &reduced,
+        reduced,
+        structure.input_state.result()?,
         config,
         "theorem-1",
         "(30)",
@@ -86,6 +93,7 @@ pub(crate) fn corollary_1(params: &RobotParams, config: &AnalysisConfig) -> Resu
     let dynamics = RobotDynamics::new(*params, RobotOutput::Center)?;
     claim(
         &dynamics,
+        &input_state_linearizability(&dynamics, config)?,
         config,
         "corollary-1",
         "(28)",
