@@ -41,7 +41,7 @@ use std::cell::RefCell;
 
 use pulp::{Arch, Simd, WithSimd};
 
-use crate::f64_fn::{Binary, Pair, Unary};
+use crate::f64_fn::{self, Binary, Pair, Unary};
 use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
 use crate::word_hash::WordMap;
 
@@ -258,9 +258,117 @@ impl Numbering {
         }
         self.value(Def::Arith(o, a, b))
     }
+
+    /// φ(a) for a function of one argument, folded for a constant.
+    fn unary(&mut self, phi: &'static Unary, a: Val) -> Val {
+        match a.as_const() {
+            Some(c) => Val::constant((phi.eval)(c)),
+            None => self.value(Def::Unary(phi, a)),
+        }
+    }
+
+    /// φ(a, b) for a function of two arguments, folded for constants.
+    fn binary(&mut self, phi: &'static Binary, a: Val, b: Val) -> Val {
+        match (a.as_const(), b.as_const()) {
+            (Some(x), Some(y)) => Val::constant((phi.eval)(x, y)),
+            _ => self.value(Def::Binary(phi, a, b)),
+        }
+    }
+
+    /// Both values of φ(a) = (φ₀(a), φ₁(a)) from one call, folded for a constant: the pair
+    /// and its partner (the value after an earlier equal pair, or a new one).
+    fn pair(&mut self, phi: &'static Pair, a: Val) -> (Val, Val) {
+        if let Some(c) = a.as_const() {
+            let (first, second) = (phi.eval)(c);
+            return (Val::constant(first), Val::constant(second));
+        }
+        let before = self.defs.len();
+        let first = self.value(Def::Pair(phi, a));
+        let second = match first {
+            // An earlier pair: its partner is the value after it.
+            Val::Node(i) if (i as usize) < before => Val::Node(i + 1),
+            _ => self.push(Def::Partner),
+        };
+        (first, second)
+    }
 }
 
 impl Program {
+    /// Compiles a program of the runtime graph ([`lieflow_graph::Program`]): its first
+    /// `results` outputs are the results, the outputs after them values that must be finite
+    /// at a point for it to count as computed (f, g and h, as the single-point functions of
+    /// [`crate::System`] check them), and `params` the values of its parameters (folded in
+    /// as constants). Each node becomes the `f64` operation [`lieflow_graph::eval()`] applies
+    /// to it, in the graph's order, so every result equals (`==`, up to the sign of a zero)
+    /// the graph's value at that point: −a is (−1)·a, sin u and cos u of the same u are one
+    /// `sin_cos` call (whose halves are `f64::sin` and `f64::cos`), uᵉ is `powf`.
+    ///
+    /// `None` for a graph with a linear solve: its pivots are chosen at each point by the
+    /// values, which a straight-line program cannot do, so such a table goes point by point.
+    pub(crate) fn compile_graph(
+        program: &lieflow_graph::Program,
+        params: &[f64],
+        results: usize,
+    ) -> Option<Self> {
+        use lieflow_graph::{Fun, Op};
+        let graph = program.graph();
+        let mut numbering = Numbering::default();
+        let mut map: Vec<Val> = Vec::with_capacity(graph.len());
+        for op in graph.nodes() {
+            let at = |id: &lieflow_graph::Id| map[id.index()];
+            let v = match op {
+                Op::Input(i) => numbering.value(Def::Var(*i as usize)),
+                Op::Param(j) => Val::constant(*params.get(*j as usize)?),
+                Op::Const(c) => Val::constant(*c),
+                Op::Add(a, b) => numbering.arith(Arith::Add, at(a), at(b)),
+                Op::Sub(a, b) => numbering.arith(Arith::Sub, at(a), at(b)),
+                Op::Mul(a, b) => numbering.arith(Arith::Mul, at(a), at(b)),
+                Op::Div(a, b) => numbering.arith(Arith::Div, at(a), at(b)),
+                // (−1)·a is −a exactly.
+                Op::Neg(a) => numbering.arith(Arith::Mul, at(a), Val::constant(-1.0)),
+                Op::Powf(a, e) => numbering.binary(&f64_fn::POWF, at(a), Val::constant(*e)),
+                Op::Atan2(y, x) => numbering.binary(&f64_fn::ATAN2, at(y), at(x)),
+                Op::Unary(fun, a) => {
+                    let a = at(a);
+                    match fun {
+                        Fun::Sin => numbering.pair(&f64_fn::SIN_COS, a).0,
+                        Fun::Cos => numbering.pair(&f64_fn::SIN_COS, a).1,
+                        Fun::Sinh => numbering.pair(&f64_fn::SINH_COSH, a).0,
+                        Fun::Cosh => numbering.pair(&f64_fn::SINH_COSH, a).1,
+                        Fun::Sqrt => numbering.unary(&f64_fn::SQRT, a),
+                        Fun::Cbrt => numbering.unary(&f64_fn::CBRT, a),
+                        Fun::Exp => numbering.unary(&f64_fn::EXP, a),
+                        Fun::ExpM1 => numbering.unary(&f64_fn::EXP_M1, a),
+                        Fun::Ln => numbering.unary(&f64_fn::LN, a),
+                        Fun::Ln1p => numbering.unary(&f64_fn::LN_1P, a),
+                        Fun::Tan => numbering.unary(&f64_fn::TAN, a),
+                        Fun::Asin => numbering.unary(&f64_fn::ASIN, a),
+                        Fun::Acos => numbering.unary(&f64_fn::ACOS, a),
+                        Fun::Atan => numbering.unary(&f64_fn::ATAN, a),
+                        Fun::Tanh => numbering.unary(&f64_fn::TANH, a),
+                        Fun::Asinh => numbering.unary(&f64_fn::ASINH, a),
+                        Fun::Acosh => numbering.unary(&f64_fn::ACOSH, a),
+                        Fun::Atanh => numbering.unary(&f64_fn::ATANH, a),
+                        Fun::Abs => numbering.unary(&f64_fn::ABS, a),
+                    }
+                }
+                Op::Solve { .. } | Op::SolveOut(..) => return None,
+            };
+            map.push(v);
+        }
+        let outputs: Vec<Val> = program.outputs().iter().map(|id| map[id.index()]).collect();
+        let (results, checked) = outputs.split_at(results.min(outputs.len()));
+        for &v in checked {
+            numbering.require(v, Check::Finite);
+        }
+        for i in 0..numbering.defs.len() {
+            if let Def::Var(_) = numbering.defs[i] {
+                numbering.require(Val::Node(i as u32), Check::Finite);
+            }
+        }
+        Some(Self::emit(graph.n_inputs(), &numbering, results))
+    }
+
     /// Compiles the recording `tape`, whose results are `results` and whose values in
     /// `checked` must be finite: `None` if the tape is not
     /// [replayable](crate::trace::Tape::replayable) (the computation looked at a value, or
@@ -288,33 +396,13 @@ impl Program {
             let v = match rule {
                 Primal::Var(i) => numbering.value(Def::Var(i)),
                 Primal::Arith(o, a, b) => numbering.arith(o, at(a, map), at(b, map)),
-                Primal::Unary(phi, a) => match at(a, map) {
-                    Val::Const(bits) => Val::constant((phi.eval)(f64::from_bits(bits))),
-                    a => numbering.value(Def::Unary(phi, a)),
-                },
-                Primal::Binary(phi, a, b) => match (at(a, map), at(b, map)) {
-                    (Val::Const(x), Val::Const(y)) => {
-                        Val::constant((phi.eval)(f64::from_bits(x), f64::from_bits(y)))
-                    }
-                    (a, b) => numbering.value(Def::Binary(phi, a, b)),
-                },
-                Primal::Pair(phi, a) => match at(a, map) {
-                    Val::Const(bits) => {
-                        let (first, second) = (phi.eval)(f64::from_bits(bits));
-                        partner = Some(Val::constant(second));
-                        Val::constant(first)
-                    }
-                    a => {
-                        let before = numbering.defs.len();
-                        let first = numbering.value(Def::Pair(phi, a));
-                        partner = Some(match first {
-                            // An earlier pair: its partner is the value after it.
-                            Val::Node(i) if (i as usize) < before => Val::Node(i + 1),
-                            _ => numbering.push(Def::Partner),
-                        });
-                        first
-                    }
-                },
+                Primal::Unary(phi, a) => numbering.unary(phi, at(a, map)),
+                Primal::Binary(phi, a, b) => numbering.binary(phi, at(a, map), at(b, map)),
+                Primal::Pair(phi, a) => {
+                    let (first, second) = numbering.pair(phi, at(a, map));
+                    partner = Some(second);
+                    first
+                }
                 // The tape puts a partner right after its pair.
                 Primal::Partner => partner.take()?,
             };

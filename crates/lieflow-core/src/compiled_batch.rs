@@ -20,7 +20,7 @@ use std::ops::RangeInclusive;
 /// compile their computation: recording and compiling cost some 40–150 evaluations at one
 /// point (the robot's L_g L_f h, ad_f^0..4 g and L_f^0..8 h), so a smaller batch goes point by
 /// point.
-const MIN_COMPILED_POINTS: usize = 256;
+pub(crate) const MIN_COMPILED_POINTS: usize = 256;
 
 /// Which table a [`CompiledBatch`] computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -179,6 +179,19 @@ pub enum LieError {
         /// The point.
         point: Vec<f64>,
     },
+    /// A derivative table of a runtime system has no graph that holds at every point: the
+    /// system's graph holds only where its guards do (or only at its recording point), or the
+    /// table's Taylor sweep reads values (the sign of |u|, the pivots of a solve). The table is
+    /// then computed point by point.
+    #[error("{system}: {table} has no graph valid at every point ({reason})")]
+    NoTableGraph {
+        /// The system.
+        system: String,
+        /// The table: L_f^k h, L_g L_f^k h or ad_f^k g.
+        table: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
     /// The runtime graph could not be built or evaluated.
     #[error(transparent)]
     Graph(#[from] lieflow_graph::GraphError),

@@ -80,6 +80,8 @@ f64_fns! {
     ACOSH: Unary = f64::acosh, "f64::acosh({0})";
     /// atanh u.
     ATANH: Unary = f64::atanh, "f64::atanh({0})";
+    /// |u| (a graph's [`Fun::Abs`](lieflow_graph::Fun::Abs) node, decided lane by lane).
+    ABS: Unary = f64::abs, "f64::abs({0})";
     /// 1 + u² (tan's derivative).
     ONE_PLUS_SQUARE: Unary = |u| 1.0 + u * u, "1.0 + {0} * {0}";
     /// 1 − u² (tanh's derivative, asin's and atanh's radicand).

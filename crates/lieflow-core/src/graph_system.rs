@@ -8,6 +8,7 @@ use std::sync::{Arc, OnceLock};
 use lieflow_graph::record::{Recording, Var, record};
 use lieflow_graph::{Builder, Graph, Id, Program, eval, jvp, taylor};
 use nalgebra::DMatrix;
+use num_dual::Dual;
 
 use crate::map::check_point;
 use crate::{ControlAffine, LieError, Result, Scalar, Signature};
@@ -33,6 +34,22 @@ struct Programs {
     flow: Program,
     /// f, then g (column-major), then h.
     fields: Program,
+}
+
+/// A derivative table of a [`System`] as a graph of its own, whose inputs are the states:
+/// the table's entries as functions of x ([`System::lie_table_graph`],
+/// [`System::mixed_table_graph`], [`System::ad_table_graph`]), and the nodes of f, g and h in
+/// it, which a point must find finite (as the single-point functions check them). Its
+/// parameters, if it has any, are the system's ([`System::params`]); the recorded tables have
+/// theirs folded in as constants.
+#[derive(Debug, Clone)]
+pub struct TableGraph {
+    /// The graph.
+    pub graph: Graph,
+    /// The entries of the table, in the layout of its [`crate::GraphBatch`].
+    pub entries: Vec<Id>,
+    /// f (n nodes), g (n·m, column-major) and h (p).
+    pub fields: Vec<Id>,
 }
 
 /// A control-affine system ẋ = f(x) + Σⱼ gⱼ(x) uⱼ, y = h(x) as data: one recorded [`Graph`]
@@ -448,6 +465,146 @@ impl System {
             .collect())
     }
 
+    /// L_f^k hᵢ for k = 0..=order as a graph: entry `k·p + i` is L_f^k hᵢ(x) = k!·[hᵢ(x(t))]_k,
+    /// the Taylor sweep of [`System::lie_derivatives`] run once on the recording scalar
+    /// [`Var`] (the coefficients as functions of x₀), so that its nodes are the sweep's own
+    /// operations.
+    ///
+    /// # Errors
+    /// [`LieError::NoTableGraph`] where the system's graph does not hold everywhere or the
+    /// sweep reads a value (see there).
+    pub fn lie_table_graph(&self, order: usize) -> Result<TableGraph> {
+        let p = self.signature.p();
+        self.record_table("L_f^k h", |programs, x, _| {
+            let series = taylor::flow_series::<Var>(&programs.flow, x, &self.params, order)?;
+            let mut entries = vec![Var::from(0.0); (order + 1) * p];
+            for (i, row) in series.chunks(order + 1).enumerate() {
+                for_factorials(row, |k, c, factorial| entries[k * p + i] = c * factorial);
+            }
+            Ok(entries)
+        })
+    }
+
+    /// L_gⱼ L_f^k hᵢ for k = 0..=order as a graph: entry `(k·p + i)·m + j` is
+    /// L_gⱼ L_f^k hᵢ(x), the tangent sweep of [`System::mixed_lie_derivatives`] (x seeded
+    /// x + ε gⱼ(x), on duals of the recording scalar) recorded once.
+    ///
+    /// # Errors
+    /// As [`System::lie_table_graph`].
+    pub fn mixed_table_graph(&self, order: usize) -> Result<TableGraph> {
+        let (n, m, p) = (self.signature.n(), self.signature.m(), self.signature.p());
+        self.record_table("L_g L_f^k h", |programs, x, fields| {
+            let g = &fields[n..n + n * m];
+            let mut entries = vec![Var::from(0.0); (order + 1) * p * m];
+            for (j, gj) in g.chunks(n.max(1)).enumerate().take(m) {
+                let seeded: Vec<Dual<Var>> = x
+                    .iter()
+                    .zip(gj)
+                    .map(|(&xi, &gi)| Dual::new(xi, gi))
+                    .collect();
+                let series =
+                    taylor::flow_series::<Dual<Var>>(&programs.flow, &seeded, &self.params, order)?;
+                for (i, row) in series.chunks(order + 1).enumerate() {
+                    for_factorials(row, |k, c, factorial| {
+                        entries[(k * p + i) * m + j] = c.eps * factorial;
+                    });
+                }
+            }
+            Ok(entries)
+        })
+    }
+
+    /// ad_f^k gⱼ for k = 0..=order as a graph: entry `(k·m + j)·n + l` is the l-th component
+    /// of ad_f^k gⱼ(x), the brackets of [`System::ad_graph`].
+    ///
+    /// # Errors
+    /// [`LieError::NoTableGraph`] where the system's graph does not hold everywhere.
+    pub fn ad_table_graph(&self, order: usize) -> Result<TableGraph> {
+        self.check_everywhere("ad_f^k g")?;
+        let (graph, levels) = self.ad_graph(order);
+        Ok(TableGraph {
+            graph,
+            entries: levels.into_iter().flatten().flatten().collect(),
+            fields: self
+                .f
+                .iter()
+                .chain(&self.g)
+                .chain(&self.h)
+                .copied()
+                .collect(),
+        })
+    }
+
+    /// Errors unless the graph holds at every point.
+    fn check_everywhere(&self, table: &'static str) -> Result<()> {
+        let reason = match self.validity {
+            Validity::Everywhere => return Ok(()),
+            Validity::Guards => "the model branched while it was recorded",
+            Validity::At(_) => "the model read a value while it was recorded",
+        };
+        Err(LieError::NoTableGraph {
+            system: self.signature.name().to_string(),
+            table,
+            reason,
+        })
+    }
+
+    /// Records `table` — given the flow and field programs, the states and the values of f,
+    /// g and h, all on the recording scalar — at the centre of the domain, into a
+    /// [`TableGraph`].
+    fn record_table(
+        &self,
+        name: &'static str,
+        table: impl FnOnce(&Programs, &[Var], &[Var]) -> Result<Vec<Var>>,
+    ) -> Result<TableGraph> {
+        self.check_everywhere(name)?;
+        let programs = self.programs()?;
+        let centre = domain_centre(&self.signature);
+        let mut built = Ok(0);
+        let recording = record(&centre, &[], |x, _| {
+            let run = || -> Result<(Vec<Var>, usize)> {
+                let fields = &programs.fields;
+                let values = eval(fields.graph(), x, &self.params)?;
+                let at: Vec<Var> = fields
+                    .outputs()
+                    .iter()
+                    .map(|id| values[id.index()])
+                    .collect();
+                let mut out = table(programs, x, &at)?;
+                let count = out.len();
+                out.extend(at);
+                Ok((out, count))
+            };
+            match run() {
+                Ok((out, count)) => {
+                    built = Ok(count);
+                    out
+                }
+                Err(e) => {
+                    built = Err(e);
+                    Vec::new()
+                }
+            }
+        })?;
+        let count = built?;
+        if recording.reads_values || !recording.graph.guards().is_empty() {
+            return Err(LieError::NoTableGraph {
+                system: self.signature.name().to_string(),
+                table: name,
+                reason: "its Taylor sweep reads values (|u| or a linear solve)",
+            });
+        }
+        let Recording {
+            graph, mut outputs, ..
+        } = recording;
+        let fields = outputs.split_off(count);
+        Ok(TableGraph {
+            graph,
+            entries: outputs,
+            fields,
+        })
+    }
+
     /// Evaluates the program part `range` of the fields at a generic scalar point.
     fn eval_part<S: Scalar>(&self, x: &[S], range: std::ops::Range<usize>, out: &mut [S]) {
         let reals: Vec<f64> = x.iter().map(|v| v.re()).collect();
@@ -474,6 +631,18 @@ fn domain_centre(signature: &Signature) -> Vec<f64> {
         .zip(domain.hi())
         .map(|(lo, hi)| 0.5 * (lo + hi))
         .collect()
+}
+
+/// Calls `put(k, c_k, k!)` for the coefficients c_0, c_1, … of `row`, with k! computed as
+/// [`taylor::lie_derivatives`] computes it (1·1·2·3⋯k in `f64`).
+fn for_factorials<C: Copy>(row: &[C], mut put: impl FnMut(usize, C, f64)) {
+    let mut factorial = 1.0;
+    for (k, &c) in row.iter().enumerate() {
+        if k > 0 {
+            factorial *= k as f64;
+        }
+        put(k, c, factorial);
+    }
 }
 
 /// The graph's values, checked finite.

@@ -85,6 +85,7 @@ mod domain;
 mod error;
 mod f64_fn;
 mod family;
+mod graph_batch;
 mod graph_system;
 mod jacobian;
 mod jet;
@@ -119,7 +120,8 @@ pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_wi
 pub use domain::{Domain, Sampling, SplitMix64};
 pub use error::{LieError, Result};
 pub use family::{FieldFamily, InputFields, SystemFields};
-pub use graph_system::System;
+pub use graph_batch::GraphBatch;
+pub use graph_system::{System, TableGraph};
 pub use jacobian::jacobian;
 pub use jet::Jet;
 pub use lie_derivative::LieDerivative;
