@@ -8,6 +8,13 @@ use crate::compiled_batch::{MIN_COMPILED_POINTS, Table, check_output, eval_prepa
 use crate::graph_system::TableGraph;
 use crate::{LieError, Result, System};
 
+/// How many times the nodes of a table's Taylor-route graph its forward-mode graph may have
+/// before that route is abandoned (see [`GraphBatch::shorter_program`]).
+const JVP_GROWTH: usize = 4;
+
+/// The most nodes a forward-mode table graph may add where the Taylor route has no graph.
+const JVP_MAX_NODES: usize = 1 << 16;
+
 /// A derivative table of a [`System`] for the orders k = lo..=hi — L_f^k h, L_gⱼ L_f^k h or
 /// ad_f^k gⱼ — compiled once from the system's graph into a straight-line `f64` program and
 /// then evaluated at many points with [`GraphBatch::eval`]. `Send + Sync`: threads can share
@@ -19,15 +26,21 @@ use crate::{LieError, Result, System};
 /// - L_gⱼ L_f^k h: the same sweep on duals seeded x + ε gⱼ(x) ([`System::mixed_table_graph`]);
 /// - ad_f^k gⱼ: the bracket graphs of [`System::ad_graph`] ([`System::ad_table_graph`]).
 ///
+/// L_f^k h and L_g L_f^k h also have a forward-mode graph, L_f^{k+1} h = (∂L_f^k h/∂x)·f and
+/// L_gⱼ L_f^k h = (∂L_f^k h/∂x)·gⱼ, short on small models at low orders (the robot's
+/// kinematics) and fast-growing on long ones; both are compiled where the second stays within
+/// a few times the first's size, and the shorter program is kept.
+///
 /// That graph — whose builder has merged repeated nodes and folded constants — is compiled
 /// by lieflow's program compiler: value numbering again (the system's parameters become
 /// constants), dead values dropped, products fused into the sums that alone read them, slots
 /// reused, 64 or 128 points per instruction in the processor's vector instructions. Each node
 /// is the `f64` operation the graph's evaluation applies, in the graph's order, so the values
 /// equal those of the single-point functions ([`System::lie_derivatives`],
-/// [`System::mixed_lie_derivatives`], [`System::ad`]) to round-off — bit for bit up to the
-/// sign of a zero, since the sweep on `f64` computes the same operations, of which the
-/// recording folded only those with an exactly known result (a + 0, a·1, a·0 for finite a).
+/// [`System::mixed_lie_derivatives`], [`System::ad`]) to round-off: on the Taylor route and
+/// for ad_f^k g bit for bit up to the sign of a zero, since the single-point functions compute
+/// the same operations, of which the recording folded only those with an exactly known result
+/// (a + 0, a·1, a·0 for finite a); on the forward-mode route by other sums of the same terms.
 ///
 /// A point whose state, f, g, h or results are not finite is computed by the single-point
 /// function, whose error is the batch's. A system whose graph does not hold at every point
@@ -98,11 +111,37 @@ impl GraphBatch {
             program: None,
         };
         if compile {
-            // A table without a graph, or whose graph does not compile, goes point by point
-            // (whose errors, if any, are the batch's).
-            batch.program = batch.table_graph().ok().and_then(|t| batch.compile(&t));
+            batch.program = batch.shorter_program();
         }
         Ok(batch)
+    }
+
+    /// The shorter of the table's programs on its two routes: the Taylor route (the sweep
+    /// recorded, [`GraphBatch::table_graph`]) and, for L_f^k h and L_g L_f^k h, forward mode
+    /// (L_f^{k+1} h = (∂L_f^k h/∂x)·f as a graph), which is shorter on small models at low
+    /// orders and grows fast on long ones (it is abandoned beyond [`JVP_GROWTH`] times the
+    /// Taylor route's nodes). `None` if neither compiles: the table then goes point by point
+    /// (whose errors, if any, are the batch's).
+    fn shorter_program(&self) -> Option<Program> {
+        let taylor = self.table_graph().ok();
+        let budget = taylor
+            .as_ref()
+            .map_or(JVP_MAX_NODES, |t| t.graph.len().saturating_mul(JVP_GROWTH));
+        let taylor = taylor.and_then(|t| self.compile(&t));
+        let mixed = match self.table {
+            Table::Lie => false,
+            Table::Mixed => true,
+            Table::Ad => return taylor,
+        };
+        let jvp = self
+            .system
+            .jvp_table_graph(mixed, self.order, budget)
+            .and_then(|t| self.compile(&t));
+        match (taylor, jvp) {
+            (Some(t), Some(j)) if j.instructions() < t.instructions() => Some(j),
+            (Some(t), _) => Some(t),
+            (None, j) => j,
+        }
     }
 
     /// The table of orders 0..=hi as a graph.

@@ -535,6 +535,55 @@ impl System {
         })
     }
 
+    /// L_f^k hᵢ for k = 0..=order (or, if `mixed`, L_gⱼ L_f^k hᵢ) as a graph by forward mode
+    /// ([`jvp::lie_derivative`]): L_f^{k+1} h = (∂L_f^k h/∂x)·f and L_gⱼ L_f^k h =
+    /// (∂L_f^k h/∂x)·gⱼ, in the entries' layout of [`System::lie_table_graph`] (resp.
+    /// [`System::mixed_table_graph`]). The graphs of forward mode grow fast with the order on
+    /// long models, so `None` once the graph has more than `max_nodes` nodes beyond the
+    /// system's (or where the system's graph does not hold everywhere).
+    pub(crate) fn jvp_table_graph(
+        &self,
+        mixed: bool,
+        order: usize,
+        max_nodes: usize,
+    ) -> Option<TableGraph> {
+        self.check_everywhere("L_f^k h").ok()?;
+        let (n, m) = (self.signature.n(), self.signature.m());
+        let mut b = self.graph.extend();
+        let limit = b.len().saturating_add(max_nodes);
+        let mut level = self.h.clone();
+        let mut entries = Vec::new();
+        for k in 0..=order {
+            if mixed {
+                let per_input: Vec<Vec<Id>> = (0..m)
+                    .map(|j| jvp::lie_derivative(&mut b, &level, &self.g[j * n..(j + 1) * n]))
+                    .collect();
+                for i in 0..level.len() {
+                    entries.extend(per_input.iter().map(|l| l[i]));
+                }
+            } else {
+                entries.extend_from_slice(&level);
+            }
+            if b.len() > limit {
+                return None;
+            }
+            if k < order {
+                level = jvp::lie_derivative(&mut b, &level, &self.f);
+            }
+        }
+        Some(TableGraph {
+            graph: b.finish(),
+            entries,
+            fields: self
+                .f
+                .iter()
+                .chain(&self.g)
+                .chain(&self.h)
+                .copied()
+                .collect(),
+        })
+    }
+
     /// Errors unless the graph holds at every point.
     fn check_everywhere(&self, table: &'static str) -> Result<()> {
         let reason = match self.validity {

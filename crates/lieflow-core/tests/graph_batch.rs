@@ -20,7 +20,8 @@ enum Kind {
     /// either side, constant components: compiled.
     Smooth,
     /// [`Kind::Smooth`] plus |a − b|: the sweep takes the sign of a − b at each point, so the
-    /// L_f^k h and L_g L_f^k h tables go point by point (ad_f^k g compiles: |u| is a node).
+    /// L_f^k h and L_g L_f^k h tables have no Taylor-route graph, and compile on the
+    /// forward-mode route (|u| is a node, its tangent (u/|u|)·du).
     Abs,
     /// [`Kind::Smooth`] plus a branch on a > b: the graph holds only on one side, so every
     /// table goes point by point (the system records the model again on the other side).
@@ -119,15 +120,24 @@ fn ad_one_by_one(system: &System, xs: &[f64], lo: usize, hi: usize) -> Result<Ve
     Ok(all)
 }
 
-/// Asserts `batch == single` entry by entry (so ±0 count as equal), naming the first entry
+/// Asserts that `batch` equals `single` to round-off, point by point (`width` values each):
+/// max |b − s| ≤ 1e-11·(1 + max |s|) over the point's table (the forward-mode route sums the
+/// same terms in another order than the single-point Taylor sweep). Names the first entry
 /// that differs.
-fn assert_equal(batch: &[f64], single: &[f64], what: &str) {
+fn assert_close(batch: &[f64], single: &[f64], width: usize, what: &str) {
     assert_eq!(batch.len(), single.len(), "{what}: length");
-    for (i, (b, s)) in batch.iter().zip(single).enumerate() {
-        assert!(
-            b == s,
-            "{what}: entry {i} is {b:e} in the batch, {s:e} alone"
-        );
+    for (p, (b, s)) in batch
+        .chunks(width.max(1))
+        .zip(single.chunks(width.max(1)))
+        .enumerate()
+    {
+        let scale = 1.0 + s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (b, s)) in b.iter().zip(s).enumerate() {
+            assert!(
+                (b - s).abs() <= 1e-11 * scale,
+                "{what}: point {p}, entry {i} is {b:e} in the batch, {s:e} alone"
+            );
+        }
     }
 }
 
@@ -150,11 +160,23 @@ fn check_tables(
     assert_eq!(mixed.width(), (hi + 1 - lo) * 4);
     assert_eq!(ad.width(), (hi + 1 - lo) * 6);
     let single = lie_one_by_one(system, xs, lo, hi)?;
-    assert_equal(&lie.eval(xs)?, &single, &what("L_f^k h"));
+    assert_close(&lie.eval(xs)?, &single, lie.width(), &what("L_f^k h"));
     let single = mixed_one_by_one(system, xs, lo, hi)?;
-    assert_equal(&mixed.eval(xs)?, &single, &what("L_g L_f^k h"));
+    assert_close(
+        &mixed.eval(xs)?,
+        &single,
+        mixed.width(),
+        &what("L_g L_f^k h"),
+    );
     let single = ad_one_by_one(system, xs, lo, hi)?;
-    assert_equal(&ad.eval(xs)?, &single, &what("ad_f^k g"));
+    // The bracket graphs are the single-point function's own: the same bits (±0 equal).
+    let batch = ad.eval(xs)?;
+    assert!(
+        batch.iter().zip(&single).all(|(b, s)| b == s),
+        "{}",
+        what("ad_f^k g")
+    );
+    assert_eq!(batch.len(), single.len());
     Ok(())
 }
 
@@ -177,7 +199,7 @@ fn compiled_tables_equal_the_single_point_functions() -> Result<()> {
 }
 
 #[test]
-fn tables_whose_sweep_reads_values_go_point_by_point() -> Result<()> {
+fn tables_whose_sweep_reads_values_compile_by_forward_mode() -> Result<()> {
     let xs = points(200, 3);
     let abs = System::record(Model::new(Kind::Abs)?)?;
     let err = abs.lie_table_graph(2).err();
@@ -186,7 +208,7 @@ fn tables_whose_sweep_reads_values_go_point_by_point() -> Result<()> {
         "{err:?}"
     );
     for orders in [(0, 2), (1, 3)] {
-        check_tables(&abs, &xs, orders, [false, true])?;
+        check_tables(&abs, &xs, orders, [true, true])?;
     }
     // On both sides of the branch, each side recorded where the points are.
     let branch = System::record(Model::new(Kind::Branch)?)?;
@@ -220,13 +242,16 @@ fn the_batch_functions_equal_the_tables() -> Result<()> {
     for count in [300, 20] {
         let xs = points(count, 13);
         for order in [0, 2, 4] {
+            let width = order + 1;
             let lie = system.lie_derivatives_batch(&xs, order)?;
-            assert_equal(&lie, &lie_one_by_one(&system, &xs, 0, order)?, "L_f^k h");
+            let single = lie_one_by_one(&system, &xs, 0, order)?;
+            assert_close(&lie, &single, 2 * width, "L_f^k h");
             let mixed = system.mixed_lie_derivatives_batch(&xs, order)?;
             let single = mixed_one_by_one(&system, &xs, 0, order)?;
-            assert_equal(&mixed, &single, "L_g L_f^k h");
+            assert_close(&mixed, &single, 4 * width, "L_g L_f^k h");
             let ad = system.ad_batch(&xs, order)?;
-            assert_equal(&ad, &ad_one_by_one(&system, &xs, 0, order)?, "ad_f^k g");
+            let single = ad_one_by_one(&system, &xs, 0, order)?;
+            assert_close(&ad, &single, 6 * width, "ad_f^k g");
         }
     }
     Ok(())
