@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! cargo run --release -p lieflow-bench -- --out DIR [--workloads W1,W3] [--threads N]
-//!                                          [--paths taylor,nested,generated]
+//!                                          [--paths taylor,nested,generated,graph]
 //!                                          [--models kin,dyn] [--expected FILE]
 //! ```
 //!
@@ -12,7 +12,9 @@
 //! thread, and W1 and W5 also on `N` threads (default 2). The tables of
 //! [`GeneratedTable::all`](generated_tables::GeneratedTable::all) also run on the generated
 //! path: written out as Rust by `CompiledBatch::rust_source` when the bench is built, and
-//! compiled into it ([`generated`]). Any result that differs from the reference values beyond
+//! compiled into it ([`generated`]). The graph path (`graph`) runs W1, W1_k, W2, W3 and W5
+//! on the tables of the runtime `System` compiled from its graph (`GraphBatch`), each timed
+//! interleaved, repeat by repeat, with the engine paths' tables of the same workload. Any result that differs from the reference values beyond
 //! 1e-9 (normwise relative, §9), or from the other engine path, or a generated result that
 //! differs from the nested path's in a bit, stops the program with a nonzero exit status
 //! before anything is written.
@@ -51,6 +53,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
     let mut expected = PathBuf::from(DEFAULT_EXPECTED);
     let mut paths = vec![Path::Taylor, Path::Nested];
     let mut generated = true;
+    let mut graph = true;
     let mut models = RobotModel::ALL.to_vec();
     while let Some(arg) = args.next() {
         let mut value = |flag: &'static str| args.next().ok_or(BenchError::MissingValue { flag });
@@ -79,9 +82,12 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
                     .collect::<Result<_>>()?;
             }
             "--paths" => {
-                let chosen: Vec<Option<Path>> = value("--paths")?
-                    .split(',')
-                    .filter(|s| !s.is_empty())
+                let names = value("--paths")?;
+                let names: Vec<&str> = names.split(',').filter(|s| !s.is_empty()).collect();
+                graph = names.iter().any(|s| s.trim().eq_ignore_ascii_case("graph"));
+                let chosen: Vec<Option<Path>> = names
+                    .into_iter()
+                    .filter(|s| !s.trim().eq_ignore_ascii_case("graph"))
                     .map(runner::parse_path)
                     .collect::<Result<_>>()?;
                 generated = chosen.contains(&None);
@@ -97,6 +103,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
         expected,
         paths,
         generated,
+        graph,
         models,
     })
 }

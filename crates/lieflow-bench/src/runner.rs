@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use lieflow_core::Path;
+use lieflow_core::{Path, System};
 use lieflow_expr::ExprModel;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 
@@ -94,6 +94,10 @@ pub struct Options {
     pub paths: Vec<Path>,
     /// Whether to run the generated path too, where a workload has generated tables.
     pub generated: bool,
+    /// Whether to run the graph path too (W1, W1_k, W2, W3, W5): the tables of the runtime
+    /// `System` compiled from its graph (`GraphBatch`), each timed interleaved with the engine
+    /// paths' tables.
+    pub graph: bool,
     /// The robot models to run (W1–W4).
     pub models: Vec<RobotModel>,
 }
@@ -150,6 +154,14 @@ impl Job {
         }
     }
 
+    /// A job of the graph path.
+    fn graph(workload: Workload, width: usize, setup_s: f64) -> Self {
+        Self {
+            path: "graph",
+            ..Self::new(workload, Path::Taylor, width, setup_s)
+        }
+    }
+
     fn label(&self) -> String {
         let mut label = self.workload.key().to_string();
         if let Some(m) = self.model {
@@ -176,6 +188,7 @@ struct Bench {
     notes: Vec<String>,
     paths: Vec<Path>,
     generated: bool,
+    graph: bool,
     models: Vec<RobotModel>,
 }
 
@@ -351,6 +364,89 @@ impl Bench {
         Ok(())
     }
 
+    /// The graph path's record of `job` (a job of the graph path): its batch and one-point
+    /// latency timed interleaved with those of each engine path's preparation in `olds` (the
+    /// same table; `old_outs` their batches), repeat by repeat, so that the ratios are the
+    /// code's and not the machine's phase; the record takes the times against the first. Its
+    /// batch must agree with each engine path's to 1e-9 (normwise, in groups of `group`).
+    fn measure_graph(
+        &mut self,
+        job: Job,
+        olds: &[(Path, Prepared<'_>)],
+        old_outs: &[Vec<f64>],
+        graph: &Prepared<'_>,
+        points: &PointSet,
+        group: usize,
+    ) -> Result<Vec<f64>> {
+        let width = job.width;
+        let x0 = points.point(0);
+        let one = |work: &PointFn<'_>| -> lieflow_core::Result<Vec<f64>> {
+            let mut o = vec![0.0; width];
+            work(x0, &mut o)?;
+            Ok(o)
+        };
+        let npts = points.len() as f64;
+        let mut first = None;
+        for ((path, old), old_out) in olds.iter().zip(old_outs) {
+            let ([old_s, graph_s], [_, out]) =
+                time_interleaved([&mut || batch(&old.work, points, width, None), &mut || {
+                    batch(&graph.work, points, width, None)
+                }])?;
+            let ([old_latency_s, graph_latency_s], _) =
+                time_interleaved([&mut || one(&old.work), &mut || one(&graph.work)])?;
+            let err = check_groups(&job.label(), "an engine path", &out, old_out, width, group)?;
+            let path = path_key(*path);
+            let count =
+                |p: &Prepared<'_>| p.instructions.map_or("-".to_string(), |c| c.to_string());
+            let instructions = format!("{} against {}", count(graph), count(old));
+            eprintln!(
+                "{:<28} against [{path}], interleaved: {:>8.1} against {:>8.1} ns/point ({:.3}x), latency {:>9.1} against {:>9.1} ns ({:.3}x), instructions {instructions}",
+                job.label(),
+                graph_s / npts * 1e9,
+                old_s / npts * 1e9,
+                graph_s / old_s,
+                graph_latency_s * 1e9,
+                old_latency_s * 1e9,
+                graph_latency_s / old_latency_s,
+            );
+            self.notes.push(format!(
+                "{}: timed interleaved with the {path} path's table: {:.1} against {:.1} ns per point (graph/{path} = {:.3}), latency {:.1} against {:.1} ns ({:.3}); instructions {instructions}; max normwise relative difference {err:.2e}",
+                job.label(),
+                graph_s / npts * 1e9,
+                old_s / npts * 1e9,
+                graph_s / old_s,
+                graph_latency_s * 1e9,
+                old_latency_s * 1e9,
+                graph_latency_s / old_latency_s,
+            ));
+            first.get_or_insert((graph_s, graph_latency_s, out));
+        }
+        let (batch_s, latency_s, out) = match first {
+            Some(first) => first,
+            None => {
+                let (batch_s, out) = time_call(|| batch(&graph.work, points, width, None))?;
+                (batch_s, latency(&graph.work, points, width)?, out)
+            }
+        };
+        let single_call_s = latency(&graph.single, points, width)?;
+        self.records.push(Record {
+            workload: job.workload.key(),
+            model: job.model.map(RobotModel::key),
+            output: job.output.map(RobotOutput::key),
+            k: job.k,
+            n: job.n,
+            path: job.path,
+            threads: 1,
+            setup_s: job.setup_s,
+            batch_s,
+            per_point_s: batch_s / npts,
+            latency_s,
+            single_call_s,
+            npts: points.len(),
+        });
+        Ok(out)
+    }
+
     fn note_accuracy(&mut self, label: &str, against: &str, err: f64) {
         self.notes.push(format!(
             "{label}: max normwise relative error against {against}: {err:.2e}"
@@ -410,6 +506,7 @@ impl Bench {
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
             let mut outs = Vec::new();
+            let mut olds = Vec::new();
             for path in self.paths.clone() {
                 let prepared = workloads::w1(&robot, path, points.point(0))?;
                 let job = Job {
@@ -420,9 +517,22 @@ impl Bench {
                 let out = self.measure(job, &prepared, points)?;
                 self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
                 outs.push(out);
+                olds.push((path, prepared));
             }
             if let [taylor, nested] = &outs[..] {
                 self.check_paths(&key, taylor, nested, 2 * W1_ORDER, 2)?;
+            }
+            if self.graph {
+                let (system_s, system) = timed(|| System::record(robot.clone()));
+                let system = system?;
+                let graph = workloads::graph_lie(&system, 1..=W1_ORDER)?;
+                let setup = setup_s + system_s + graph.setup_s;
+                let job = Job {
+                    model: Some(model),
+                    ..Job::graph(Workload::W1, 2 * W1_ORDER, setup)
+                };
+                let out = self.measure_graph(job, &olds, &outs, &graph, points, 2)?;
+                self.check_reference(&job, &key, &out, 0..job.width, &reference, 2)?;
             }
             let job = Job {
                 model: Some(model),
@@ -476,9 +586,12 @@ impl Bench {
             let w1_reference = self.reference.array(&robot_key("W1", model, None))?;
             let (setup_s, robot) = timed(|| Robot::new(model, RobotOutput::Look));
             let robot = robot?;
+            let (system_s, system) = timed(|| System::record(robot.clone()));
+            let system = system?;
             for k in W1K_ORDERS {
                 let key = format!("{}/{k}", robot_key("W1_k", model, None));
                 let mut outs = Vec::new();
+                let mut olds = Vec::new();
                 for path in self
                     .paths
                     .clone()
@@ -497,6 +610,20 @@ impl Bench {
                         self.check_reference(&job, &key, &out, 0..2, &reference, 2)?;
                     }
                     outs.push(out);
+                    olds.push((path, prepared));
+                }
+                if self.graph {
+                    let graph = workloads::graph_lie(&system, k..=k)?;
+                    let job = Job {
+                        model: Some(model),
+                        k: Some(k),
+                        ..Job::graph(Workload::W1k, 2, setup_s + system_s + graph.setup_s)
+                    };
+                    let out = self.measure_graph(job, &olds, &outs, &graph, points, 2)?;
+                    if k <= W1_ORDER {
+                        let reference = columns(&w1_reference, 2 * W1_ORDER, 2 * (k - 1)..2 * k);
+                        self.check_reference(&job, &key, &out, 0..2, &reference, 2)?;
+                    }
                 }
                 if let [taylor, nested] = &outs[..] {
                     self.check_paths(&key, taylor, nested, 2, 2)?;
@@ -566,6 +693,7 @@ impl Bench {
             let robot = robot?;
             let width = workloads::W2_ORDER * 2 * 6;
             let mut outs = Vec::new();
+            let mut olds = Vec::new();
             for path in self.paths.clone() {
                 let prepared = workloads::w2(&robot, path, points.point(0))?;
                 let job = Job {
@@ -575,6 +703,19 @@ impl Bench {
                 let out = self.measure(job, &prepared, points)?;
                 self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
                 outs.push(out);
+                olds.push((path, prepared));
+            }
+            if self.graph {
+                let (system_s, system) = timed(|| System::record(robot.clone()));
+                let system = system?;
+                let graph = workloads::graph_w2(&system)?;
+                let setup = setup_s + system_s + graph.setup_s;
+                let job = Job {
+                    model: Some(model),
+                    ..Job::graph(Workload::W2, width, setup)
+                };
+                let out = self.measure_graph(job, &olds, &outs, &graph, points, 6)?;
+                self.check_reference(&job, &key, &out, 0..width, &reference, 6)?;
             }
             if let [taylor, nested] = &outs[..] {
                 self.check_paths(&key, taylor, nested, width, 6)?;
@@ -631,6 +772,7 @@ impl Bench {
                 let (setup_s, robot) = timed(|| Robot::new(model, output));
                 let robot = robot?;
                 let mut outs = Vec::new();
+                let mut olds = Vec::new();
                 for path in self.paths.clone() {
                     let prepared = workloads::w3(&robot, path, points.point(0))?;
                     let job = Job {
@@ -663,6 +805,19 @@ impl Bench {
                         self.check_det(&label, "the expected structure", &out, |_| constant, &out)?;
                     self.note_accuracy(&label, "its constant value (all points)", err);
                     outs.push(out);
+                    olds.push((path, prepared));
+                }
+                if self.graph {
+                    let (system_s, system) = timed(|| System::record(robot.clone()));
+                    let system = system?;
+                    let graph = workloads::graph_w3(&system)?;
+                    let job = Job {
+                        model: Some(model),
+                        output: Some(output),
+                        ..Job::graph(Workload::W3, 5, setup_s + system_s + graph.setup_s)
+                    };
+                    let out = self.measure_graph(job, &olds, &outs, &graph, points, 5)?;
+                    self.check_reference(&job, &format!("{key}/A"), &out, 0..4, &a_ref, 4)?;
                 }
                 let job = Job {
                     model: Some(model),
@@ -752,9 +907,12 @@ impl Bench {
             let reference = self.reference.array(&format!("W5/{n}"))?;
             let (setup_s, family) = timed(|| Family::new(n));
             let family = family?;
+            let (system_s, system) = timed(|| System::record(family.clone()));
+            let system = system?;
             for k in W5_ORDERS {
                 let key = format!("W5/{n}/{k}");
                 let mut outs = Vec::new();
+                let mut olds = Vec::new();
                 for path in self.paths.clone() {
                     let prepared = workloads::w5(&family, k, path, points.point(0))?;
                     let job = Job {
@@ -767,6 +925,18 @@ impl Bench {
                     let per_k = columns(&reference, 6, k - 1..k);
                     self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
                     outs.push(out);
+                    olds.push((path, prepared));
+                }
+                if self.graph {
+                    let graph = workloads::graph_lie(&system, k..=k)?;
+                    let job = Job {
+                        k: Some(k),
+                        n: Some(n),
+                        ..Job::graph(Workload::W5, 1, setup_s + system_s + graph.setup_s)
+                    };
+                    let out = self.measure_graph(job, &olds, &outs, &graph, &points, 1)?;
+                    let per_k = columns(&reference, 6, k - 1..k);
+                    self.check_reference(&job, &key, &out, 0..1, &per_k, 1)?;
                 }
                 if let [taylor, nested] = &outs[..] {
                     self.check_paths(&key, taylor, nested, 1, 1)?;
@@ -815,6 +985,7 @@ pub fn run(options: Options) -> Result<()> {
         notes: Vec::new(),
         paths: options.paths.clone(),
         generated: options.generated,
+        graph: options.graph,
         models: options.models.clone(),
     };
     let robot_points = PointSet::robot(ROBOT_POINTS);

@@ -6,8 +6,9 @@
 
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
-    CompiledBatch, CompiledWords, ControlAffine, Drift, InputField, LieBracket, LieWord, Path,
-    SmoothMap, SystemFields, ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+    CompiledBatch, CompiledWords, ControlAffine, Drift, GraphBatch, InputField, LieBracket,
+    LieWord, Path, SmoothMap, System, SystemFields, ad_sequence, eval_at, lie_derivatives,
+    mixed_lie_derivatives,
 };
 use nalgebra::SMatrix;
 use std::cell::RefCell;
@@ -64,6 +65,8 @@ pub struct Prepared<'a> {
     /// One point through the single-point API (`lie_derivatives`, …), which prepares nothing
     /// and records the computation again at every call.
     pub single: PointFn<'a>,
+    /// The instructions of the compiled program, where the preparation is one.
+    pub instructions: Option<usize>,
 }
 
 thread_local! {
@@ -111,6 +114,7 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
     let (lo, hi) = (*orders.start(), *orders.end());
     let (setup_s, prepared) = timed(|| CompiledBatch::lie_derivatives(system, orders, path, at));
     let prepared = prepared?;
+    let instructions = prepared.instructions();
     let single: PointFn<'a> = Box::new(move |x, out| {
         let table = lie_derivatives(system, x, hi, path)?;
         let p = table.ncols();
@@ -119,6 +123,7 @@ fn lie_batch<'a, Sys: ControlAffine + Sync>(
     });
     Ok(Prepared {
         setup_s,
+        instructions,
         work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
         single,
     })
@@ -151,8 +156,89 @@ pub fn generated<'a>(
     };
     Ok(Prepared {
         setup_s,
+        instructions: None,
         work: Box::new(work),
         single,
+    })
+}
+
+/// The graph path of L_f^k h for k in `orders` (W1, W1_k, W5), layout `[k - lo][i]`: the
+/// table compiled from the runtime graph of `system` ([`GraphBatch`]), and one point through
+/// [`System::lie_derivatives`].
+pub fn graph_lie(
+    system: &System,
+    orders: RangeInclusive<usize>,
+) -> lieflow_core::Result<Prepared<'_>> {
+    let (lo, hi) = (*orders.start(), *orders.end());
+    let (setup_s, prepared) = timed(|| GraphBatch::lie_derivatives(system, orders));
+    let prepared = prepared?;
+    let instructions = prepared.instructions();
+    let single: PointFn<'_> = Box::new(move |x, out| {
+        let table = system.lie_derivatives(x, hi)?;
+        let p = table.ncols();
+        out.copy_from_slice(&table.transpose().as_slice()[lo * p..]);
+        Ok(())
+    });
+    Ok(Prepared {
+        setup_s,
+        instructions,
+        work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
+        single,
+    })
+}
+
+/// The graph path of W2: ad_f^k g_j for k = 1..4 compiled from the bracket graphs of the
+/// runtime `system` ([`GraphBatch::ad`], whose layout is W2's), and one point through
+/// [`System::ad`].
+pub fn graph_w2(system: &System) -> lieflow_core::Result<Prepared<'_>> {
+    let (setup_s, prepared) = timed(|| GraphBatch::ad(system, 1..=W2_ORDER));
+    let prepared = prepared?;
+    let instructions = prepared.instructions();
+    let single = move |x: &[f64], out: &mut [f64]| {
+        let tables = system.ad(x, W2_ORDER)?;
+        for (k, table) in tables.iter().enumerate().skip(1) {
+            out[(k - 1) * 12..k * 12].copy_from_slice(table.as_slice());
+        }
+        Ok(())
+    };
+    Ok(Prepared {
+        setup_s,
+        instructions,
+        work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
+        single: Box::new(single),
+    })
+}
+
+/// The graph path of W3: A = [L_gj L_f h_i] compiled from the recorded tangent sweep of the
+/// runtime `system` ([`GraphBatch::mixed_lie_derivatives`]) and det A, and one point through
+/// [`System::mixed_lie_derivatives`].
+pub fn graph_w3(system: &System) -> lieflow_core::Result<Prepared<'_>> {
+    let (setup_s, prepared) = timed(|| GraphBatch::mixed_lie_derivatives(system, 1..=1));
+    let prepared = prepared?;
+    let instructions = prepared.instructions();
+    let single = move |x: &[f64], out: &mut [f64]| {
+        let a = &system.mixed_lie_derivatives(x, 1)?[1];
+        decoupling_into(&[a[(0, 0)], a[(0, 1)], a[(1, 0)], a[(1, 1)]], out);
+        Ok(())
+    };
+    let n = system.signature().n();
+    let batch = move |xs: &[f64], out: &mut [f64]| {
+        let len = xs.len() / n.max(1) * prepared.width();
+        with_buffer(
+            len,
+            |tables| prepared.eval_into(xs, tables),
+            |all| {
+                for (a, o) in all.chunks(4).zip(out.chunks_mut(5)) {
+                    decoupling_into(a, o);
+                }
+            },
+        )
+    };
+    Ok(Prepared {
+        setup_s,
+        instructions,
+        work: Box::new(batch),
+        single: Box::new(single),
     })
 }
 
@@ -209,8 +295,10 @@ pub fn w2<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
     let orders = 1..=W2_ORDER;
     let (setup_s, prepared) = timed(|| CompiledBatch::ad_sequence(robot, orders, path, at));
     let prepared = prepared?;
+    let instructions = prepared.instructions();
     Ok(Prepared {
         setup_s,
+        instructions,
         work: Box::new(move |xs, out| prepared.eval_into(xs, out)),
         single: Box::new(single),
     })
@@ -236,6 +324,7 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
     let (setup_s, prepared) =
         timed(|| CompiledBatch::mixed_lie_derivatives(robot, 1..=1, path, at));
     let prepared = prepared?;
+    let instructions = prepared.instructions();
     let batch = move |xs: &[f64], out: &mut [f64]| {
         with_tables(&prepared, xs, |all| {
             for (a, o) in all.chunks(4).zip(out.chunks_mut(5)) {
@@ -245,6 +334,7 @@ pub fn w3<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
     };
     Ok(Prepared {
         setup_s,
+        instructions,
         work: Box::new(batch),
         single: Box::new(single),
     })
@@ -368,6 +458,7 @@ pub fn w4<'a>(robot: &'a Robot, path: Path, at: &[f64]) -> lieflow_core::Result<
     });
     Ok(Prepared {
         setup_s,
+        instructions: None,
         work: work?,
         single: w4_single(robot, path)?,
     })

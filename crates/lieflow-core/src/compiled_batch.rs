@@ -262,6 +262,11 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
         self.program.is_some()
     }
 
+    /// The number of instructions of the compiled program (checks included), if compiled.
+    pub fn instructions(&self) -> Option<usize> {
+        self.program.as_ref().map(Program::instructions)
+    }
+
     /// The compiled program as the source of a Rust function, for a build that wants the table
     /// without lieflow's interpreter (code generation, like CasADi's C or SymPy's codegen):
     ///

@@ -276,7 +276,7 @@ fn a_point_the_program_refuses_gets_the_single_point_error() -> Result<()> {
         );
     }
     assert!(matches!(
-        GraphBatch::ad(&system, 3..=2),
+        GraphBatch::ad(&system, std::ops::RangeInclusive::new(3, 2)),
         Err(LieError::EmptyOrders { .. })
     ));
     let mut out = vec![0.0; 7];
