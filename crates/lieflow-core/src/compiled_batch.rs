@@ -20,7 +20,7 @@ use std::ops::RangeInclusive;
 /// compile their computation: recording and compiling cost some 40–150 evaluations at one
 /// point (the robot's L_g L_f h, ad_f^0..4 g and L_f^0..8 h), so a smaller batch goes point by
 /// point.
-const MIN_COMPILED_POINTS: usize = 256;
+pub(crate) const MIN_COMPILED_POINTS: usize = 256;
 
 /// Which table a [`CompiledBatch`] computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -260,6 +260,11 @@ impl<'a, Sys: ControlAffine> CompiledBatch<'a, Sys> {
     /// point, or through the Taylor sweep).
     pub fn is_compiled(&self) -> bool {
         self.program.is_some()
+    }
+
+    /// The number of instructions of the compiled program (checks included), if compiled.
+    pub fn instructions(&self) -> Option<usize> {
+        self.program.as_ref().map(Program::instructions)
     }
 
     /// The compiled program as the source of a Rust function, for a build that wants the table
