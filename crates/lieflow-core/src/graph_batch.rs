@@ -252,7 +252,7 @@ impl GraphBatch {
 }
 
 /// The batch functions of a runtime system: one table compiled for a batch of points (from
-/// [`MIN_COMPILED_POINTS`] points on; smaller batches go point by point) and evaluated there.
+/// 256 points on; smaller batches go point by point) and evaluated there.
 impl System {
     /// L_f^k hᵢ for k = 0..=order at every point of `points` (N states one after the other):
     /// per point (order + 1)·p values, value `k·p + i` is L_f^k hᵢ (see [`GraphBatch`]).

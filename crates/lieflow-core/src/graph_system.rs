@@ -383,7 +383,7 @@ impl System {
     }
 
     /// Partial derivatives of the Lie derivatives: entry k (k = 0..orders−1) is the
-    /// p × `states.len()` matrix whose column c is ∂(L_f^k h)/∂x_{states[c]} at x, one Taylor
+    /// p × `states.len()` matrix whose column c is ∂(L_f^k h)/∂x_s, s = `states[c]`, at x, one Taylor
     /// propagation with a tangent per state asked for. (`states` = 0..n gives the gradients;
     /// the zero tests of the relative degree need only the states the input fields move.)
     pub fn lie_gradients(

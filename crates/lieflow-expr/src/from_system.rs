@@ -249,8 +249,8 @@ fn fresh(prefix: &str, counter: &mut usize, taken: &mut HashSet<String>) -> Stri
 impl ModelFile {
     /// The model file of a runtime system: its names, its sampling box, its graph's
     /// parameters (named `p1`, `p2`, … with their values; a recorded model has none, its
-    /// numbers are constants) and f, g and h written from its graph (see the
-    /// [module docs](crate::from_system)). The description is left empty.
+    /// numbers are constants) and f, g and h written from its graph: nodes read once inlined,
+    /// nodes read more than once as defs. The description is left empty.
     ///
     /// ```
     /// use lieflow_expr::{ExprModel, ModelFile};

@@ -207,15 +207,18 @@ impl Builder {
         id
     }
 
-    /// The input xᵢ (`i < n_inputs`).
+    /// The input xᵢ. An index past the inputs declared extends them to i + 1, so that every
+    /// input node of a graph is below [`Graph::n_inputs`] (a system built on the graph then
+    /// reports the count that does not match its states).
     pub fn input(&mut self, i: usize) -> Id {
-        debug_assert!(i < self.n_inputs);
+        self.n_inputs = self.n_inputs.max(i + 1);
         self.push_verbatim(Op::Input(i as u32))
     }
 
-    /// The parameter pⱼ (`j < n_params`).
+    /// The parameter pⱼ. An index past the parameters declared extends them to j + 1, as for
+    /// [`Builder::input`].
     pub fn param(&mut self, j: usize) -> Id {
-        debug_assert!(j < self.n_params);
+        self.n_params = self.n_params.max(j + 1);
         self.push_verbatim(Op::Param(j as u32))
     }
 
