@@ -318,12 +318,7 @@ impl System {
         check_point(x, n)?;
         let here = self.at(x)?;
         let program = &here.programs()?.fields;
-        let values = eval(program.graph(), x, &here.params)?;
-        let out: Vec<f64> = program
-            .outputs()
-            .iter()
-            .map(|id| values[id.index()])
-            .collect();
+        let out: Vec<f64> = program.eval_outputs(x, &here.params)?;
         check_finite(&out[..n], "drift", x)?;
         check_finite(&out[n..n + n * m], "input field", x)?;
         check_finite(&out[n + n * m..], "output", x)?;
@@ -336,12 +331,7 @@ impl System {
     pub fn eval_nodes(&self, x: &[f64], nodes: &[Id]) -> Result<Vec<f64>> {
         check_point(x, self.signature.n())?;
         let program = Program::new(&self.graph, nodes)?;
-        let values = eval(program.graph(), x, &self.params)?;
-        let out: Vec<f64> = program
-            .outputs()
-            .iter()
-            .map(|id| values[id.index()])
-            .collect();
+        let out: Vec<f64> = program.eval_outputs(x, &self.params)?;
         check_finite(&out, "graph nodes", x)?;
         Ok(out)
     }
@@ -453,12 +443,7 @@ impl System {
         let (graph, levels) = here.ad_graph(order);
         let nodes: Vec<Id> = levels.iter().flatten().flatten().copied().collect();
         let program = Program::new(&graph, &nodes)?;
-        let values = eval(program.graph(), x, &here.params)?;
-        let out: Vec<f64> = program
-            .outputs()
-            .iter()
-            .map(|id| values[id.index()])
-            .collect();
+        let out: Vec<f64> = program.eval_outputs(x, &here.params)?;
         check_finite(&out, "ad_f^k g", x)?;
         Ok((0..=order)
             .map(|k| DMatrix::from_column_slice(n, m, &out[k * n * m..(k + 1) * n * m]))
@@ -613,12 +598,7 @@ impl System {
         let recording = record(&centre, &[], |x, _| {
             let run = || -> Result<(Vec<Var>, usize)> {
                 let fields = &programs.fields;
-                let values = eval(fields.graph(), x, &self.params)?;
-                let at: Vec<Var> = fields
-                    .outputs()
-                    .iter()
-                    .map(|id| values[id.index()])
-                    .collect();
+                let at: Vec<Var> = fields.eval_outputs(x, &self.params)?;
                 let mut out = table(programs, x, &at)?;
                 let count = out.len();
                 out.extend(at);

@@ -100,6 +100,16 @@ impl Program {
     pub fn outputs(&self) -> &[Id] {
         &self.outputs
     }
+
+    /// The values of the outputs at the inputs `x` and parameters `p` (see [`crate::eval()`]).
+    pub fn eval_outputs<S: num_dual::DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &[S],
+        p: &[f64],
+    ) -> Result<Vec<S>> {
+        let values = crate::eval(&self.graph, x, p)?;
+        Ok(self.outputs.iter().map(|id| values[id.index()]).collect())
+    }
 }
 
 #[cfg(test)]
