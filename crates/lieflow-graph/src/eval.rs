@@ -4,6 +4,7 @@ use num_dual::DualNum;
 
 use crate::error::{GraphError, Result};
 use crate::graph::Graph;
+use crate::lu::{lu_factor, lu_solve};
 use crate::op::{Fun, Op};
 
 /// φ(u) on a num-dual number.
@@ -69,7 +70,9 @@ pub fn eval_into<S: DualNum<Primitive = f64> + Copy>(
                 let (n, r) = (*n as usize, *r as usize);
                 let mut a: Vec<S> = args[..n * n].iter().map(v).collect();
                 let mut b: Vec<S> = args[n * n..].iter().map(v).collect();
-                solve_in_place(n, r, &mut a, &mut b);
+                let mut pivots = vec![0; n];
+                lu_factor(n, &mut a, &mut pivots);
+                lu_solve(n, r, &a, &pivots, &mut b);
                 values[i + 1..i + n * r].copy_from_slice(&b[1..]);
                 b[0]
             }
@@ -100,57 +103,6 @@ fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
             expected,
             found,
         })
-    }
-}
-
-/// Solves A X = B in place (A n×n, B n×r, both row-major; X overwrites B) by Gaussian
-/// elimination with partial pivoting on the primal values. A singular A gives non-finite
-/// entries.
-pub(crate) fn solve_in_place<S: DualNum<Primitive = f64> + Copy>(
-    n: usize,
-    r: usize,
-    a: &mut [S],
-    b: &mut [S],
-) {
-    for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&i, &j| {
-                a[i * n + col]
-                    .re()
-                    .abs()
-                    .total_cmp(&a[j * n + col].re().abs())
-            })
-            .unwrap_or(col);
-        if pivot != col {
-            for k in 0..n {
-                a.swap(col * n + k, pivot * n + k);
-            }
-            for k in 0..r {
-                b.swap(col * r + k, pivot * r + k);
-            }
-        }
-        let d = a[col * n + col];
-        for row in col + 1..n {
-            let factor = a[row * n + col] / d;
-            for k in col..n {
-                let t = a[col * n + k];
-                a[row * n + k] -= factor * t;
-            }
-            for k in 0..r {
-                let t = b[col * r + k];
-                b[row * r + k] -= factor * t;
-            }
-        }
-    }
-    for col in (0..n).rev() {
-        let d = a[col * n + col];
-        for k in 0..r {
-            let mut s = b[col * r + k];
-            for j in col + 1..n {
-                s -= a[col * n + j] * b[j * r + k];
-            }
-            b[col * r + k] = s / d;
-        }
     }
 }
 

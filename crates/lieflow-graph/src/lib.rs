@@ -25,6 +25,7 @@ pub mod eval;
 mod graph;
 mod guard;
 pub mod jvp;
+mod lu;
 mod op;
 mod program;
 pub mod record;

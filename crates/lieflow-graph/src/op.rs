@@ -62,30 +62,11 @@ pub enum Fun {
 }
 
 impl Fun {
-    /// φ(u) in `f64`.
+    /// φ(u) in `f64`: the function [`crate::eval()`] applies (so |−0| is −0, the branch of
+    /// |u| at u₀ = 0 that its derivative rules take).
     #[inline]
     pub fn eval(self, u: f64) -> f64 {
-        match self {
-            Fun::Sqrt => u.sqrt(),
-            Fun::Cbrt => u.cbrt(),
-            Fun::Exp => u.exp(),
-            Fun::ExpM1 => u.exp_m1(),
-            Fun::Ln => u.ln(),
-            Fun::Ln1p => u.ln_1p(),
-            Fun::Sin => u.sin(),
-            Fun::Cos => u.cos(),
-            Fun::Tan => u.tan(),
-            Fun::Asin => u.asin(),
-            Fun::Acos => u.acos(),
-            Fun::Atan => u.atan(),
-            Fun::Sinh => u.sinh(),
-            Fun::Cosh => u.cosh(),
-            Fun::Tanh => u.tanh(),
-            Fun::Asinh => u.asinh(),
-            Fun::Acosh => u.acosh(),
-            Fun::Atanh => u.atanh(),
-            Fun::Abs => u.abs(),
-        }
+        crate::eval::apply(self, u)
     }
 
     /// The function's name as the model-file grammar and the Rust source write it.
