@@ -293,6 +293,20 @@ impl System {
         }
     }
 
+    /// The system at x (see [`System::at`]) and its fields there, checked: the point has n
+    /// finite components and f, g, h are finite at it. The model is recorded again at most
+    /// once per call.
+    #[expect(
+        clippy::type_complexity,
+        reason = "the system and its three fields, private"
+    )]
+    fn checked_at(&self, x: &[f64]) -> Result<(Cow<'_, Self>, (Vec<f64>, DMatrix<f64>, Vec<f64>))> {
+        check_point(x, self.signature.n())?;
+        let here = self.at(x)?;
+        let fields = here.fields_at(x)?;
+        Ok((here, fields))
+    }
+
     fn programs(&self) -> Result<&Programs> {
         let built = self.programs.get_or_init(|| {
             let flow_nodes: Vec<Id> = self.f.iter().chain(&self.h).copied().collect();
@@ -340,8 +354,7 @@ impl System {
     /// along the flow of f (L_f^k h(x₀) = k!·[h(x(t))]_k), any order.
     pub fn lie_derivatives(&self, x: &[f64], order: usize) -> Result<DMatrix<f64>> {
         let p = self.signature.p();
-        self.fields_at(x)?;
-        let here = self.at(x)?;
+        let (here, _) = self.checked_at(x)?;
         let rows = taylor::lie_derivatives(&here.programs()?.flow, x, &here.params, order)?;
         check_finite(&rows, "Lie derivatives", x)?;
         // `rows` is p × (order + 1), row-major.
@@ -355,8 +368,7 @@ impl System {
     /// propagation), any order.
     pub fn mixed_lie_derivatives(&self, x: &[f64], order: usize) -> Result<Vec<DMatrix<f64>>> {
         let (m, p) = (self.signature.m(), self.signature.p());
-        let (_, g, _) = self.fields_at(x)?;
-        let here = self.at(x)?;
+        let (here, (_, g, _)) = self.checked_at(x)?;
         let flow = &here.programs()?.flow;
         let mut tables = vec![DMatrix::zeros(p, m); order + 1];
         for j in 0..m {
@@ -383,7 +395,7 @@ impl System {
         states: &[usize],
     ) -> Result<Vec<DMatrix<f64>>> {
         let (n, p) = (self.signature.n(), self.signature.p());
-        self.fields_at(x)?;
+        let (here, _) = self.checked_at(x)?;
         if let Some(&l) = states.iter().find(|&&l| l >= n) {
             return Err(LieError::IndexOutOfRange {
                 what: "state",
@@ -394,7 +406,6 @@ impl System {
         if orders == 0 {
             return Ok(Vec::new());
         }
-        let here = self.at(x)?;
         let flow = &here.programs()?.flow;
         let order = orders - 1;
         let mut tables = vec![DMatrix::zeros(p, states.len()); orders];
@@ -438,8 +449,7 @@ impl System {
     /// ad_f^k gⱼ(x) (see [`System::ad_graph`]).
     pub fn ad(&self, x: &[f64], order: usize) -> Result<Vec<DMatrix<f64>>> {
         let (n, m) = (self.signature.n(), self.signature.m());
-        self.fields_at(x)?;
-        let here = self.at(x)?;
+        let (here, _) = self.checked_at(x)?;
         let (graph, levels) = here.ad_graph(order);
         let nodes: Vec<Id> = levels.iter().flatten().flatten().copied().collect();
         let program = Program::new(&graph, &nodes)?;
