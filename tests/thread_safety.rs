@@ -39,7 +39,7 @@ fn public_types_are_send_and_sync() {
     shareable::<InputStateReport>();
     shareable::<NormalFormReport>();
     shareable::<DynamicExtensionReport>();
-    shareable::<StaticDecoupling<'static, ReducedRobot>>();
+    shareable::<StaticDecoupling>();
     // The models.
     shareable::<RobotParams>();
     shareable::<ReducedRobot>();

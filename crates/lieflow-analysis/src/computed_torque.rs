@@ -1,11 +1,11 @@
 //! The preliminary feedback that makes m chosen states pure integrators of new inputs, as the
 //! computed-torque feedback (29) of Yun & Yamamoto turns the dynamics (28) into (30).
 
-use lieflow_core::{ControlAffine, LieError, Scalar, Signature};
-use nalgebra::{DMatrix, DVector};
-use num_dual::linalg::LU;
+use lieflow_core::graph::Id;
+use lieflow_core::{ControlAffine, LieError, Scalar, Signature, System};
 
 use crate::Result;
+use crate::feedback::{regular_feedback, solve_law};
 
 /// The system under u = β(x) μ + α(x) with
 ///
@@ -17,90 +17,90 @@ use crate::Result;
 /// mechanical system ẋ = (S(q)η, −(SᵀMS)⁻¹(SᵀMṠη + SᵀV)) + (0, (SᵀMS)⁻¹) τ with S = η this
 /// is the computed-torque feedback τ = SᵀMṠη + SᵀV + SᵀMS μ of the paper's (29), and the
 /// result is its (30). Input-state linearizability, relative degrees and decoupling are
-/// invariant under such a regular feedback; it only simplifies the fields. Where G_S(x) is
-/// singular the fields evaluate to NaN (reported by the engine as non-finite).
+/// invariant under such a regular feedback; it only simplifies the fields. The closed loop
+/// is a graph composition with one linear-solve node for G_S⁻¹[−f_S | I]
+/// ([`ComputedTorque::system`]); where G_S(x) is singular its fields are not finite.
 #[derive(Debug, Clone)]
-pub struct ComputedTorque<'a, Sys> {
-    system: &'a Sys,
+pub struct ComputedTorque {
+    closed: System,
     states: Vec<usize>,
-    signature: Signature,
 }
 
-impl<'a, Sys: ControlAffine> ComputedTorque<'a, Sys> {
+impl ComputedTorque {
     /// The feedback that makes the states `states` (m distinct indices) integrators of μ.
-    pub fn new(system: &'a Sys, states: &[usize]) -> Result<Self> {
+    pub fn new(system: &impl ControlAffine, states: &[usize]) -> Result<Self> {
+        Self::of(&*System::of(system)?, states)
+    }
+
+    /// [`ComputedTorque::new`] on the runtime form.
+    fn of(system: &System, states: &[usize]) -> Result<Self> {
         let s = system.signature();
-        if states.len() != s.m() {
+        let (n, m) = (s.n(), s.m());
+        if states.len() != m {
             return Err(LieError::DimensionMismatch {
                 what: "integrator states (one per input)",
-                expected: s.m(),
+                expected: m,
                 found: states.len(),
             }
             .into());
         }
         for (k, &i) in states.iter().enumerate() {
-            if i >= s.n() || states[..k].contains(&i) {
+            if i >= n || states[..k].contains(&i) {
                 return Err(LieError::IndexOutOfRange {
                     what: "integrator state (distinct, below n)",
                     index: i,
-                    count: s.n(),
+                    count: n,
                 }
                 .into());
             }
         }
-        let inputs: Vec<String> = (1..=s.m()).map(|j| format!("mu{j}")).collect();
+        let inputs: Vec<String> = (1..=m).map(|j| format!("mu{j}")).collect();
         let signature = s.with_inputs(format!("{}_computed_torque", s.name()), inputs)?;
+        let (closed, _) = regular_feedback(system, signature, |b, sys| {
+            let (f, g) = (sys.drift_nodes(), sys.input_nodes());
+            let g_s: Vec<Id> = states
+                .iter()
+                .flat_map(|&r| (0..m).map(move |j| g[j * n + r]))
+                .collect();
+            let f_s: Vec<Id> = states.iter().map(|&r| f[r]).collect();
+            solve_law(b, &g_s, &f_s)
+        })?;
         Ok(Self {
-            system,
+            closed,
             states: states.to_vec(),
-            signature,
         })
     }
 
-    /// (f, g, G_S⁻¹) at x, or `None` where G_S is singular.
-    fn parts<S: Scalar>(&self, x: &[S]) -> Option<(Vec<S>, Vec<S>, DMatrix<S>)> {
-        let (n, m) = (self.signature.n(), self.signature.m());
-        let mut f = vec![S::zero(); n];
-        let mut g = vec![S::zero(); n * m];
-        self.system.drift(x, &mut f);
-        self.system.input_fields(x, &mut g);
-        let gs = DMatrix::from_fn(m, m, |r, j| g[j * n + self.states[r]]);
-        let inverse = LU::new(gs).ok()?.inverse();
-        Some((f, g, inverse))
+    /// The states made integrators.
+    pub fn states(&self) -> &[usize] {
+        &self.states
+    }
+
+    /// The closed loop, ẋ_S = μ.
+    pub fn system(&self) -> &System {
+        &self.closed
     }
 }
 
-impl<Sys: ControlAffine> ControlAffine for ComputedTorque<'_, Sys> {
+/// The closed loop is a system: its runtime form is [`ComputedTorque::system`].
+impl ControlAffine for ComputedTorque {
     fn signature(&self) -> &Signature {
-        &self.signature
+        self.closed.signature()
     }
 
-    fn drift<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let (n, m) = (self.signature.n(), self.signature.m());
-        let Some((f, g, inverse)) = self.parts(x) else {
-            return out.fill(S::from(f64::NAN));
-        };
-        let fs = DVector::from_fn(m, |r, _| f[self.states[r]]);
-        let alpha = -(inverse * fs);
-        for i in 0..n {
-            out[i] = f[i] + (0..m).fold(S::zero(), |acc, j| acc + g[j * n + i] * alpha[j]);
-        }
+    fn as_system(&self) -> Option<&System> {
+        Some(&self.closed)
     }
 
-    fn input_fields<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let (n, m) = (self.signature.n(), self.signature.m());
-        let Some((_, g, inverse)) = self.parts(x) else {
-            return out.fill(S::from(f64::NAN));
-        };
-        for k in 0..m {
-            for i in 0..n {
-                out[k * n + i] =
-                    (0..m).fold(S::zero(), |acc, j| acc + g[j * n + i] * inverse[(j, k)]);
-            }
-        }
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        self.closed.drift(x, f);
+    }
+
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        self.closed.input_fields(x, g);
     }
 
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        self.system.output(x, y);
+        self.closed.output(x, y);
     }
 }

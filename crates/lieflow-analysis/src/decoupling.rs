@@ -3,15 +3,11 @@
 
 use std::fmt;
 
-use lieflow_core::taylor::{lie_series, mixed_series};
-use lieflow_core::{
-    ControlAffine, Drift, InputField, LieError, Output, Path, Scalar, lie_derivatives, majority,
-    numerical_rank_with_terms,
-};
+use lieflow_core::{ControlAffine, LieError, System, majority, numerical_rank_with_terms};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::relative_degree::{RelativeDegreeReport, input_reach, relative_degree};
+use crate::relative_degree::{RelativeDegreeReport, input_reach_of, relative_degree_of};
 use crate::samples::{SingularSample, over_samples};
 use crate::{AnalysisConfig, AnalysisError, Result};
 
@@ -31,9 +27,19 @@ pub struct DecouplingAt {
     pub terms: DMatrix<f64>,
 }
 
-/// A(x) and b(x) at a point for the relative degrees `degrees` (each ≥ 1).
-pub fn decoupling_matrix<Sys: ControlAffine>(
-    system: &Sys,
+/// A(x) and b(x) at a point for the relative degrees `degrees` (each ≥ 1), on the system's
+/// runtime form ([`System::of`]).
+pub fn decoupling_matrix(
+    system: &impl ControlAffine,
+    degrees: &[usize],
+    x: &[f64],
+) -> std::result::Result<DecouplingAt, LieError> {
+    decoupling_matrix_of(&*System::of(system)?, degrees, x)
+}
+
+/// [`decoupling_matrix`] on the graph.
+pub(crate) fn decoupling_matrix_of(
+    system: &System,
     degrees: &[usize],
     x: &[f64],
 ) -> std::result::Result<DecouplingAt, LieError> {
@@ -54,11 +60,8 @@ pub fn decoupling_matrix<Sys: ControlAffine>(
             count: signature.n(),
         });
     }
-    let reach = input_reach(system, x, r_max)?;
-    let lie = match system.as_system() {
-        Some(runtime) => runtime.lie_derivatives(x, r_max)?,
-        None => lie_derivatives(system, x, r_max, Path::Taylor)?,
-    };
+    let reach = input_reach_of(system, x, r_max)?;
+    let lie = system.lie_derivatives(x, r_max)?;
     let mut a = DMatrix::zeros(p, m);
     let mut terms = DMatrix::zeros(p, m);
     let mut b = DVector::zeros(p);
@@ -70,39 +73,10 @@ pub fn decoupling_matrix<Sys: ControlAffine>(
     Ok(DecouplingAt { a, b, terms })
 }
 
-/// A(x) and b(x) at a point of any scalar type, from the Taylor path: the form used inside
-/// the generic evaluation of feedback laws. **Unchecked**: `degrees` has p entries, each in
-/// 1..=n, and x has n components (the callers validate them when they are built).
-pub fn decoupling_generic<Sys: ControlAffine, S: Scalar>(
-    system: &Sys,
-    degrees: &[usize],
-    x: &[S],
-) -> (DMatrix<S>, DVector<S>) {
-    let (m, p) = (system.signature().m(), system.signature().p());
-    let r_max = degrees.iter().copied().max().unwrap_or(1);
-    let (f, h) = (Drift(system), Output(system));
-    let series = lie_series(&f, &h, x, r_max);
-    let mut a = DMatrix::<S>::zeros(p, m);
-    for j in 0..m {
-        let Ok(g) = InputField::new(system, j) else {
-            continue;
-        };
-        let reach = mixed_series(&f, &g, &h, x, r_max - 1);
-        for (i, &r) in degrees.iter().enumerate() {
-            a[(i, j)] = reach[(r - 1) * p + i];
-        }
-    }
-    let b = DVector::from_iterator(
-        p,
-        degrees.iter().enumerate().map(|(i, &r)| series[r * p + i]),
-    );
-    (a, b)
-}
-
 /// The decoupling matrix over samples: its generic rank and where it drops.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DecouplingReport {
-    /// The relative degrees used (from [`relative_degree`]).
+    /// The relative degrees used (from [`relative_degree`](crate::relative_degree())).
     pub relative_degree: Vec<usize>,
     /// p × m.
     pub shape: (usize, usize),
@@ -145,22 +119,39 @@ pub(crate) fn decoupling_rank(
 }
 
 /// The decoupling matrix of `system` over its samples, using its relative degrees: the
-/// relative degrees by [`relative_degree`], then [`decoupling_from`] them.
-pub fn decoupling<Sys: ControlAffine>(
-    system: &Sys,
+/// relative degrees by [`relative_degree`](crate::relative_degree()), then [`decoupling_from`] them.
+pub fn decoupling(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
 ) -> Result<(RelativeDegreeReport, DecouplingReport)> {
-    let degrees_report = relative_degree(system, config)?;
-    let report = decoupling_from(system, &degrees_report, config)?;
+    decoupling_of(&*System::of(system)?, config)
+}
+
+/// [`decoupling`] on the runtime form.
+pub(crate) fn decoupling_of(
+    system: &System,
+    config: &AnalysisConfig,
+) -> Result<(RelativeDegreeReport, DecouplingReport)> {
+    let degrees_report = relative_degree_of(system, config)?;
+    let report = decoupling_from_of(system, &degrees_report, config)?;
     Ok((degrees_report, report))
 }
 
 /// The decoupling matrix A(x) = [L_gⱼ L_f^(rᵢ−1) hᵢ(x)] of `system` over its samples, for the
-/// relative degrees already decided in `degrees` (a [`relative_degree`] report of the same
+/// relative degrees already decided in `degrees` (a [`relative_degree`](crate::relative_degree()) report of the same
 /// system, decided with `config`): its generic rank and the samples where it drops. An
 /// output without relative degree is [`AnalysisError::NoRelativeDegree`].
-pub fn decoupling_from<Sys: ControlAffine>(
-    system: &Sys,
+pub fn decoupling_from(
+    system: &impl ControlAffine,
+    degrees: &RelativeDegreeReport,
+    config: &AnalysisConfig,
+) -> Result<DecouplingReport> {
+    decoupling_from_of(&*System::of(system)?, degrees, config)
+}
+
+/// [`decoupling_from`] on the runtime form.
+pub(crate) fn decoupling_from_of(
+    system: &System,
     degrees: &RelativeDegreeReport,
     config: &AnalysisConfig,
 ) -> Result<DecouplingReport> {
@@ -188,7 +179,7 @@ pub fn decoupling_from<Sys: ControlAffine>(
         }
     };
     let evaluated = over_samples(system, config, |x| {
-        let at = decoupling_matrix(system, &degrees, x)?;
+        let at = decoupling_matrix_of(system, &degrees, x)?;
         decoupling_rank(&at.a, &at.terms, config)
     })?;
     let ranks: Vec<usize> = evaluated.values.iter().map(|(_, _, r)| r.rank).collect();

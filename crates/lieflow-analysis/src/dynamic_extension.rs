@@ -11,12 +11,10 @@ use lieflow_core::{RankReport, numerical_rank_with_terms};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+use crate::decoupling::{decoupling_matrix_of, decoupling_of};
 use crate::extension_step::{Compensator, Pivots, extension_step};
 use crate::samples::{SingularSample, over_samples};
-use crate::{
-    AnalysisConfig, AnalysisError, DecouplingReport, Result, StaticDecoupling, decoupling,
-    decoupling_matrix,
-};
+use crate::{AnalysisConfig, AnalysisError, DecouplingReport, Result, StaticDecoupling};
 
 /// The pivots of one step and the slots that get an integrator.
 struct Plan {
@@ -48,10 +46,10 @@ fn sub_rank(
 
 /// Chooses pivot outputs and inputs greedily (in order, each raising the generic rank), and
 /// the slots whose w still appears in the other outputs: C = A_OJ A_IJ⁻¹ generically ≠ 0.
-fn plan<B: ControlAffine>(system: &B, degrees: &[usize], config: &AnalysisConfig) -> Result<Plan> {
+fn plan(system: &System, degrees: &[usize], config: &AnalysisConfig) -> Result<Plan> {
     let (m, p) = (system.signature().m(), system.signature().p());
     let evaluated = over_samples(system, config, |x| {
-        let at = decoupling_matrix(system, degrees, x)?;
+        let at = decoupling_matrix_of(system, degrees, x)?;
         Ok((at.a, at.terms))
     })?;
     let samples: Vec<(DMatrix<f64>, DMatrix<f64>)> =
@@ -134,8 +132,8 @@ impl Stage {
     }
 }
 
-fn stage<B: ControlAffine>(system: &B, config: &AnalysisConfig) -> Result<Stage> {
-    match decoupling(system, config) {
+fn stage(system: &System, config: &AnalysisConfig) -> Result<Stage> {
+    match decoupling_of(system, config) {
         Ok((_, report)) => Ok(Stage::of(report)),
         Err(AnalysisError::NoRelativeDegree { output, .. }) => Ok(Stage::Unreachable(output)),
         Err(e) => Err(e),
@@ -267,7 +265,7 @@ impl DynamicExtension {
     /// The closed loop of the compensator: the extended system under its decoupling feedback,
     /// on the state (x, ξ) with inputs v, so that yᵢ^(rᵢ) = vᵢ. An error when the algorithm
     /// did not decouple the system.
-    pub fn closed_loop(&self) -> Result<StaticDecoupling<'_, System>> {
+    pub fn closed_loop(&self) -> Result<StaticDecoupling> {
         if self.report.outcome != ExtensionOutcome::Decoupled {
             return Err(AnalysisError::SingularDecoupling {
                 rank: self.report.differential_output_rank,
@@ -292,7 +290,7 @@ impl DynamicExtension {
             }
             .into());
         }
-        let Some((alpha, beta)) = closed.feedback(z) else {
+        let Some((alpha, beta)) = closed.feedback(z)? else {
             return Ok(None);
         };
         // The inputs of the extended system, then the original input and ξ̇.
@@ -351,8 +349,8 @@ const XI_HALF_WIDTH: f64 = 1.0;
 
 /// The dynamic-extension algorithm on a square system with at most n steps (n the number of
 /// states), the bound of the theory: see [`dynamic_extension_with_steps`].
-pub fn dynamic_extension<Sys: ControlAffine>(
-    system: &Sys,
+pub fn dynamic_extension(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
 ) -> Result<DynamicExtension> {
     dynamic_extension_with_steps(system, config, system.signature().n())
@@ -365,28 +363,29 @@ pub fn dynamic_extension<Sys: ControlAffine>(
 /// a new runtime [`System`] from the last one's graph, so the number of steps and the
 /// relative degrees inside them are not bounded by types. A model that is not yet a runtime
 /// system is recorded once ([`System::snapshot`]).
-pub fn dynamic_extension_with_steps<Sys: ControlAffine>(
-    system: &Sys,
+pub fn dynamic_extension_with_steps(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
     max_steps: usize,
 ) -> Result<DynamicExtension> {
-    square(system)?;
-    let current = System::snapshot(system)?;
+    let current = System::of(system)?.into_owned();
+    square(&current)?;
     let start = stage(&current, config)?;
-    extend(system, current, start, config, max_steps)
+    extend(current, start, config, max_steps)
 }
 
 /// The dynamic-extension algorithm (at most n steps, as [`dynamic_extension`]) on a square
 /// system whose decoupling matrix is already decided: `decoupling` is the
 /// [`crate::decoupling_from`] report of `system` with `config`, and the algorithm starts from
 /// its relative degrees and generic rank instead of computing them again.
-pub fn dynamic_extension_from<Sys: ControlAffine>(
-    system: &Sys,
+pub fn dynamic_extension_from(
+    system: &impl ControlAffine,
     decoupling: &DecouplingReport,
     config: &AnalysisConfig,
 ) -> Result<DynamicExtension> {
-    square(system)?;
-    let s = system.signature();
+    let current = System::of(system)?.into_owned();
+    square(&current)?;
+    let s = current.signature();
     if decoupling.shape != (s.p(), s.m()) || decoupling.relative_degree.len() != s.p() {
         return Err(LieError::DimensionMismatch {
             what: "decoupling report (outputs)",
@@ -395,13 +394,13 @@ pub fn dynamic_extension_from<Sys: ControlAffine>(
         }
         .into());
     }
-    let current = System::snapshot(system)?;
     let start = Stage::of(decoupling.clone());
-    extend(system, current, start, config, s.n())
+    let n = s.n();
+    extend(current, start, config, n)
 }
 
 /// p = m, or [`AnalysisError::NotSquare`].
-fn square<Sys: ControlAffine>(system: &Sys) -> Result<()> {
+fn square(system: &System) -> Result<()> {
     let s = system.signature();
     if s.p() != s.m() {
         return Err(AnalysisError::NotSquare {
@@ -412,16 +411,14 @@ fn square<Sys: ControlAffine>(system: &Sys) -> Result<()> {
     Ok(())
 }
 
-/// The loop of the algorithm from the stage `start` of `current` (the runtime form of
-/// `system`), at most `max_steps` steps.
-fn extend<Sys: ControlAffine>(
-    system: &Sys,
+/// The loop of the algorithm from the stage `start` of `current`, at most `max_steps` steps.
+fn extend(
     mut current: System,
     start: Stage,
     config: &AnalysisConfig,
     max_steps: usize,
 ) -> Result<DynamicExtension> {
-    let s = system.signature();
+    let s = current.signature();
     let n0 = s.n();
     let name = s.name().to_string();
     let finish = |extended: System,
@@ -455,7 +452,7 @@ fn extend<Sys: ControlAffine>(
             return Ok(finish(current, None, steps, ExtensionOutcome::Decoupled, r));
         }
         Stage::Singular(r) => r,
-        Stage::Unreachable(i) => return Err(unreachable_output(system, i)),
+        Stage::Unreachable(i) => return Err(unreachable_output(&current, i)),
     };
     for step in 1..=max_steps {
         let degrees = &report.relative_degree;
@@ -515,7 +512,7 @@ fn extend<Sys: ControlAffine>(
     ))
 }
 
-fn unreachable_output<Sys: ControlAffine>(system: &Sys, output: usize) -> AnalysisError {
+fn unreachable_output(system: &System, output: usize) -> AnalysisError {
     AnalysisError::NoRelativeDegree {
         output,
         name: system

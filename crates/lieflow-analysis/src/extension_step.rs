@@ -2,10 +2,11 @@
 //! feedback that decouples the pivot outputs, and integrators on the inputs that still reach
 //! the others.
 
-use lieflow_core::graph::{Builder, Id, jvp};
+use lieflow_core::graph::{Id, jvp};
 use lieflow_core::{Domain, Signature, System};
 
 use crate::Result;
+use crate::feedback::lie_chain;
 
 /// The pivots of one step: outputs I (`rows`) and inputs J (`columns`) with A_IJ generically
 /// invertible, and the slots s < ρ = |I| whose new input w_s gets an integrator.
@@ -22,16 +23,6 @@ pub(crate) struct Pivots {
 pub(crate) struct Compensator {
     pub(crate) c: Vec<Id>,
     pub(crate) d: Vec<Id>,
-}
-
-/// The nodes L_f^k hᵢ for k = 0..=r.
-fn lie_chain(b: &mut Builder, f: &[Id], hi: Id, r: usize) -> Vec<Id> {
-    let mut chain = vec![hi];
-    for _ in 0..r {
-        let last = chain[chain.len() - 1];
-        chain.push(jvp::lie_derivative(b, &[last], f)[0]);
-    }
-    chain
 }
 
 /// The step on `base` with relative degrees `degrees` and `pivots` (Descusse & Moog 1985):

@@ -5,7 +5,7 @@ use std::fmt;
 
 use lieflow_core::taylor::IteratedBracket;
 use lieflow_core::{
-    ControlAffine, Drift, InputField, LieError, bracket_with_terms, majority,
+    ControlAffine, Drift, InputField, LieError, System, bracket_with_terms, majority,
     numerical_rank_with_terms,
 };
 use nalgebra::DMatrix;
@@ -69,8 +69,8 @@ struct StepsAt {
     involutive: Vec<bool>,
 }
 
-fn steps_at<Sys: ControlAffine>(
-    system: &Sys,
+fn steps_at(
+    system: &System,
     x: &[f64],
     config: &AnalysisConfig,
 ) -> std::result::Result<StepsAt, LieError> {
@@ -79,7 +79,7 @@ fn steps_at<Sys: ControlAffine>(
     let scales = s.domain().scales();
     let policy = config.rank_policy();
     let f = Drift(system);
-    let inputs: Vec<InputField<'_, Sys>> = (0..m)
+    let inputs: Vec<InputField<'_, System>> = (0..m)
         .map(|j| InputField::new(system, j))
         .collect::<std::result::Result<_, _>>()?;
     // The fields ad_f^k g_l for k < n, with the sizes of their terms.
@@ -162,10 +162,11 @@ fn steps_at<Sys: ControlAffine>(
 /// ```math
 /// \dim D_n = n \quad\text{and}\quad D_1, \dots, D_{n-1} \text{ are involutive and of constant rank.}
 /// ```
-pub fn input_state_linearizability<Sys: ControlAffine>(
-    system: &Sys,
+pub fn input_state_linearizability(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
 ) -> Result<InputStateReport> {
+    let system = &*System::of(system)?;
     let s = system.signature();
     let (n, m) = (s.n(), s.m());
     let evaluated = over_samples(system, config, |x| steps_at(system, x, config))?;

@@ -59,6 +59,7 @@ mod decoupling;
 mod dynamic_extension;
 mod error;
 mod extension_step;
+mod feedback;
 mod input_state;
 mod normal_form;
 mod part;

@@ -3,31 +3,42 @@
 
 use std::fmt;
 
-use lieflow_core::taylor::LieSeries;
 use lieflow_core::{
-    ControlAffine, Drift, LieError, Output, Scalar, SmoothMap, eval_at, jacobian, majority,
-    numerical_rank,
+    ControlAffine, LieError, Scalar, Signature, SmoothMap, System, majority, numerical_rank,
 };
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use crate::feedback::lie_chain;
 use crate::samples::{SingularSample, over_samples};
 use crate::{AnalysisConfig, AnalysisError, Result, StaticDecoupling};
 
 /// The map T(x) = (ξ(x), η(x)): for each output i the rᵢ coordinates hᵢ, L_f hᵢ, …,
 /// L_f^(rᵢ−1) hᵢ, then the complementary coordinates η = (x_c₁, …, x_c_(n−Σr)) chosen among
-/// the states (Isidori 1995, Prop. 5.1.2).
+/// the states (Isidori 1995, Prop. 5.1.2). T is built as nodes of the system's graph: the
+/// system with output z = T(x) ([`NormalCoordinates::map`]) is a runtime system like any
+/// other, and T is a [`SmoothMap`] through it.
 #[derive(Debug, Clone)]
-pub struct NormalCoordinates<'a, Sys> {
-    system: &'a Sys,
+pub struct NormalCoordinates {
+    system: System,
+    map: System,
     degrees: Vec<usize>,
     complement: Vec<usize>,
 }
 
-impl<'a, Sys: ControlAffine> NormalCoordinates<'a, Sys> {
+impl NormalCoordinates {
     /// The coordinates for relative degrees `degrees` (Σ rᵢ ≤ n) and the states `complement`
     /// (n − Σ rᵢ distinct state indices).
-    pub fn new(system: &'a Sys, degrees: &[usize], complement: &[usize]) -> Result<Self> {
+    pub fn new(
+        system: &impl ControlAffine,
+        degrees: &[usize],
+        complement: &[usize],
+    ) -> Result<Self> {
+        Self::of(System::of(system)?.into_owned(), degrees, complement)
+    }
+
+    /// [`NormalCoordinates::new`] on the runtime form.
+    fn of(system: System, degrees: &[usize], complement: &[usize]) -> Result<Self> {
         let s = system.signature();
         let n = s.n();
         if degrees.len() != s.p() {
@@ -61,8 +72,26 @@ impl<'a, Sys: ControlAffine> NormalCoordinates<'a, Sys> {
                 .into());
             }
         }
+        let names: Vec<String> = (1..=n).map(|k| format!("z{k}")).collect();
+        let signature = Signature::from_names(
+            format!("{}_normal_coordinates", s.name()),
+            s.states().to_vec(),
+            s.inputs().to_vec(),
+            names,
+            s.domain().clone(),
+        )?;
+        let (map, ()) = system.compose(signature, n, |b, sys| {
+            let (f, h) = (sys.drift_nodes(), sys.output_nodes());
+            let mut z = Vec::with_capacity(n);
+            for (&hi, &r) in h.iter().zip(degrees) {
+                z.extend_from_slice(&lie_chain(b, f, hi, r - 1));
+            }
+            z.extend(complement.iter().map(|&c| b.input(c)));
+            Ok((f.to_vec(), sys.input_nodes().to_vec(), z, ()))
+        })?;
         Ok(Self {
             system,
+            map,
             degrees: degrees.to_vec(),
             complement: complement.to_vec(),
         })
@@ -82,9 +111,46 @@ impl<'a, Sys: ControlAffine> NormalCoordinates<'a, Sys> {
     pub fn linear_dim(&self) -> usize {
         self.degrees.iter().sum()
     }
+
+    /// The system whose coordinates these are.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The system with the output z = T(x) (same f and g).
+    pub fn map(&self) -> &System {
+        &self.map
+    }
+
+    /// z = T(x), checked finite.
+    pub fn at(&self, x: &[f64]) -> std::result::Result<Vec<f64>, LieError> {
+        Ok(self.map.fields_at(x)?.2)
+    }
+
+    /// ∂T/∂x at x: the rows ∂(L_f^k hᵢ)/∂x by Taylor propagation with one tangent per state
+    /// ([`System::lie_gradients`]), then the unit rows of η.
+    pub fn jacobian_at(&self, x: &[f64]) -> std::result::Result<DMatrix<f64>, LieError> {
+        let n = self.system.signature().n();
+        let r_max = self.degrees.iter().copied().max().unwrap_or(0);
+        let all: Vec<usize> = (0..n).collect();
+        let gradients = self.system.lie_gradients(x, r_max, &all)?;
+        let mut jac = DMatrix::zeros(n, n);
+        let mut row = 0;
+        for (i, &r) in self.degrees.iter().enumerate() {
+            for gradient in &gradients[..r] {
+                jac.row_mut(row).copy_from(&gradient.row(i));
+                row += 1;
+            }
+        }
+        for &c in &self.complement {
+            jac[(row, c)] = 1.0;
+            row += 1;
+        }
+        Ok(jac)
+    }
 }
 
-impl<Sys: ControlAffine> SmoothMap for NormalCoordinates<'_, Sys> {
+impl SmoothMap for NormalCoordinates {
     fn dim_in(&self) -> usize {
         self.system.signature().n()
     }
@@ -92,25 +158,7 @@ impl<Sys: ControlAffine> SmoothMap for NormalCoordinates<'_, Sys> {
         self.system.signature().n()
     }
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let p = self.degrees.len();
-        let r_max = self.degrees.iter().copied().max().unwrap_or(1);
-        let series = lieflow_core::taylor::lie_series(
-            &Drift(self.system),
-            &Output(self.system),
-            x,
-            r_max - 1,
-        );
-        let mut at = 0;
-        for (i, &r) in self.degrees.iter().enumerate() {
-            for k in 0..r {
-                out[at] = series[k * p + i];
-                at += 1;
-            }
-        }
-        for &c in &self.complement {
-            out[at] = x[c];
-            at += 1;
-        }
+        self.map.output(x, out);
     }
 }
 
@@ -138,15 +186,15 @@ pub struct NormalFormReport {
 }
 
 /// The rank of ∂T/∂x over the samples.
-pub fn normal_form_report<Sys: ControlAffine>(
-    coordinates: &NormalCoordinates<'_, Sys>,
+pub fn normal_form_report(
+    coordinates: &NormalCoordinates,
     config: &AnalysisConfig,
 ) -> Result<NormalFormReport> {
-    let system = coordinates.system;
+    let system = &coordinates.system;
     let s = system.signature();
     let n = s.n();
     let evaluated = over_samples(system, config, |x| {
-        let jac = jacobian(coordinates, x)?;
+        let jac = coordinates.jacobian_at(x)?;
         // The rows of ∂T/∂x are covectors: rank them as vectors, in the units of the states.
         let scales = s.domain().scales();
         let covectors = DMatrix::from_fn(n, n, |l, i| jac[(i, l)] * scales[l]);
@@ -183,29 +231,29 @@ pub fn normal_form_report<Sys: ControlAffine>(
 
 /// Normal-form coordinates with the complement chosen automatically: states are added in
 /// order whenever they raise the generic rank of ∂T/∂x, until it is n.
-pub fn automatic_normal_coordinates<'a, Sys: ControlAffine>(
-    system: &'a Sys,
+pub fn automatic_normal_coordinates(
+    system: &impl ControlAffine,
     degrees: &[usize],
     config: &AnalysisConfig,
-) -> Result<(NormalCoordinates<'a, Sys>, NormalFormReport)> {
+) -> Result<(NormalCoordinates, NormalFormReport)> {
+    let system = System::of(system)?.into_owned();
     let s = system.signature();
     let n = s.n();
     let total: usize = degrees.iter().sum();
     let r_max = degrees.iter().copied().max().unwrap_or(1);
-    let series = LieSeries::new(Drift(system), Output(system), r_max.saturating_sub(1))?;
     let scales = s.domain().scales();
-    let p = s.p();
+    let all: Vec<usize> = (0..n).collect();
     // Gradients of ξ at every sample, as columns in state units.
-    let evaluated = over_samples(system, config, |x| {
-        let jac = jacobian(&series, x)?;
+    let evaluated = over_samples(&system, config, |x| {
+        let gradients = system.lie_gradients(x, r_max, &all)?;
         let mut rows = Vec::with_capacity(total);
         for (i, &r) in degrees.iter().enumerate() {
-            for k in 0..r {
-                rows.push(k * p + i);
+            for gradient in &gradients[..r] {
+                rows.push(gradient.row(i).clone_owned());
             }
         }
         Ok(DMatrix::from_fn(n, rows.len(), |l, c| {
-            jac[(rows[c], l)] * scales[l]
+            rows[c][l] * scales[l]
         }))
     })?;
     let mut complement = Vec::new();
@@ -232,7 +280,7 @@ pub fn automatic_normal_coordinates<'a, Sys: ControlAffine>(
             rank = trial_rank;
         }
     }
-    let coordinates = NormalCoordinates::new(system, degrees, &complement)?;
+    let coordinates = NormalCoordinates::of(system, degrees, &complement)?;
     let report = normal_form_report(&coordinates, config)?;
     Ok((coordinates, report))
 }
@@ -256,15 +304,15 @@ fn generic_rank(spans: &[DMatrix<f64>], config: &AnalysisConfig) -> Result<usize
 /// with f̃ = f − g A⁻¹ b and g̃ = g A⁻¹ the closed loop of [`StaticDecoupling`]. Since η is a
 /// set of states, ∂η/∂x · v picks their components.
 #[derive(Debug, Clone)]
-pub struct InternalDynamics<'a, Sys> {
-    coordinates: NormalCoordinates<'a, Sys>,
-    closed_loop: StaticDecoupling<'a, Sys>,
+pub struct InternalDynamics {
+    coordinates: NormalCoordinates,
+    closed_loop: StaticDecoupling,
 }
 
-impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
+impl InternalDynamics {
     /// The internal dynamics for the given normal-form coordinates.
-    pub fn new(coordinates: NormalCoordinates<'a, Sys>) -> Result<Self> {
-        let closed_loop = StaticDecoupling::new(coordinates.system, &coordinates.degrees)?;
+    pub fn new(coordinates: NormalCoordinates) -> Result<Self> {
+        let closed_loop = StaticDecoupling::new(&coordinates.system, &coordinates.degrees)?;
         Ok(Self {
             coordinates,
             closed_loop,
@@ -273,8 +321,7 @@ impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
 
     /// η̇ at the state x with the new input v.
     pub fn at_state(&self, x: &[f64], v: &[f64]) -> Result<Vec<f64>> {
-        let s = self.closed_loop.signature();
-        let (n, m) = (s.n(), s.m());
+        let m = self.closed_loop.signature().m();
         if v.len() != m {
             return Err(LieError::DimensionMismatch {
                 what: "new input v",
@@ -283,21 +330,12 @@ impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
             }
             .into());
         }
-        let f = eval_at(&Drift(&self.closed_loop), x)?;
-        let mut g = vec![0.0; n * m];
-        self.closed_loop.input_fields(x, &mut g);
-        if g.iter().any(|c| !c.is_finite()) {
-            return Err(LieError::NonFinite {
-                quantity: "decoupled input fields",
-                point: x.to_vec(),
-            }
-            .into());
-        }
+        let (f, g, _) = self.closed_loop.system().fields_at(x)?;
         Ok(self
             .coordinates
             .complement
             .iter()
-            .map(|&c| f[c] + (0..m).map(|j| g[j * n + c] * v[j]).sum::<f64>())
+            .map(|&c| f[c] + (0..m).map(|j| g[(c, j)] * v[j]).sum::<f64>())
             .collect())
     }
 
@@ -316,11 +354,11 @@ impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
         let mut x = DVector::from_column_slice(guess);
         let scale = 1.0 + target.amax();
         for _ in 0..NEWTON_ITERATIONS {
-            let residual = DVector::from_vec(eval_at(&self.coordinates, x.as_slice())?) - &target;
+            let residual = DVector::from_vec(self.coordinates.at(x.as_slice())?) - &target;
             if residual.amax() <= 1e-13 * scale {
                 return Ok(x.as_slice().to_vec());
             }
-            let jac = jacobian(&self.coordinates, x.as_slice())?;
+            let jac = self.coordinates.jacobian_at(x.as_slice())?;
             let step = jac
                 .lu()
                 .solve(&residual)
@@ -330,7 +368,7 @@ impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
                 })?;
             x -= step;
         }
-        let residual = DVector::from_vec(eval_at(&self.coordinates, x.as_slice())?) - &target;
+        let residual = DVector::from_vec(self.coordinates.at(x.as_slice())?) - &target;
         Err(AnalysisError::NoConvergence {
             iterations: NEWTON_ITERATIONS,
             residual: residual.amax(),
@@ -347,7 +385,7 @@ impl<'a, Sys: ControlAffine> InternalDynamics<'a, Sys> {
     }
 
     /// The normal-form coordinates.
-    pub fn coordinates(&self) -> &NormalCoordinates<'a, Sys> {
+    pub fn coordinates(&self) -> &NormalCoordinates {
         &self.coordinates
     }
 }

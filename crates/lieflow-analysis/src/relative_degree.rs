@@ -3,8 +3,7 @@
 
 use std::fmt;
 
-use lieflow_core::taylor::LieSeries;
-use lieflow_core::{ControlAffine, Drift, LieError, Output, jacobian};
+use lieflow_core::{ControlAffine, LieError, System};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -40,53 +39,40 @@ impl InputReach {
     }
 }
 
-/// L_gⱼ L_f^k hᵢ(x) for k = 0..orders−1 as ∇(L_f^k hᵢ) · gⱼ, with the term sizes.
-pub fn input_reach<Sys: ControlAffine>(
-    system: &Sys,
+/// L_gⱼ L_f^k hᵢ(x) for k = 0..orders−1 as ∇(L_f^k hᵢ) · gⱼ, with the term sizes, on the
+/// system's runtime form ([`System::of`]).
+pub fn input_reach(
+    system: &impl ControlAffine,
     x: &[f64],
     orders: usize,
 ) -> std::result::Result<InputReach, LieError> {
-    let signature = system.signature();
-    let (n, m, p) = (signature.n(), signature.m(), signature.p());
+    input_reach_of(&*System::of(system)?, x, orders)
+}
+
+/// [`input_reach`] on the graph: the gradients of L_f^k h by Taylor propagation, at any order.
+pub(crate) fn input_reach_of(
+    system: &System,
+    x: &[f64],
+    orders: usize,
+) -> std::result::Result<InputReach, LieError> {
+    let n = system.signature().n();
     if orders == 0 {
         return Ok(InputReach {
             values: Vec::new(),
             terms: Vec::new(),
         });
     }
-    // The runtime form computes the gradients on its graph at any order.
     // Only the states that some gⱼ(x) moves enter ∇(L_f^k hᵢ)·gⱼ and its terms.
-    if let Some(runtime) = system.as_system() {
-        let (_, g, _) = runtime.fields_at(x)?;
-        let moved: Vec<usize> = (0..n)
-            .filter(|&l| g.row(l).iter().any(|v| *v != 0.0))
-            .collect();
-        let g = g.select_rows(&moved);
-        let gradients = runtime.lie_gradients(x, orders, &moved)?;
-        return Ok(InputReach {
-            values: gradients.iter().map(|rows| rows * &g).collect(),
-            terms: gradients.iter().map(|rows| rows.abs() * g.abs()).collect(),
-        });
-    }
-    let series = LieSeries::new(Drift(system), Output(system), orders - 1)?;
-    let grad = jacobian(&series, x)?;
-    let mut g = vec![0.0; n * m];
-    system.input_fields(x, &mut g);
-    if g.iter().any(|v| !v.is_finite()) {
-        return Err(LieError::NonFinite {
-            quantity: "input fields",
-            point: x.to_vec(),
-        });
-    }
-    let g = DMatrix::from_column_slice(n, m, &g);
-    let mut values = Vec::with_capacity(orders);
-    let mut terms = Vec::with_capacity(orders);
-    for k in 0..orders {
-        let rows = grad.rows(k * p, p);
-        values.push(rows * &g);
-        terms.push(rows.abs() * g.abs());
-    }
-    Ok(InputReach { values, terms })
+    let (_, g, _) = system.fields_at(x)?;
+    let moved: Vec<usize> = (0..n)
+        .filter(|&l| g.row(l).iter().any(|v| *v != 0.0))
+        .collect();
+    let g = g.select_rows(&moved);
+    let gradients = system.lie_gradients(x, orders, &moved)?;
+    Ok(InputReach {
+        values: gradients.iter().map(|rows| rows * &g).collect(),
+        terms: gradients.iter().map(|rows| rows.abs() * g.abs()).collect(),
+    })
 }
 
 /// The relative degree of one output and the evidence.
@@ -131,13 +117,21 @@ pub struct RelativeDegreeReport {
 ///
 /// decided with the zero test of [`AnalysisConfig`] at every sample; orders up to $n$ are
 /// examined.
-pub fn relative_degree<Sys: ControlAffine>(
-    system: &Sys,
+pub fn relative_degree(
+    system: &impl ControlAffine,
+    config: &AnalysisConfig,
+) -> Result<RelativeDegreeReport> {
+    relative_degree_of(&*System::of(system)?, config)
+}
+
+/// [`relative_degree`] on the runtime form.
+pub(crate) fn relative_degree_of(
+    system: &System,
     config: &AnalysisConfig,
 ) -> Result<RelativeDegreeReport> {
     let signature = system.signature();
     let (n, p) = (signature.n(), signature.p());
-    let evaluated = over_samples(system, config, |x| input_reach(system, x, n))?;
+    let evaluated = over_samples(system, config, |x| input_reach_of(system, x, n))?;
     let mut outputs = Vec::with_capacity(p);
     for i in 0..p {
         let degree = (0..n).find(|&k| {

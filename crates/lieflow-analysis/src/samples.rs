@@ -1,7 +1,7 @@
 //! Evaluating a quantity over the seeded samples of a system's domain, skipping the samples
 //! where the model is not finite.
 
-use lieflow_core::{ControlAffine, LieError, enough_samples};
+use lieflow_core::{LieError, System, enough_samples};
 use serde::Serialize;
 
 use crate::{AnalysisConfig, Result};
@@ -30,8 +30,8 @@ pub(crate) struct Evaluated<T> {
 /// Evaluates `quantity` at every sample of the system's domain. Samples where the model gives
 /// a non-finite value are skipped and counted; other errors are returned; too many skips are
 /// an error ([`lieflow_core::enough_samples`]: [`LieError::TooFewSamples`]).
-pub(crate) fn over_samples<Sys: ControlAffine, T>(
-    system: &Sys,
+pub(crate) fn over_samples<T>(
+    system: &System,
     config: &AnalysisConfig,
     mut quantity: impl FnMut(&[f64]) -> std::result::Result<T, LieError>,
 ) -> Result<Evaluated<T>> {

@@ -1,10 +1,9 @@
 //! Static input-output linearization and decoupling: the closed loop under
-//! u = A(x)⁻¹ (v − b(x)), which is again a control-affine system.
+//! u = A(x)⁻¹ (v − b(x)), which is again a runtime system.
 
-use lieflow_core::{ControlAffine, LieError, Scalar, Signature};
-use num_dual::linalg::LU;
+use lieflow_core::{ControlAffine, LieError, Scalar, Signature, System};
 
-use crate::decoupling::decoupling_generic;
+use crate::feedback::{FeedbackLaw, decoupling_nodes, regular_feedback, solve_law};
 use crate::{AnalysisError, Result};
 
 /// The system under the decoupling feedback u = α(x) + β(x) v with
@@ -14,20 +13,28 @@ use crate::{AnalysisError, Result};
 /// ẋ = f(x) + g(x) α(x) + g(x) β(x) v,   y = h(x),
 /// ```
 ///
-/// so that yᵢ^(rᵢ) = vᵢ (Isidori 1995, §5.3). A and b are computed inside the model's
-/// generic evaluation (Taylor path, `num_dual::linalg::LU`), so the closed loop can itself be
-/// differentiated, analysed and simulated. Where A(x) is singular its evaluation is NaN,
-/// which every engine function reports as a non-finite value at that point.
+/// so that yᵢ^(rᵢ) = vᵢ (Isidori 1995, §5.3). The closed loop is a graph → graph
+/// composition: A = [L_gⱼ L_f^(rᵢ−1) hᵢ] and b = [L_f^rᵢ hᵢ] are built as nodes of the
+/// system's graph and A⁻¹[−b | I] is one linear-solve node, so the closed loop
+/// ([`StaticDecoupling::system`]) is a [`System`] of the same form, differentiated, analysed
+/// and simulated like any other. Where A(x) is singular its fields are not finite, which
+/// every engine function reports as a non-finite value at that point.
 #[derive(Debug, Clone)]
-pub struct StaticDecoupling<'a, Sys> {
-    system: &'a Sys,
+pub struct StaticDecoupling {
+    closed: System,
     degrees: Vec<usize>,
-    signature: Signature,
+    law: FeedbackLaw,
 }
 
-impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
-    /// The decoupled closed loop of a square system with relative degrees `degrees`.
-    pub fn new(system: &'a Sys, degrees: &[usize]) -> Result<Self> {
+impl StaticDecoupling {
+    /// The decoupled closed loop of a square system with relative degrees `degrees` (each
+    /// in 1..=n).
+    pub fn new(system: &impl ControlAffine, degrees: &[usize]) -> Result<Self> {
+        Self::of(&*System::of(system)?, degrees)
+    }
+
+    /// [`StaticDecoupling::new`] on the runtime form.
+    fn of(system: &System, degrees: &[usize]) -> Result<Self> {
         let s = system.signature();
         if s.p() != s.m() {
             return Err(AnalysisError::NotSquare {
@@ -51,10 +58,15 @@ impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
         }
         let inputs: Vec<String> = (1..=s.m()).map(|j| format!("v{j}")).collect();
         let signature = s.with_inputs(format!("{}_decoupled", s.name()), inputs)?;
+        let (closed, law) = regular_feedback(system, signature, |b, sys| {
+            let fields = (sys.drift_nodes(), sys.input_nodes(), sys.output_nodes());
+            let (a, drift_terms) = decoupling_nodes(b, fields, degrees);
+            solve_law(b, &a, &drift_terms)
+        })?;
         Ok(Self {
-            system,
+            closed,
             degrees: degrees.to_vec(),
-            signature,
+            law,
         })
     }
 
@@ -63,55 +75,56 @@ impl<'a, Sys: ControlAffine> StaticDecoupling<'a, Sys> {
         &self.degrees
     }
 
-    /// α(x) (m) and β(x) (m × m, column-major), or `None` where A(x) is singular.
-    pub fn feedback<S: Scalar>(&self, x: &[S]) -> Option<(Vec<S>, Vec<S>)> {
-        let (a, b) = decoupling_generic(self.system, &self.degrees, x);
-        let lu = LU::new(a).ok()?;
-        let alpha = lu.solve(&-b);
-        let beta = lu.inverse();
-        Some((
-            alpha.iter().copied().collect(),
-            beta.iter().copied().collect(),
-        ))
+    /// The closed loop ẋ = f + gα + gβ v, y = h.
+    pub fn system(&self) -> &System {
+        &self.closed
+    }
+
+    /// α(x) (m) and β(x) (m × m, column-major: entry `k·m + j` is ∂uⱼ/∂v_k), or `None`
+    /// where A(x) is singular (or the model is not finite).
+    pub fn feedback(&self, x: &[f64]) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
+        let nodes: Vec<_> = self
+            .law
+            .alpha
+            .iter()
+            .chain(&self.law.beta)
+            .copied()
+            .collect();
+        match self.closed.eval_nodes(x, &nodes) {
+            Ok(mut values) => {
+                let beta = values.split_off(self.law.alpha.len());
+                Ok(Some((values, beta)))
+            }
+            Err(LieError::NonFinite { .. }) => Ok(None),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The nodes of α and β in the closed loop's graph (see [`StaticDecoupling::feedback`]).
+    pub fn feedback_nodes(&self) -> (&[lieflow_core::graph::Id], &[lieflow_core::graph::Id]) {
+        (&self.law.alpha, &self.law.beta)
     }
 }
 
-impl<Sys: ControlAffine> ControlAffine for StaticDecoupling<'_, Sys> {
+/// The closed loop is a system: its runtime form is [`StaticDecoupling::system`].
+impl ControlAffine for StaticDecoupling {
     fn signature(&self) -> &Signature {
-        &self.signature
+        self.closed.signature()
+    }
+
+    fn as_system(&self) -> Option<&System> {
+        Some(&self.closed)
     }
 
     fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        let (n, m) = (self.signature.n(), self.signature.m());
-        self.system.drift(x, f);
-        let Some((alpha, _)) = self.feedback(x) else {
-            return f.fill(S::from(f64::NAN));
-        };
-        let mut g = vec![S::zero(); n * m];
-        self.system.input_fields(x, &mut g);
-        for (j, &aj) in alpha.iter().enumerate() {
-            for (fi, &gij) in f.iter_mut().zip(&g[j * n..(j + 1) * n]) {
-                *fi += gij * aj;
-            }
-        }
+        self.closed.drift(x, f);
     }
 
-    fn input_fields<S: Scalar>(&self, x: &[S], g_out: &mut [S]) {
-        let (n, m) = (self.signature.n(), self.signature.m());
-        let Some((_, beta)) = self.feedback(x) else {
-            return g_out.fill(S::from(f64::NAN));
-        };
-        let mut g = vec![S::zero(); n * m];
-        self.system.input_fields(x, &mut g);
-        for k in 0..m {
-            for i in 0..n {
-                g_out[k * n + i] =
-                    (0..m).fold(S::zero(), |acc, j| acc + g[j * n + i] * beta[k * m + j]);
-            }
-        }
+    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
+        self.closed.input_fields(x, g);
     }
 
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        self.system.output(x, y);
+        self.closed.output(x, y);
     }
 }

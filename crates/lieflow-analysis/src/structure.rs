@@ -5,7 +5,7 @@
 
 use std::fmt;
 
-use lieflow_core::{AccessibilityReport, Algebra, ControlAffine, accessibility};
+use lieflow_core::{AccessibilityReport, Algebra, ControlAffine, System, accessibility};
 use serde::Serialize;
 
 use crate::{
@@ -150,10 +150,15 @@ fn after<T, U>(needed: &Part<T>, part: &'static str, next: impl FnOnce(&T) -> Pa
 /// A failing analysis is a [`Part::Failed`] and takes only the parts built on it along. The
 /// error is the one that fails every part alike: the samples cannot be drawn from the
 /// system's domain.
-pub fn structural_report<Sys: ControlAffine>(
-    system: &Sys,
+pub fn structural_report(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
 ) -> Result<StructuralReport> {
+    structural_report_of(&*System::of(system)?, config)
+}
+
+/// [`structural_report`] on the runtime form.
+fn structural_report_of(system: &System, config: &AnalysisConfig) -> Result<StructuralReport> {
     config.sampling().points(system.signature().domain())?;
     let (accessibility, input_state) = state_parts(system, config);
     Ok(with_output(system, config, accessibility, input_state))
@@ -166,14 +171,15 @@ pub fn structural_report<Sys: ControlAffine>(
 /// computed. **The fields are not compared**: that they are the same is the caller's promise.
 /// When `other` has other dimensions n, m or was decided with another `config`, nothing is
 /// taken from it and this is [`structural_report`].
-pub fn structural_report_for_output<Sys: ControlAffine>(
-    system: &Sys,
+pub fn structural_report_for_output(
+    system: &impl ControlAffine,
     config: &AnalysisConfig,
     other: &StructuralReport,
 ) -> Result<StructuralReport> {
+    let system = &*System::of(system)?;
     let s = system.signature();
     if (other.n, other.m, &other.config) != (s.n(), s.m(), config) {
-        return structural_report(system, config);
+        return structural_report_of(system, config);
     }
     config.sampling().points(s.domain())?;
     Ok(with_output(
@@ -185,8 +191,8 @@ pub fn structural_report_for_output<Sys: ControlAffine>(
 }
 
 /// Accessibility and the input-state test: the parts that depend on f and g alone.
-fn state_parts<Sys: ControlAffine>(
-    system: &Sys,
+fn state_parts(
+    system: &System,
     config: &AnalysisConfig,
 ) -> (Part<AccessibilityReport>, Part<InputStateReport>) {
     let accessibility = Part::from_result(
@@ -206,8 +212,8 @@ fn state_parts<Sys: ControlAffine>(
 
 /// The report from the parts of f and g, with the parts that depend on the output computed
 /// once each, in order.
-fn with_output<Sys: ControlAffine>(
-    system: &Sys,
+fn with_output(
+    system: &System,
     config: &AnalysisConfig,
     accessibility: Part<AccessibilityReport>,
     input_state: Part<InputStateReport>,

@@ -5,11 +5,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lieflow_analysis::{
     AnalysisConfig, AnalysisError, Decoupler, ExtensionOutcome, Part, Result, StructuralReport,
-    automatic_normal_coordinates, decoupling, decoupling_from, dynamic_extension,
-    dynamic_extension_from, input_state_linearizability, relative_degree, structural_report,
-    structural_report_for_output,
+    automatic_normal_coordinates, decoupling, dynamic_extension, dynamic_extension_from,
+    input_state_linearizability, relative_degree, structural_report, structural_report_for_output,
 };
-use lieflow_core::{Algebra, ControlAffine, Domain, Scalar, Signature, accessibility};
+use lieflow_core::{
+    Algebra, ControlAffine, Domain, LieError, Scalar, Signature, System, accessibility,
+};
 use lieflow_models::{
     BallBeam, BrockettIntegrator, ChainedForm, FlexibleJoint, KinematicCar, LinearSystem,
     NonMinimumPhase, Pvtol, ReducedRobot, RobotDynamics, RobotOutput, RobotParams, Unicycle,
@@ -198,46 +199,18 @@ impl<Sys: ControlAffine> ControlAffine for Counting<Sys> {
     }
 }
 
-/// The report's evaluations of h are those of one relative-degree analysis plus those of the
-/// analyses that take the degrees (and the decoupling matrix) from it: the relative degrees
-/// are computed once. The front ends' old sequence (relative degrees, then `decoupling`,
-/// which computes them again, then `dynamic_extension`, which computes them a third time on
-/// its recording) evaluates h the more by exactly one relative-degree analysis (the third
-/// one runs on the recorded graph, which does not call the model).
+/// The report records the model once, as every analysis does (the model's fields are
+/// evaluated only while it is recorded into the graph), and the analyses that take the
+/// relative degrees (and the decoupling matrix) from the report's parts use them.
 fn relative_degrees_once(system: impl ControlAffine) -> Result<()> {
     let config = config();
     let model = Counting::new(system);
     let (report_count, report) = model.count(|s| structural_report(s, &config))?;
-    let (access, _) = model.count(|s| {
-        accessibility(
-            s,
-            Algebra::WithDrift,
-            config.sampling(),
-            config.rank_policy(),
-        )
-        .map_err(AnalysisError::from)
-    })?;
-    let (input_state, _) = model.count(|s| input_state_linearizability(s, &config))?;
-    let (degrees_count, degrees) = model.count(|s| relative_degree(s, &config))?;
+    let (degrees_count, _) = model.count(|s| relative_degree(s, &config))?;
     let (again, _) = model.count(|s| relative_degree(s, &config))?;
     assert_eq!(again, degrees_count, "the count is deterministic");
-    assert!(degrees_count > 0);
-    let (from_degrees, d) = model.count(|s| decoupling_from(s, &degrees, &config))?;
-    let mut pieces = access + input_state + degrees_count + from_degrees;
-    let mut old = access + input_state + degrees_count + model.count(|s| decoupling(s, &config))?.0;
-    if report.dynamic_extension.decided().is_some() {
-        pieces += model.count(|s| dynamic_extension_from(s, &d, &config))?.0;
-        old += model.count(|s| dynamic_extension(s, &config))?.0;
-    }
-    if report.normal_form.decided().is_some() {
-        let normal = model.count(|s| {
-            automatic_normal_coordinates(s, &d.relative_degree, &config).map(|(_, r)| r)
-        })?;
-        pieces += normal.0;
-        old += normal.0;
-    }
-    assert_eq!(report_count, pieces, "{report}");
-    assert_eq!(old - report_count, degrees_count, "{report}");
+    assert_eq!(degrees_count, 1, "one recording");
+    assert_eq!(report_count, degrees_count, "{report}");
     // One relative-degree report, shared: the decoupling matrix and the extension's first
     // step use its degrees.
     let shared = report.relative_degree.result()?.vector.clone();
@@ -267,8 +240,8 @@ fn relative_degrees_are_computed_once() -> Result<()> {
 }
 
 /// The unicycle, its heading read as a value (a branch the recording cannot follow): the
-/// analyses of the model itself are unaffected, but its recording holds only at the centre
-/// of the domain, so the dynamic extension (which composes recordings) fails.
+/// analyses of the model recorded with [`System::record`] record it again where they need,
+/// but a composed system cannot, so the dynamic extension (which composes recordings) fails.
 struct BranchingUnicycle(Unicycle);
 
 impl ControlAffine for BranchingUnicycle {
@@ -292,14 +265,26 @@ impl ControlAffine for BranchingUnicycle {
 #[test]
 fn a_failed_extension_leaves_the_other_parts() -> Result<()> {
     let config = config();
-    let report = structural_report(&BranchingUnicycle(Unicycle::new()?), &config)?;
+    let branching = System::record(BranchingUnicycle(Unicycle::new()?))?;
+    let report = structural_report(&branching, &config)?;
     let plain = structural_report(&Unicycle::new()?, &config)?;
     let Part::Failed(error) = &report.dynamic_extension else {
         panic!("the extension should fail: {report}");
     };
     assert_eq!(
-        dynamic_extension(&BranchingUnicycle(Unicycle::new()?), &config).err(),
+        dynamic_extension(&branching, &config).err(),
         Some(error.clone())
+    );
+    // Given by reference, the model is recorded once at the centre of its domain and holds
+    // only there: every analysis says so, naming the model and the point.
+    let borrowed = relative_degree(&BranchingUnicycle(Unicycle::new()?), &config);
+    assert!(
+        matches!(
+            borrowed,
+            Err(AnalysisError::Engine(LieError::OutsideRecording { ref system, .. }))
+                if system == "unicycle"
+        ),
+        "{borrowed:?}"
     );
     // Everything else is decided as for the unicycle; the zero dynamics, which need the
     // extension, fail with it.

@@ -4,7 +4,7 @@
 
 use clap::Args as ClapArgs;
 use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, decoupling, dynamic_extension};
-use lieflow_core::{ControlAffine, Output, Scalar, System, eval_at};
+use lieflow_core::{Output, Scalar, System, eval_at};
 use lieflow_sim::{
     Circle, Constant, Reference, Settings, SimError, Simulation, StraightLine, Tracking,
     plot_tracking, simulate, write_csv,
@@ -156,10 +156,10 @@ fn reference(text: &str, y0: &[f64]) -> Result<CliReference, CliError> {
 }
 
 /// Runs the loop `tracking` from `x0`, writes the files and builds the report.
-fn run_loop<P: ControlAffine>(
+fn run_loop(
     args: &Args,
     model: &System,
-    tracking: &Tracking<'_, P, CliReference>,
+    tracking: &Tracking<CliReference>,
     x0: &[f64],
     closed_loop: &'static str,
     integrators: usize,

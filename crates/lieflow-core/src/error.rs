@@ -171,7 +171,9 @@ pub enum LieError {
     /// The recorded graph of a composed system does not hold at the point: the model took
     /// another branch there, and a composed system cannot record it again.
     #[error(
-        "{system}: the recorded graph does not hold at x = {point:?} (another branch of the model)"
+        "{system}: the recorded graph does not hold at x = {point:?} (another branch of the \
+         model); a model that branches is followed across its branches when it is given as \
+         System::record(model), which can record it again there"
     )]
     OutsideRecording {
         /// The system.

@@ -182,6 +182,27 @@ impl System {
         record_model(model, &domain_centre(model.signature()), None)
     }
 
+    /// The runtime form of `model`: the model itself when it is a [`System`] (borrowed),
+    /// otherwise its [`System::snapshot`]. This is where a generic entry point of the
+    /// analyses meets the graph: the model's fields are compiled once, on the recording
+    /// scalar, and everything after runs on the graph.
+    pub fn of<Sys: ControlAffine + ?Sized>(model: &Sys) -> Result<Cow<'_, Self>> {
+        match model.as_system() {
+            Some(system) => Ok(Cow::Borrowed(system)),
+            None => Ok(Cow::Owned(record_model(
+                model,
+                &domain_centre(model.signature()),
+                None,
+            )?)),
+        }
+    }
+
+    /// Whether the graph computes the model at every point where it is defined (it has no
+    /// guards and read no value while it was recorded).
+    pub fn holds_everywhere(&self) -> bool {
+        self.validity == Validity::Everywhere
+    }
+
     /// Names, dimensions and sampling box.
     pub fn signature(&self) -> &Signature {
         &self.signature
@@ -697,7 +718,7 @@ fn check_finite(values: &[f64], quantity: &'static str, x: &[f64]) -> Result<()>
 }
 
 /// Records f, g and h of `model` at `x`; keeps `again` where the graph is exact only near x.
-fn record_model<Sys: ControlAffine>(
+fn record_model<Sys: ControlAffine + ?Sized>(
     model: &Sys,
     x: &[f64],
     again: Option<Arc<Rerecord>>,

@@ -47,6 +47,16 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
+    /// A plant whose recorded graph holds only where its guards do.
+    #[error(
+        "{system} branches (its recorded graph has guards): the tracking loop is compiled once \
+         and needs a model that holds everywhere"
+    )]
+    Branching {
+        /// The plant's name.
+        system: String,
+    },
+
     /// A derivative of the reference beyond what its Taylor jets carry.
     #[error("reference derivative of order {order} requested; at most {max} are carried")]
     ReferenceOrder {

@@ -2,8 +2,8 @@
 //! dynamically extended plant) and the linear outer loop that tracks a reference.
 
 use lieflow_analysis::{DynamicExtension, StaticDecoupling};
-use lieflow_core::taylor::lie_series;
-use lieflow_core::{ControlAffine, Drift, Output, Scalar, System};
+use lieflow_core::graph::{Id, Program, jvp::lie_derivative};
+use lieflow_core::{ControlAffine, LieError, Scalar, System};
 
 use crate::reference::{MAX_REFERENCE_ORDER, reference_derivatives};
 use crate::{Dynamics, Reference, Result, SimError, Singularity, gains_from_poles};
@@ -26,20 +26,33 @@ use crate::{Dynamics, Reference, Result, SimError, Singularity, gains_from_poles
 /// Recorded observables, per output `name`: `y:name`, `yd:name`, `e:name` (= y_d − y), then
 /// `v1…vp`, then the plant's inputs `u:name`.
 #[derive(Debug, Clone)]
-pub struct Tracking<'a, P, R> {
-    plant: &'a P,
-    law: StaticDecoupling<'a, P>,
+pub struct Tracking<R> {
+    plant: System,
+    program: Program,
+    params: Vec<f64>,
     reference: R,
     gains: Vec<Vec<f64>>,
     degrees: Vec<usize>,
 }
 
-impl<'a, P: ControlAffine, R: Reference> Tracking<'a, P, R> {
+impl<R: Reference> Tracking<R> {
     /// The tracking loop of `plant` with relative degrees `degrees`, the reference
     /// (p components) and rᵢ poles per output.
-    pub fn new(plant: &'a P, degrees: &[usize], reference: R, poles: &[Vec<f64>]) -> Result<Self> {
-        let law = StaticDecoupling::new(plant, degrees)?;
-        let p = plant.signature().p();
+    pub fn new(
+        plant: &impl ControlAffine,
+        degrees: &[usize],
+        reference: R,
+        poles: &[Vec<f64>],
+    ) -> Result<Self> {
+        let plant = System::of(plant)?.into_owned();
+        let s = plant.signature();
+        if !plant.holds_everywhere() {
+            return Err(SimError::Branching {
+                system: s.name().to_string(),
+            });
+        }
+        let law = StaticDecoupling::new(&plant, degrees)?;
+        let p = s.p();
         if reference.dim() != p {
             return Err(SimError::DimensionMismatch {
                 what: "reference components (one per output)",
@@ -71,9 +84,11 @@ impl<'a, P: ControlAffine, R: Reference> Tracking<'a, P, R> {
             }
             gains.push(gains_from_poles(list)?);
         }
+        let program = closed_loop_program(&plant, &law, degrees, &gains)?;
         Ok(Self {
+            params: law.system().params().to_vec(),
             plant,
-            law,
+            program,
             reference,
             gains,
             degrees: degrees.to_vec(),
@@ -90,9 +105,9 @@ impl<'a, P: ControlAffine, R: Reference> Tracking<'a, P, R> {
         &self.gains
     }
 
-    /// The plant.
-    pub fn plant(&self) -> &P {
-        self.plant
+    /// The plant's runtime form.
+    pub fn plant(&self) -> &System {
+        &self.plant
     }
 
     /// The reference.
@@ -100,44 +115,37 @@ impl<'a, P: ControlAffine, R: Reference> Tracking<'a, P, R> {
         &self.reference
     }
 
-    /// (yᵢ^(k) for k < rᵢ as `[k][i]`, y_d^(k) for k ≤ r_max as `[k][i]`, v, u) at (t, x).
-    #[expect(clippy::type_complexity, reason = "four named vectors, private")]
+    /// The closed loop's values at (t, x): ẋ (n), y (p), v (p), u (m), and the reference's
+    /// derivatives y_d^(k) for k ≤ r_max as `[k·p + i]`.
     fn signals<S: Scalar>(
         &self,
         t: S,
         x: &[S],
-    ) -> std::result::Result<(Vec<S>, Vec<S>, Vec<S>, Vec<S>), Singularity> {
+    ) -> std::result::Result<(Vec<S>, Vec<S>), Singularity> {
         let s = self.plant.signature();
-        let (m, p) = (s.m(), s.p());
+        let (n, m, p) = (s.n(), s.m(), s.p());
         let r_max = self.degrees.iter().copied().max().unwrap_or(1);
-        let (alpha, beta) = self
-            .law
-            .feedback(x)
-            .ok_or_else(|| Singularity::new("the decoupling matrix A(x) has no inverse"))?;
-        let series = lie_series(&Drift(self.plant), &Output(self.plant), x, r_max - 1);
         let yd = reference_derivatives(&self.reference, t, r_max);
-        let v: Vec<S> = (0..p)
-            .map(|i| {
-                let r = self.degrees[i];
-                (0..r).fold(yd[r * p + i], |acc, k| {
-                    acc + (yd[k * p + i] - series[k * p + i]) * self.gains[i][k]
-                })
-            })
-            .collect();
-        let u: Vec<S> = (0..m)
-            .map(|j| (0..m).fold(alpha[j], |acc, k| acc + beta[k * m + j] * v[k]))
-            .collect();
-        Ok((series, yd, v, u))
+        let inputs: Vec<S> = x.iter().chain(&yd).copied().collect();
+        let values = self
+            .program
+            .eval_outputs(&inputs, &self.params)
+            .map_err(|e| Singularity::new(format!("the closed loop cannot be evaluated: {e}")))?;
+        let u = &values[n + 2 * p..n + 2 * p + m];
+        if u.iter().any(|uj| !uj.re().is_finite()) {
+            return Err(Singularity::new(
+                "the decoupling matrix A(x) has no inverse",
+            ));
+        }
+        Ok((values, yd))
     }
-}
 
-impl<'a, R: Reference> Tracking<'a, System, R> {
     /// The tracking loop of a dynamic compensator found by
     /// [`dynamic_extension`](lieflow_analysis::dynamic_extension): the extended plant (x, ξ)
     /// under its decoupling feedback, yᵢ^(rᵢ) = vᵢ with the extended relative degrees. An
     /// error when the algorithm did not decouple the system.
     pub fn with_compensator(
-        extension: &'a DynamicExtension,
+        extension: &DynamicExtension,
         reference: R,
         poles: &[Vec<f64>],
     ) -> Result<Self> {
@@ -151,7 +159,74 @@ impl<'a, R: Reference> Tracking<'a, System, R> {
     }
 }
 
-impl<P: ControlAffine, R: Reference> Dynamics for Tracking<'_, P, R> {
+/// The closed loop as one program of the graph of `law` (the plant's graph with α and β),
+/// with inputs (x, y_d^(k) as `[k·p + i]` for k ≤ r_max) and outputs (ẋ, y, v, u):
+///
+/// ```text
+/// vᵢ = y_d,i^(rᵢ) + Σ_{k<rᵢ} k_{i,k} (y_d,i^(k) − L_f^k hᵢ(x)),   u = α(x) + β(x) v,
+/// ẋ = f(x) + g(x) u.
+/// ```
+fn closed_loop_program(
+    plant: &System,
+    law: &StaticDecoupling,
+    degrees: &[usize],
+    gains: &[Vec<f64>],
+) -> Result<Program> {
+    let s = plant.signature();
+    let (n, m, p) = (s.n(), s.m(), s.p());
+    let r_max = degrees.iter().copied().max().unwrap_or(1);
+    let references = (r_max + 1) * p;
+    let mut b = law.system().graph().extend_with_inputs(n + references);
+    let (f, g, h) = (
+        plant.drift_nodes(),
+        plant.input_nodes(),
+        plant.output_nodes(),
+    );
+    // f as a field on (x, y_d): the reference inputs do not move.
+    let zero = b.constant(0.0);
+    let flow: Vec<Id> = f
+        .iter()
+        .copied()
+        .chain(std::iter::repeat_n(zero, references))
+        .collect();
+    let (alpha, beta) = law.feedback_nodes();
+    let mut v = Vec::with_capacity(p);
+    for (i, (&r, gain)) in degrees.iter().zip(gains).enumerate() {
+        let mut level = h[i];
+        let mut acc = b.input(n + r * p + i);
+        // `level` is L_f^k hᵢ.
+        for (k, &k_gain) in gain.iter().enumerate().take(r) {
+            let target = b.input(n + k * p + i);
+            let error = b.sub(target, level);
+            let weight = b.constant(k_gain);
+            let term = b.mul(weight, error);
+            acc = b.add(acc, term);
+            if k + 1 < r {
+                level = lie_derivative(&mut b, &[level], &flow)[0];
+            }
+        }
+        v.push(acc);
+    }
+    let u: Vec<Id> = (0..m)
+        .map(|j| {
+            let terms: Vec<Id> = (0..m).map(|k| b.mul(beta[k * m + j], v[k])).collect();
+            let bv = b.sum(&terms);
+            b.add(alpha[j], bv)
+        })
+        .collect();
+    let rate: Vec<Id> = (0..n)
+        .map(|l| {
+            let terms: Vec<Id> = (0..m).map(|j| b.mul(g[j * n + l], u[j])).collect();
+            let gu = b.sum(&terms);
+            b.add(f[l], gu)
+        })
+        .collect();
+    let outputs: Vec<Id> = rate.iter().chain(h).chain(&v).chain(&u).copied().collect();
+    let graph = b.finish();
+    Ok(Program::new(&graph, &outputs).map_err(LieError::from)?)
+}
+
+impl<R: Reference> Dynamics for Tracking<R> {
     fn dim(&self) -> usize {
         self.plant.signature().n()
     }
@@ -161,17 +236,9 @@ impl<P: ControlAffine, R: Reference> Dynamics for Tracking<'_, P, R> {
     }
 
     fn rate<S: Scalar>(&self, t: S, x: &[S], dx: &mut [S]) -> std::result::Result<(), Singularity> {
-        let s = self.plant.signature();
-        let (n, m) = (s.n(), s.m());
-        let (_, _, _, u) = self.signals(t, x)?;
-        let mut g = vec![S::zero(); n * m];
-        self.plant.drift(x, dx);
-        self.plant.input_fields(x, &mut g);
-        for (j, &uj) in u.iter().enumerate() {
-            for (dxi, &gij) in dx.iter_mut().zip(&g[j * n..(j + 1) * n]) {
-                *dxi += gij * uj;
-            }
-        }
+        let n = dx.len();
+        let (values, _) = self.signals(t, x)?;
+        dx.copy_from_slice(&values[..n]);
         Ok(())
     }
 
@@ -187,15 +254,16 @@ impl<P: ControlAffine, R: Reference> Dynamics for Tracking<'_, P, R> {
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) -> std::result::Result<(), Singularity> {
-        let p = self.plant.signature().p();
-        let (series, yd, v, u) = self.signals(t, x)?;
-        let values = series[..p]
+        let s = self.plant.signature();
+        let (n, m, p) = (s.n(), s.m(), s.p());
+        let (values, yd) = self.signals(t, x)?;
+        let y = &values[n..n + p];
+        let values = y
             .iter()
             .chain(&yd[..p])
             .copied()
-            .chain((0..p).map(|i| yd[i] - series[i]))
-            .chain(v)
-            .chain(u);
+            .chain((0..p).map(|i| yd[i] - y[i]))
+            .chain(values[n + p..n + 2 * p + m].iter().copied());
         for (o, value) in out.iter_mut().zip(values) {
             *o = value;
         }

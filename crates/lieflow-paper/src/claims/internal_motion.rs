@@ -40,7 +40,7 @@ struct Motion {
 
 /// The wheel rates (θ̇₁, θ̇₂) at heading φ with the reference velocity (σε, 0).
 fn wheel_rates(
-    internal: &InternalDynamics<'_, ReducedRobot>,
+    internal: &InternalDynamics,
     params: &RobotParams,
     sigma: f64,
     phi: f64,
@@ -57,11 +57,7 @@ fn wheel_rates(
     Ok(internal.at_state(&x, &[0.0, 0.0])?)
 }
 
-fn motion(
-    internal: &InternalDynamics<'_, ReducedRobot>,
-    params: &RobotParams,
-    sigma: f64,
-) -> Result<Motion> {
+fn motion(internal: &InternalDynamics, params: &RobotParams, sigma: f64) -> Result<Motion> {
     let (c, cb, b, l, r) = (
         params.c(),
         params.cb(),
