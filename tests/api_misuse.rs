@@ -8,9 +8,8 @@ use lieflow::analysis::{AnalysisConfig, AnalysisError, decoupling, relative_degr
 use lieflow::core::nested::NESTED_MAX_ORDER;
 use lieflow::core::taylor::TAYLOR_MAX_ORDER;
 use lieflow::core::{
-    Algebra, ControlAffine, Domain, LieError, LieWord, MAX_BRACKET_DEPTH, Path, RankPolicy,
-    Sampling, Signature, SystemFields, accessibility, ad_sequence, lie_derivatives,
-    mixed_lie_derivatives,
+    Algebra, ControlAffine, Domain, LieError, LieWord, Path, RankPolicy, Sampling, Signature,
+    SystemFields, accessibility, ad_sequence, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow_expr::{ErrorKind, ExprModel};
 
@@ -122,7 +121,7 @@ fn empty_systems_build_and_give_empty_answers() -> TestResult {
 }
 
 #[test]
-fn orders_and_depths_beyond_the_maximum_are_refused() -> TestResult {
+fn orders_beyond_the_maximum_are_refused_and_words_of_any_depth_evaluate() -> TestResult {
     let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
     let x = [0.1, 0.2];
     for (path, max, name) in [
@@ -141,19 +140,20 @@ fn orders_and_depths_beyond_the_maximum_are_refused() -> TestResult {
         );
         assert_eq!(ad_sequence(&m, &x, max + 1, path), Err(too_high));
     }
-    // A Lie word one level deeper than the engine evaluates.
-    let mut word = LieWord::Generator(1);
-    for _ in 0..=MAX_BRACKET_DEPTH {
-        word = LieWord::bracket(LieWord::Generator(0), word);
+    // Lie words have no depth limit: for f = Ax (A = [[0, 1], [−1, 0]]) and the constant
+    // g = e₁, ad_f^k g = (−A)^k e₁, and (−A)² = −I.
+    for (k, expected) in [(12, [1.0, 0.0]), (13, [0.0, 1.0]), (14, [-1.0, 0.0])] {
+        let word = LieWord::ad(0, k, 1);
+        assert_eq!(word.depth(), k);
+        let value = word.eval_at(&SystemFields(&m), &x)?;
+        assert!(
+            value
+                .iter()
+                .zip(expected)
+                .all(|(v, e)| (v - e).abs() < 1e-15),
+            "ad_f^{k} g = {value:?}, expected {expected:?}"
+        );
     }
-    assert_eq!(word.depth(), MAX_BRACKET_DEPTH + 1);
-    assert_eq!(
-        word.eval_at(&SystemFields(&m), &x),
-        Err(LieError::DepthTooHigh {
-            depth: MAX_BRACKET_DEPTH + 1,
-            max: MAX_BRACKET_DEPTH
-        })
-    );
     Ok(())
 }
 

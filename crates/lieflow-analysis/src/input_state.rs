@@ -1,16 +1,13 @@
 //! Input-state (full-state) linearizability: the distributions Dⱼ = span{ad_f^k g_l : k < j}
 //! and the conditions of Jakubczyk–Respondek and Hunt–Su–Meyer.
 
+use std::borrow::Cow;
 use std::fmt;
 
-use lieflow_core::taylor::IteratedBracket;
-use lieflow_core::{
-    ControlAffine, Drift, InputField, LieError, System, bracket_with_terms, majority,
-    numerical_rank_with_terms,
-};
-use nalgebra::DMatrix;
+use lieflow_core::{ControlAffine, LieError, System, majority, numerical_rank_with_terms};
 use serde::Serialize;
 
+use crate::ad_fields::AdFields;
 use crate::samples::{SingularSample, over_samples};
 use crate::{AnalysisConfig, Result};
 
@@ -71,6 +68,7 @@ struct StepsAt {
 
 fn steps_at(
     system: &System,
+    ad: &AdFields,
     x: &[f64],
     config: &AnalysisConfig,
 ) -> std::result::Result<StepsAt, LieError> {
@@ -78,29 +76,19 @@ fn steps_at(
     let (n, m) = (s.n(), s.m());
     let scales = s.domain().scales();
     let policy = config.rank_policy();
-    let f = Drift(system);
-    let inputs: Vec<InputField<'_, System>> = (0..m)
-        .map(|j| InputField::new(system, j))
-        .collect::<std::result::Result<_, _>>()?;
-    // The fields ad_f^k g_l for k < n, with the sizes of their terms.
-    let mut fields = Vec::with_capacity(n * m);
-    let mut columns = DMatrix::zeros(n, n * m);
-    let mut terms = DMatrix::zeros(n, n * m);
-    for k in 0..n {
-        for (l, g) in inputs.iter().enumerate() {
-            let c = k * m + l;
-            let (v, t) = if k == 0 {
-                let v = lieflow_core::eval_at(g, x)?;
-                let t = v.iter().map(|a| a.abs()).collect();
-                (v, t)
-            } else {
-                bracket_with_terms(&f, &IteratedBracket::new(&f, g, k - 1)?, x, &scales)?
-            };
-            columns.column_mut(c).copy_from_slice(&v);
-            terms.column_mut(c).copy_from_slice(&t);
-            fields.push(IteratedBracket::new(&f, g, k)?);
+    // Where the system's graph does not hold, the model recorded again at x has its own.
+    let here = system.at(x)?;
+    let rebuilt;
+    let ad = match &here {
+        Cow::Borrowed(_) => ad,
+        Cow::Owned(other) => {
+            rebuilt = AdFields::new(other)?;
+            &rebuilt
         }
-    }
+    };
+    let params = here.params();
+    // The fields ad_f^k g_l for k < n, with the sizes of their terms.
+    let (columns, terms) = ad.columns_at(x, params, &scales)?;
     let mut ranks = Vec::with_capacity(n);
     let mut margins = Vec::with_capacity(n);
     let mut involutive = Vec::with_capacity(n);
@@ -122,13 +110,11 @@ fn steps_at(
             involutive.push(true);
             continue;
         }
-        for b in 0..width {
-            for a in 0..b {
-                if b >= (j - 1) * m {
-                    let (v, t) = bracket_with_terms(&fields[a], &fields[b], x, &scales)?;
-                    pair_values.push((a, b, v, t));
-                }
-            }
+        let pairs: Vec<(usize, usize)> = ((j - 1) * m..width)
+            .flat_map(|b| (0..b).map(move |a| (a, b)))
+            .collect();
+        for (&(a, b), (v, t)) in pairs.iter().zip(ad.pairs_at(&pairs, x, params, &scales)?) {
+            pair_values.push((a, b, v, t));
         }
         let extra = pair_values.len();
         let mut all = columns
@@ -169,7 +155,8 @@ pub fn input_state_linearizability(
     let system = &*System::of(system)?;
     let s = system.signature();
     let (n, m) = (s.n(), s.m());
-    let evaluated = over_samples(system, config, |x| steps_at(system, x, config))?;
+    let ad = AdFields::new(system)?;
+    let evaluated = over_samples(system, config, |x| steps_at(system, &ad, x, config))?;
     let mut distributions = Vec::with_capacity(n);
     for j in 0..n {
         let ranks: Vec<usize> = evaluated

@@ -53,6 +53,7 @@
 //! \qquad i = 1, \dots, m .
 //! ```
 
+mod ad_fields;
 mod computed_torque;
 mod config;
 mod decoupling;

@@ -4,8 +4,8 @@ use std::fmt;
 
 use crate::closure::{ClosureReport, ideal_closure};
 use crate::distribution::RankPolicy;
-use crate::{ControlAffine, FieldFamily, InputFields, LieWord, MAX_BRACKET_DEPTH, Result};
-use crate::{Sampling, SystemFields};
+use crate::{ControlAffine, FieldFamily, InputFields, LieWord, Result};
+use crate::{Sampling, System, SystemFields};
 
 /// Which Lie algebra is tested.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -47,10 +47,21 @@ pub struct AccessibilityReport {
 /// ```
 ///
 /// (or the strong algebra $\mathcal{C}_0$, or $\operatorname{Lie}\lbrace g_1, \dots, g_m \rbrace$,
-/// as `algebra` says), the algebra built bracket by bracket up to depth
-/// [`MAX_BRACKET_DEPTH`] and its rank decided over the samples by `policy`.
-pub fn accessibility<Sys: ControlAffine>(
-    system: &Sys,
+/// as `algebra` says), the algebra built bracket by bracket (a basis of at most n words, so
+/// of depth below n: the search always completes) and its rank decided over the samples by
+/// `policy`.
+pub fn accessibility(
+    system: &impl ControlAffine,
+    algebra: Algebra,
+    sampling: &Sampling,
+    policy: &RankPolicy,
+) -> Result<AccessibilityReport> {
+    accessibility_of(&*System::of(system)?, algebra, sampling, policy)
+}
+
+/// [`accessibility`] on the system's runtime form.
+fn accessibility_of(
+    system: &System,
     algebra: Algebra,
     sampling: &Sampling,
     policy: &RankPolicy,
@@ -100,7 +111,8 @@ fn closed<F: FieldFamily>(
     scales: &[f64],
     policy: &RankPolicy,
 ) -> Result<(ClosureReport, Vec<String>)> {
-    let depth = MAX_BRACKET_DEPTH;
+    // A basis has at most n words, each a bracket of earlier ones: depth below n.
+    let depth = family.dim();
     let closure = ideal_closure(family, generators, ambient, points, scales, policy, depth)?;
     let names = closure
         .basis

@@ -104,27 +104,43 @@ pub fn bracket_with_terms(
     let mut yv = vec![0.0; n];
     x_field.eval(x, &mut xv);
     y_field.eval(x, &mut yv);
-    // A bracket can be finite where a field is not (a constant Y only sees ∂X/∂x).
+    // A bracket can be finite where a field is not (a constant Y only sees ∂X/∂x): check
+    // the fields before their derivatives are taken.
     check_finite(&xv, "Lie bracket (first field)", x)?;
     check_finite(&yv, "Lie bracket (second field)", x)?;
     let mut dy_x = vec![Dual::<f64>::zero(); n];
     let mut dx_y = vec![Dual::<f64>::zero(); n];
     y_field.eval(&seed(x, &xv), &mut dy_x);
     x_field.eval(&seed(x, &yv), &mut dx_y);
-    let value: Vec<f64> = dy_x.iter().zip(&dx_y).map(|(a, b)| a.eps - b.eps).collect();
+    let dy_x: Vec<f64> = dy_x.iter().map(|d| d.eps).collect();
+    let dx_y: Vec<f64> = dx_y.iter().map(|d| d.eps).collect();
+    bracket_from_parts([&xv, &yv, &dy_x, &dx_y], x, scales)
+}
+
+/// \[X, Y\](x) = DY·X − DX·Y and the sizes of its terms (as [`bracket_with_terms`]) from
+/// the parts `[X(x), Y(x), DY·X, DX·Y]`, checked finite (X and Y first). The state scales
+/// must have been checked ([`check_scales`]).
+pub fn bracket_from_parts(
+    [xv, yv, dy_x, dx_y]: [&[f64]; 4],
+    x: &[f64],
+    scales: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    // A bracket can be finite where a field is not (a constant Y only sees ∂X/∂x).
+    check_finite(xv, "Lie bracket (first field)", x)?;
+    check_finite(yv, "Lie bracket (second field)", x)?;
+    let value: Vec<f64> = dy_x.iter().zip(dx_y).map(|(a, b)| a - b).collect();
     let rate = |v: &[f64]| -> f64 { v.iter().zip(scales).map(|(a, l)| a.abs() / l).sum() };
-    let (x_rate, y_rate) = (rate(&xv), rate(&yv));
-    let terms: Vec<f64> = (0..n)
-        .map(|i| {
-            dy_x[i].eps.abs() + dx_y[i].eps.abs() + yv[i].abs() * x_rate + xv[i].abs() * y_rate
-        })
+    let (x_rate, y_rate) = (rate(xv), rate(yv));
+    let terms: Vec<f64> = (0..xv.len())
+        .map(|i| dy_x[i].abs() + dx_y[i].abs() + yv[i].abs() * x_rate + xv[i].abs() * y_rate)
         .collect();
     check_finite(&value, "Lie bracket", x)?;
     Ok((value, terms))
 }
 
-/// State scales: n of them, each finite and positive.
-pub(crate) fn check_scales(scales: &[f64], n: usize) -> Result<()> {
+/// State scales: n of them, each finite and positive, or [`LieError::InvalidScale`] /
+/// [`LieError::DimensionMismatch`].
+pub fn check_scales(scales: &[f64], n: usize) -> Result<()> {
     if scales.len() != n {
         return Err(LieError::DimensionMismatch {
             what: "state scales",

@@ -3,15 +3,16 @@
 use nalgebra::DMatrix;
 
 use crate::distribution::{RankPolicy, RankReport, numerical_rank_with_terms};
-use crate::{FieldFamily, LieError, LieWord, MAX_BRACKET_DEPTH, Result};
+use crate::{FieldFamily, LieError, LieWord, RecordedFamily, Result};
 
 /// The values of `words` at `x`, one column per word (n × k).
 pub fn span_at<F: FieldFamily>(family: &F, words: &[LieWord], x: &[f64]) -> Result<DMatrix<f64>> {
+    let family = RecordedFamily::record(family, x)?;
     let mut columns = DMatrix::zeros(family.dim(), words.len());
     for (j, w) in words.iter().enumerate() {
         columns
             .column_mut(j)
-            .copy_from_slice(&w.eval_at(family, x)?);
+            .copy_from_slice(&w.eval_recorded(&family, x)?);
     }
     Ok(columns)
 }
@@ -24,10 +25,20 @@ pub fn span_with_terms_at<F: FieldFamily>(
     x: &[f64],
     scales: &[f64],
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    span_with_terms_recorded(&RecordedFamily::record(family, x)?, words, x, scales)
+}
+
+/// [`span_with_terms_at`] on a family recorded at `x`.
+fn span_with_terms_recorded(
+    family: &RecordedFamily,
+    words: &[LieWord],
+    x: &[f64],
+    scales: &[f64],
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let mut columns = DMatrix::zeros(family.dim(), words.len());
     let mut terms = DMatrix::zeros(family.dim(), words.len());
     for (j, w) in words.iter().enumerate() {
-        let (v, t) = w.eval_with_terms(family, x, scales)?;
+        let (v, t) = w.eval_with_terms_recorded(family, x, scales)?;
         columns.column_mut(j).copy_from_slice(&v);
         terms.column_mut(j).copy_from_slice(&t);
     }
@@ -56,14 +67,15 @@ pub fn involutivity_at<F: FieldFamily>(
     scales: &[f64],
     policy: &RankPolicy,
 ) -> Result<InvolutivityReport> {
-    let base = span_with_terms_at(family, words, x, scales)?;
+    let family = &RecordedFamily::record(family, x)?;
+    let base = span_with_terms_recorded(family, words, x, scales)?;
     let span = numerical_rank_with_terms(&base.0, &base.1, scales, policy)?;
     let mut all = base.clone();
     let mut escaping_pairs = Vec::new();
     for a in 0..words.len() {
         for b in a + 1..words.len() {
             let w = LieWord::bracket(words[a].clone(), words[b].clone());
-            let (v, t) = w.eval_with_terms(family, x, scales)?;
+            let (v, t) = w.eval_with_terms_recorded(family, x, scales)?;
             let one = (with_column(&base.0, &v), with_column(&base.1, &t));
             if numerical_rank_with_terms(&one.0, &one.1, scales, policy)?.rank > span.rank {
                 escaping_pairs.push((a, b));
@@ -144,13 +156,12 @@ pub fn ideal_closure<F: FieldFamily>(
             what: "sample points",
         });
     }
-    if max_depth > MAX_BRACKET_DEPTH {
-        return Err(LieError::DepthTooHigh {
-            depth: max_depth,
-            max: MAX_BRACKET_DEPTH,
-        });
-    }
     let n = family.dim();
+    // The family recorded at each point, once.
+    let families = points
+        .iter()
+        .map(|x| RecordedFamily::record(family, x))
+        .collect::<Result<Vec<_>>>()?;
     let mut basis: Vec<LieWord> = Vec::new();
     let empty = (DMatrix::zeros(n, 0), DMatrix::zeros(n, 0));
     let mut spans: Vec<(DMatrix<f64>, DMatrix<f64>)> = vec![empty; points.len()];
@@ -177,7 +188,8 @@ pub fn ideal_closure<F: FieldFamily>(
             if ranks[i].is_none() {
                 continue;
             }
-            let (v, t) = match candidate.eval_with_terms(family, x, scales) {
+            candidate.check(family)?;
+            let (v, t) = match candidate.eval_with_terms_recorded(&families[i], x, scales) {
                 Ok(value) => value,
                 Err(LieError::NonFinite { .. }) => {
                     raised[i] = None;

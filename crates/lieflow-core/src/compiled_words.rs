@@ -1,14 +1,11 @@
 //! [`CompiledWords`]: Lie words of a family of vector fields, prepared once and then evaluated
 //! at any number of points, from any number of threads.
 
-use num_traits::Zero;
-
 use crate::compiled::{self, Program};
 use crate::compiled_batch::{check_output, eval_prepared};
 use crate::map::check_point;
-use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
-use crate::{FieldFamily, LieWord, Result};
+use crate::{FieldFamily, LieWord, RecordedFamily, Result};
 
 /// The values of some [`LieWord`]s of a [`FieldFamily`] — the columns of a distribution
 /// whose rank an involutivity or accessibility test needs, say D = span{g₁, g₂, ad_f g₁,
@@ -83,14 +80,20 @@ impl<F: FieldFamily> CompiledWords<F> {
         }
         let n = family.dim();
         check_point(at, n)?;
-        let program = compiled::compile_at(at, |x, results, _| {
-            let mut value = vec![Trace::zero(); n];
-            for word in words {
-                MaxNesting::word(&family, word, x, &mut value);
-                results.extend_from_slice(&value);
-            }
-        })
-        .filter(|p| p.results() == words.len() * n);
+        // The words are the recorded family's (as single points take them), compiled where
+        // the recording holds everywhere.
+        let recorded = RecordedFamily::record(&family, at)?;
+        let program = if recorded.holds_everywhere() {
+            let graph = recorded.words_program(words)?;
+            compiled::compile_at(at, |x, results, _| {
+                if let Ok(values) = graph.eval_outputs::<Trace>(x, &[]) {
+                    results.extend_from_slice(&values);
+                }
+            })
+            .filter(|p| p.results() == words.len() * n)
+        } else {
+            None
+        };
         Ok(Self {
             family,
             words: words.to_vec(),
@@ -142,8 +145,9 @@ impl<F: FieldFamily> CompiledWords<F> {
     fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.family.dim();
         check_point(x, n)?;
+        let recorded = RecordedFamily::record(&self.family, x)?;
         for (w, word) in self.words.iter().enumerate() {
-            out[w * n..(w + 1) * n].copy_from_slice(&word.eval_at(&self.family, x)?);
+            out[w * n..(w + 1) * n].copy_from_slice(&word.eval_recorded(&recorded, x)?);
         }
         Ok(())
     }

@@ -36,14 +36,6 @@ pub enum LieError {
         /// The engine path ("nested", "taylor").
         path: &'static str,
     },
-    /// A Lie word (iterated bracket) nested deeper than the engine evaluates.
-    #[error("bracket depth {depth} exceeds the maximum {max}")]
-    DepthTooHigh {
-        /// Depth of the word.
-        depth: usize,
-        /// Largest depth supported.
-        max: usize,
-    },
     /// An index (input, output, generator) outside its range.
     #[error("{what} index {index} out of range: there are {count}")]
     IndexOutOfRange {

@@ -291,8 +291,8 @@ impl System {
     }
 
     /// The system at x: this one where its graph holds there, otherwise the model recorded
-    /// again at x.
-    fn at(&self, x: &[f64]) -> Result<Cow<'_, Self>> {
+    /// again at x ([`LieError::OutsideRecording`] where it cannot be).
+    pub fn at(&self, x: &[f64]) -> Result<Cow<'_, Self>> {
         let holds = match &self.validity {
             Validity::Everywhere => true,
             Validity::At(recorded_at) => recorded_at.as_slice() == x,

@@ -95,6 +95,7 @@ mod lie_word;
 mod map;
 pub mod nested;
 mod orthogonal;
+mod recorded_family;
 mod rescaled;
 mod scalar;
 mod scratch;
@@ -105,7 +106,7 @@ mod trace;
 mod word_hash;
 
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
-pub use bracket::{LieBracket, bracket_with_terms};
+pub use bracket::{LieBracket, bracket_from_parts, bracket_with_terms, check_scales};
 pub use closure::{
     ClosureReport, InvolutivityReport, MIN_GOOD_FRACTION, enough_samples, ideal_closure,
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
@@ -125,11 +126,12 @@ pub use graph_system::{System, TableGraph};
 pub use jacobian::jacobian;
 pub use jet::Jet;
 pub use lie_derivative::LieDerivative;
-pub use lie_word::{LieWord, MAX_BRACKET_DEPTH};
+pub use lie_word::LieWord;
 /// The runtime graph a [`System`] is recorded into.
 pub use lieflow_graph as graph;
 pub use map::{SmoothMap, eval_at};
 pub use orthogonal::OrthogonalChange;
+pub use recorded_family::RecordedFamily;
 pub use rescaled::Rescaled;
 pub use scalar::Scalar;
 pub use system::{ControlAffine, Drift, InputField, Output, Signature};

@@ -2,18 +2,13 @@
 
 use std::fmt;
 
-use crate::bracket::bracket_with_terms;
-use crate::map::{check_finite, check_point};
-use crate::nested::{MaxNesting, Nesting};
-use crate::{FieldFamily, LieError, Result, Scalar, SmoothMap};
-
-/// The deepest bracket the engine evaluates: a word of depth d nests d dual levels.
-pub const MAX_BRACKET_DEPTH: usize = 8;
+use crate::{FieldFamily, LieError, RecordedFamily, Result};
 
 /// An iterated Lie bracket of the members of a [`FieldFamily`], e.g. `[X₀, [X₀, X₁]]`.
 ///
-/// A word is a vector field; its value at a point is computed exactly with one dual level per
-/// bracket level (depth ≤ [`MAX_BRACKET_DEPTH`]).
+/// A word is a vector field; its value at a point is computed exactly on the graph of the
+/// family recorded there ([`RecordedFamily`]), each bracket a forward-mode graph transform, at
+/// any depth.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum LieWord {
     /// The family's field with this index.
@@ -56,14 +51,17 @@ impl LieWord {
         Named { word: self, family }
     }
 
-    /// The value of the word at `x`, with dimension, depth and finiteness checks.
+    /// The value of the word at `x`, with dimension, depth and finiteness checks. The family
+    /// is recorded at `x` ([`RecordedFamily`]) and the word evaluated on the recording.
     pub fn eval_at<F: FieldFamily>(&self, family: &F, x: &[f64]) -> Result<Vec<f64>> {
         self.check(family)?;
-        check_point(x, family.dim())?;
-        let mut out = vec![0.0; family.dim()];
-        MaxNesting::word(family, self, x, &mut out);
-        check_finite(&out, "Lie bracket", x)?;
-        Ok(out)
+        self.eval_recorded(&RecordedFamily::record(family, x)?, x)
+    }
+
+    /// The value of the word at `x` on a family recorded there.
+    pub(crate) fn eval_recorded(&self, family: &RecordedFamily, x: &[f64]) -> Result<Vec<f64>> {
+        self.check(family)?;
+        family.word_at(self, x)
     }
 
     /// The value of the word at `x` and the size of the terms behind each component: for a
@@ -77,28 +75,22 @@ impl LieWord {
         scales: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check(family)?;
-        match self {
-            Self::Generator(_) => {
-                let v = self.eval_at(family, x)?;
-                let terms = v.iter().map(|c| c.abs()).collect();
-                Ok((v, terms))
-            }
-            Self::Bracket(a, b) => {
-                let (a, b) = (WordField { family, word: a }, WordField { family, word: b });
-                bracket_with_terms(&a, &b, x, scales)
-            }
-        }
+        self.eval_with_terms_recorded(&RecordedFamily::record(family, x)?, x, scales)
     }
 
-    /// Checks that every generator exists in `family` and the depth is supported.
+    /// [`LieWord::eval_with_terms`] on a family recorded at `x`.
+    pub(crate) fn eval_with_terms_recorded(
+        &self,
+        family: &RecordedFamily,
+        x: &[f64],
+        scales: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.check(family)?;
+        family.word_with_terms_at(self, x, scales)
+    }
+
+    /// Checks that every generator exists in `family`.
     pub fn check<F: FieldFamily>(&self, family: &F) -> Result<()> {
-        let depth = self.depth();
-        if depth > MAX_BRACKET_DEPTH {
-            return Err(LieError::DepthTooHigh {
-                depth,
-                max: MAX_BRACKET_DEPTH,
-            });
-        }
         let index = self.max_generator();
         if index >= family.len() {
             return Err(LieError::IndexOutOfRange {
@@ -108,24 +100,6 @@ impl LieWord {
             });
         }
         Ok(())
-    }
-}
-
-/// A word of a family as a vector field (its depth checked by the caller).
-struct WordField<'a, F> {
-    family: &'a F,
-    word: &'a LieWord,
-}
-
-impl<F: FieldFamily> SmoothMap for WordField<'_, F> {
-    fn dim_in(&self) -> usize {
-        self.family.dim()
-    }
-    fn dim_out(&self) -> usize {
-        self.family.dim()
-    }
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        MaxNesting::word(self.family, self.word, x, out);
     }
 }
 

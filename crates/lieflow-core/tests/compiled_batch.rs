@@ -634,13 +634,22 @@ fn compiled_words_fail_as_their_single_points_do() -> Result<()> {
         none.eval(&xs),
         Err(LieError::NonFinitePoint { index: 1, .. })
     ));
-    // Words the family does not have, or too deep, and bad points to prepare at.
-    let too_deep = (0..9).fold(LieWord::Generator(1), |w, _| {
+    // A word of depth 9 is prepared like any other and equals its single points.
+    let deep = (0..9).fold(LieWord::Generator(1), |w, _| {
         LieWord::bracket(LieWord::Generator(0), w)
     });
+    let prepared = CompiledWords::new(SystemFields(&model), std::slice::from_ref(&deep), &xs[..3])?;
+    assert_eq!(
+        prepared.eval(&xs[..6])?,
+        [
+            deep.eval_at(&fields, &xs[..3])?,
+            deep.eval_at(&fields, &xs[3..6])?
+        ]
+        .concat()
+    );
+    // Words the family does not have, and bad points to prepare at.
     for (bad, at) in [
         (LieWord::Generator(3), &xs[..3]),
-        (too_deep, &xs[..3]),
         (LieWord::Generator(0), &xs[..2]),
         (LieWord::Generator(0), &xs[300..303]),
     ] {

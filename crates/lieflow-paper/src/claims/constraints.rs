@@ -1,8 +1,8 @@
 //! Section 2.1: the constraints (5)–(9), classified by the involutive closure of span S.
 
 use lieflow_core::{
-    Domain, FieldFamily, LieWord, MAX_BRACKET_DEPTH, RankPolicy, Sampling, involutive_closure,
-    majority, numerical_rank, span_at,
+    Domain, FieldFamily, LieWord, RankPolicy, Sampling, involutive_closure, majority,
+    numerical_rank, span_at,
 };
 use lieflow_models::{ConstraintFields, RobotParams, constraint_matrix};
 use nalgebra::DMatrix;
@@ -29,7 +29,8 @@ pub(crate) fn constraints(params: &RobotParams, sampling: &Sampling) -> Result<C
         &points,
         &domain.scales(),
         &policy,
-        MAX_BRACKET_DEPTH,
+        // A basis of Δ* has at most n words, each a bracket of earlier ones.
+        family.dim(),
     )?;
     let s3 = LieWord::bracket(generators[0].clone(), generators[1].clone());
     let s4 = LieWord::bracket(generators[0].clone(), s3.clone());
