@@ -47,24 +47,17 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
-    /// A plant whose recorded graph holds only where its guards do.
+    /// A plant or reference whose recording holds only where its guards do (or only at the
+    /// recording point).
     #[error(
-        "{system} branches (its recorded graph has guards): the tracking loop is compiled once \
-         and needs a model that holds everywhere"
+        "{system} branches (its recorded graph holds only near where it was recorded): the \
+         tracking loop is compiled once and needs a model and a reference that hold everywhere"
     )]
     Branching {
         /// The plant's name.
         system: String,
     },
 
-    /// A derivative of the reference beyond what its Taylor jets carry.
-    #[error("reference derivative of order {order} requested; at most {max} are carried")]
-    ReferenceOrder {
-        /// The order needed (the largest relative degree).
-        order: usize,
-        /// The largest order supported.
-        max: usize,
-    },
     /// Writing a file failed.
     #[error("cannot write {path}: {message}")]
     Io {

@@ -34,8 +34,8 @@
 //!   why — completed, a [`Guard`] tripped (located by bisection on the dense output), the
 //!   controller is singular, the state became non-finite, the step-size floor or the step
 //!   limit — with the time and the state. A trajectory never holds a NaN.
-//! - [`Reference`]: $y_d(t)$ written generically; [`reference_derivatives`] evaluates it on a
-//!   Taylor [`Jet`](lieflow_core::Jet) for $y_d^{(k)}$ exactly. [`StraightLine`], [`Circle`],
+//! - [`Reference`]: $y_d(t)$ written generically; [`RecordedReference`] records it into a graph
+//!   of t once and gives $y_d^{(k)}$ of any order exactly by Taylor propagation. [`StraightLine`], [`Circle`],
 //!   [`FigureEight`], [`Cosines`], [`Constant`].
 //! - [`Tracking`]: a plant under lieflow-analysis's
 //!   [`StaticDecoupling`](lieflow_analysis::StaticDecoupling) $u = A^{-1}(v - b)$, or the
@@ -98,7 +98,7 @@ pub use guard::{Guard, decoupling_guard};
 pub use plot::{Series, plot_columns, plot_svg, plot_tracking};
 pub use poles::gains_from_poles;
 pub use reference::{
-    Circle, Constant, Cosines, FigureEight, MAX_REFERENCE_ORDER, Reference, StraightLine,
+    Circle, Constant, Cosines, FigureEight, RecordedReference, Reference, StraightLine,
     reference_derivatives,
 };
 pub use report::{SimReport, Termination};

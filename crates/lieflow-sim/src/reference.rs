@@ -1,13 +1,15 @@
-//! Reference trajectories y_d(t), generic over the scalar type, so that their derivatives
-//! y_d^(k) come exactly from Taylor jets.
+//! Reference trajectories y_d(t), generic over the scalar type, recorded into a graph of t so
+//! that their derivatives y_d^(k) of any order come exactly from Taylor propagation.
 
-use lieflow_core::{Jet, Scalar};
+use lieflow_core::Scalar;
+use lieflow_core::graph::record::{Recording, Var, record};
+use lieflow_core::graph::{Program, taylor};
 
-/// The highest derivative of a reference the tracking laws take (the jets' capacity − 1).
-pub const MAX_REFERENCE_ORDER: usize = 7;
+use crate::{Result, SimError};
 
-/// A reference y_d: ℝ → ℝᵖ written once, generically over the [`Scalar`] type. Evaluated on a
-/// Taylor [`Jet`] in t it yields all its derivatives exactly (no finite differences).
+/// A reference y_d: ℝ → ℝᵖ written once, generically over the [`Scalar`] type. Recorded into a
+/// graph of t ([`RecordedReference`]) it yields all its derivatives exactly (no finite
+/// differences).
 pub trait Reference {
     /// p, the number of components.
     fn dim(&self) -> usize;
@@ -24,23 +26,74 @@ impl<R: Reference + ?Sized> Reference for &R {
     }
 }
 
-/// y_d^(k)(t) for k = 0..=order, row-major `[k][i]` (length (order+1)·p): the Taylor
-/// coefficients of y_d(t + τ) in τ times k!. Orders above [`MAX_REFERENCE_ORDER`] are clamped.
-pub fn reference_derivatives<R: Reference, S: Scalar>(reference: &R, t: S, order: usize) -> Vec<S> {
-    let order = order.min(MAX_REFERENCE_ORDER);
-    let p = reference.dim();
-    let tau = Jet::<S, { MAX_REFERENCE_ORDER + 1 }>::variable(t, order);
-    let mut y = vec![Jet::<S, { MAX_REFERENCE_ORDER + 1 }>::constant(S::zero()); p];
-    reference.eval(tau, &mut y);
-    let mut out = Vec::with_capacity((order + 1) * p);
-    let mut factorial = 1.0;
-    for k in 0..=order {
-        if k > 0 {
-            factorial *= k as f64;
+/// A reference recorded once into a graph of t (at t = 0): y_d(t + τ) = Σₖ [y_d]_k τᵏ along
+/// the flow ṫ = 1, propagated coefficient by coefficient at any order, on `f64` or on the
+/// stiff solvers' duals.
+#[derive(Debug, Clone)]
+pub struct RecordedReference {
+    /// Outputs: ṫ = 1, then y_d(t).
+    program: Program,
+    p: usize,
+}
+
+impl RecordedReference {
+    /// Records `reference`. A reference that branched or read a value while it was recorded
+    /// holds only near t = 0: [`SimError::Branching`].
+    pub fn record(reference: &impl Reference) -> Result<Self> {
+        let p = reference.dim();
+        let Recording {
+            graph,
+            outputs,
+            reads_values,
+        } = record(&[0.0], &[], |t, _| {
+            let mut out = vec![Var::from(1.0); 1 + p];
+            reference.eval(t[0], &mut out[1..]);
+            out
+        })
+        .map_err(lieflow_core::LieError::from)?;
+        if reads_values || !graph.guards().is_empty() {
+            return Err(SimError::Branching {
+                system: "the reference".to_string(),
+            });
         }
-        out.extend(y.iter().map(|yi| yi.coeff(k) * factorial));
+        let program = Program::new(&graph, &outputs).map_err(lieflow_core::LieError::from)?;
+        Ok(Self { program, p })
     }
-    out
+
+    /// p, the number of components.
+    pub fn dim(&self) -> usize {
+        self.p
+    }
+
+    /// y_d^(k)(t) for k = 0..=order, row-major `[k][i]` (length (order+1)·p): the Taylor
+    /// coefficients of y_d(t + τ) in τ times k! (NaN where they cannot be computed).
+    pub fn derivatives<S: Scalar>(&self, t: S, order: usize) -> Vec<S> {
+        let p = self.p;
+        let Ok(series) = taylor::flow_series(&self.program, &[t], &[], order) else {
+            return vec![S::from(f64::NAN); (order + 1) * p];
+        };
+        let mut out = vec![S::zero(); (order + 1) * p];
+        let mut factorial = 1.0;
+        for k in 0..=order {
+            if k > 0 {
+                factorial *= k as f64;
+            }
+            for i in 0..p {
+                out[k * p + i] = series[i * (order + 1) + k] * factorial;
+            }
+        }
+        out
+    }
+}
+
+/// y_d^(k)(t) for k = 0..=order, row-major `[k][i]`: [`RecordedReference::derivatives`] of the
+/// reference recorded for this call.
+pub fn reference_derivatives<R: Reference, S: Scalar>(
+    reference: &R,
+    t: S,
+    order: usize,
+) -> Result<Vec<S>> {
+    Ok(RecordedReference::record(reference)?.derivatives(t, order))
 }
 
 /// A point moving on a straight line at constant velocity: y_d(t) = y₀ + w t.

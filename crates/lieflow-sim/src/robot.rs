@@ -314,7 +314,7 @@ pub fn center_point_run(scenario: &CenterScenario) -> Result<Simulation> {
     let extension = dynamic_extension(&robot, &config)?;
     let poles = vec![scenario.poles.to_vec(), scenario.poles.to_vec()];
     let tracking = Tracking::with_compensator(&extension, path, &poles)?;
-    let d = reference_derivatives(&path, 0.0f64, 2);
+    let d = reference_derivatives(&path, 0.0f64, 2)?;
     let (yd, v, a) = ([d[0], d[1]], [d[2], d[3]], [d[4], d[5]]);
     let heading = v[1].atan2(v[0]);
     let speed = v[0].hypot(v[1]);

@@ -5,7 +5,7 @@ use lieflow_analysis::{DynamicExtension, StaticDecoupling};
 use lieflow_core::graph::{Id, Program, jvp::lie_derivative};
 use lieflow_core::{ControlAffine, LieError, Scalar, System};
 
-use crate::reference::{MAX_REFERENCE_ORDER, reference_derivatives};
+use crate::reference::RecordedReference;
 use crate::{Dynamics, Reference, Result, SimError, Singularity, gains_from_poles};
 
 /// Output tracking by input-output linearization: the plant ẋ = f(x) + g(x) u, y = h(x) with
@@ -31,6 +31,8 @@ pub struct Tracking<R> {
     program: Program,
     params: Vec<f64>,
     reference: R,
+    /// The reference as a graph of t, for its derivatives.
+    recorded: RecordedReference,
     gains: Vec<Vec<f64>>,
     degrees: Vec<usize>,
 }
@@ -76,16 +78,12 @@ impl<R: Reference> Tracking<R> {
                     found: list.len(),
                 });
             }
-            if r > MAX_REFERENCE_ORDER {
-                return Err(SimError::ReferenceOrder {
-                    order: r,
-                    max: MAX_REFERENCE_ORDER,
-                });
-            }
             gains.push(gains_from_poles(list)?);
         }
         let program = closed_loop_program(&plant, &law, degrees, &gains)?;
+        let recorded = RecordedReference::record(&reference)?;
         Ok(Self {
+            recorded,
             params: law.system().params().to_vec(),
             plant,
             program,
@@ -125,7 +123,7 @@ impl<R: Reference> Tracking<R> {
         let s = self.plant.signature();
         let (n, m, p) = (s.n(), s.m(), s.p());
         let r_max = self.degrees.iter().copied().max().unwrap_or(1);
-        let yd = reference_derivatives(&self.reference, t, r_max);
+        let yd = self.recorded.derivatives(t, r_max);
         let inputs: Vec<S> = x.iter().chain(&yd).copied().collect();
         let values = self
             .program

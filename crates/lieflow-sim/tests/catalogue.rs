@@ -67,6 +67,41 @@ fn linear_chain_static_feedback_gives_y_r_equal_v() {
 }
 
 #[test]
+fn a_chain_of_nine_integrators_follows_the_ninth_derivative_of_the_reference() {
+    // ẋᵢ = xᵢ₊₁, ẋ₉ = u, y = x₁: r = 9, beyond the eight derivatives a reference once
+    // carried. From x(0) = 0 with v = y_d⁽⁹⁾, y(t) = y_d(t) minus its Taylor polynomial of
+    // degree 8 at 0: for y_d = a cos ωt, y = a (cos ωt − Σ_{k ≤ 4} (−1)ᵏ (ωt)²ᵏ/(2k)!).
+    let n = 9;
+    let mut a_matrix = vec![0.0; n * n];
+    for i in 0..n - 1 {
+        a_matrix[i * n + i + 1] = 1.0;
+    }
+    let mut b = vec![0.0; n];
+    b[n - 1] = 1.0;
+    let mut c = vec![0.0; n];
+    c[0] = 1.0;
+    let chain = LinearSystem::new("chain9", n, 1, 1, a_matrix, b, c, 2.0).expect("model");
+    let (a, w) = (0.5, 1.2);
+    let reference = Cosines::new(vec![a], vec![w]).expect("reference");
+    let tracking = Tracking::new(&chain, &[n], reference, &[vec![0.0; n]]).expect("loop");
+    let sim = simulate(&tracking, &[0.0; 9], 0.0, 2.0, &settings(), &[]).expect("run");
+    assert!(sim.report.completed());
+    let err = worst(&sim, &["y1"], |_, t| {
+        let (mut taylor, mut term) = (0.0, 1.0);
+        for k in 0..=4 {
+            if k > 0 {
+                let j = 2.0 * k as f64;
+                term *= -(w * t) * (w * t) / (j * (j - 1.0));
+            }
+            taylor += term;
+        }
+        a * ((w * t).cos() - taylor)
+    });
+    println!("chain of nine: |y − y*| ≤ {err:.2e}");
+    assert!(err < 1e-9, "{err:.2e}");
+}
+
+#[test]
 fn unicycle_dynamic_compensator_gives_y2_equal_v() {
     // The extension integrates w₁ = ẋ (pivot output x, pivot input v): state (x, y, θ, ξ)
     // with ẏ = ξ (1, tan θ). From (0, 0, θ₀, ξ₀) with v = y_d″:
