@@ -15,12 +15,12 @@ struct BracketNodes {
 }
 
 impl BracketNodes {
-    fn new(b: &mut Builder, x: &[Id], y: &[Id]) -> Self {
-        let dy_x = jvp::jvp(b, y, x);
-        let dx_y = jvp::jvp(b, x, y);
-        Self {
+    fn new(b: &mut Builder, x: &[Id], y: &[Id]) -> std::result::Result<Self, LieError> {
+        let dy_x = jvp::jvp(b, y, x)?;
+        let dx_y = jvp::jvp(b, x, y)?;
+        Ok(Self {
             parts: [x.to_vec(), y.to_vec(), dy_x, dx_y],
-        }
+        })
     }
 
     /// The nodes of [X, Y].
@@ -53,7 +53,7 @@ impl AdFields {
         let mut fields: Vec<Vec<Id>> = (0..m).map(|l| g[l * n..(l + 1) * n].to_vec()).collect();
         let mut outputs: Vec<Id> = g.to_vec();
         for c in m..n * m {
-            let bracket = BracketNodes::new(&mut b, f, &fields[c - m]);
+            let bracket = BracketNodes::new(&mut b, f, &fields[c - m])?;
             outputs.extend(bracket.parts.iter().flatten());
             fields.push(bracket.value(&mut b));
         }
@@ -119,7 +119,7 @@ impl AdFields {
         let mut b = self.graph.extend();
         let mut outputs = Vec::with_capacity(pairs.len() * 4 * n);
         for &(a, c) in pairs {
-            let bracket = BracketNodes::new(&mut b, &self.fields[a], &self.fields[c]);
+            let bracket = BracketNodes::new(&mut b, &self.fields[a], &self.fields[c])?;
             outputs.extend(bracket.parts.iter().flatten());
         }
         let values: Vec<f64> = Program::new(&b.finish(), &outputs)?.eval_outputs(x, params)?;

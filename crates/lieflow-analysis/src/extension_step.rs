@@ -90,11 +90,11 @@ pub(crate) fn extension_step(
         let mut a_rows = Vec::with_capacity(rho);
         let mut b_pivot = Vec::with_capacity(rho);
         for &i in &pivots.rows {
-            let chain = lie_chain(b, f, h[i], degrees[i]);
+            let chain = lie_chain(b, f, h[i], degrees[i])?;
             let reach = chain[degrees[i] - 1];
             let row: Vec<Id> = (0..m)
-                .map(|j| jvp::lie_derivative(b, &[reach], column(j))[0])
-                .collect();
+                .map(|j| Ok(jvp::lie_derivative(b, &[reach], column(j))?[0]))
+                .collect::<lieflow_core::Result<_>>()?;
             a_rows.push(row);
             b_pivot.push(chain[degrees[i]]);
         }
@@ -113,7 +113,7 @@ pub(crate) fn extension_step(
                 rhs.push(b.neg(row[k]));
             }
         }
-        let x = b.solve(rho, &a_ij, &rhs);
+        let x = b.solve(rho, &a_ij, &rhs)?;
         // α (m) and β (m × m, column-major) with u = α + β w.
         let mut alpha = vec![zero; m];
         let mut beta = vec![zero; m * m];

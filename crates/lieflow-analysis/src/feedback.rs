@@ -6,6 +6,9 @@ use lieflow_core::{Signature, System};
 
 use crate::Result;
 
+/// The engine's `Result` (graph errors inside a composition).
+type Built<T> = lieflow_core::Result<T>;
+
 /// The nodes of a feedback law u = α(x) + β(x) w in the closed loop's graph: α (m) and β
 /// (m × m, column-major: entry `k·m + j` is the coefficient of w_k in u_j).
 #[derive(Debug, Clone, PartialEq)]
@@ -15,13 +18,13 @@ pub(crate) struct FeedbackLaw {
 }
 
 /// The nodes L_f^k hᵢ for k = 0..=r.
-pub(crate) fn lie_chain(b: &mut Builder, f: &[Id], hi: Id, r: usize) -> Vec<Id> {
+pub(crate) fn lie_chain(b: &mut Builder, f: &[Id], hi: Id, r: usize) -> Built<Vec<Id>> {
     let mut chain = vec![hi];
     for _ in 0..r {
         let last = chain[chain.len() - 1];
-        chain.push(jvp::lie_derivative(b, &[last], f)[0]);
+        chain.push(jvp::lie_derivative(b, &[last], f)?[0]);
     }
-    chain
+    Ok(chain)
 }
 
 /// A = [L_gⱼ L_f^(rᵢ−1) hᵢ] (p × m, row-major) and b = [L_f^rᵢ hᵢ] (p) as nodes, for the
@@ -30,25 +33,25 @@ pub(crate) fn decoupling_nodes(
     b: &mut Builder,
     (f, g, h): (&[Id], &[Id], &[Id]),
     degrees: &[usize],
-) -> (Vec<Id>, Vec<Id>) {
+) -> Built<(Vec<Id>, Vec<Id>)> {
     let n = f.len();
     let m = g.len() / n.max(1);
     let mut a = Vec::with_capacity(h.len() * m);
     let mut drift_terms = Vec::with_capacity(h.len());
     for (&hi, &r) in h.iter().zip(degrees) {
-        let chain = lie_chain(b, f, hi, r);
+        let chain = lie_chain(b, f, hi, r)?;
         let reach = chain[r - 1];
         for j in 0..m {
-            a.push(jvp::lie_derivative(b, &[reach], &g[j * n..(j + 1) * n])[0]);
+            a.push(jvp::lie_derivative(b, &[reach], &g[j * n..(j + 1) * n])?[0]);
         }
         drift_terms.push(chain[r]);
     }
-    (a, drift_terms)
+    Ok((a, drift_terms))
 }
 
 /// The law α = M⁻¹(−c), β = M⁻¹ for an m × m matrix M (row-major nodes) and a vector c:
 /// one solve node for [−c | I].
-pub(crate) fn solve_law(b: &mut Builder, matrix: &[Id], c: &[Id]) -> FeedbackLaw {
+pub(crate) fn solve_law(b: &mut Builder, matrix: &[Id], c: &[Id]) -> Built<FeedbackLaw> {
     let m = c.len();
     let (zero, one) = (b.constant(0.0), b.constant(1.0));
     let width = 1 + m;
@@ -57,17 +60,17 @@ pub(crate) fn solve_law(b: &mut Builder, matrix: &[Id], c: &[Id]) -> FeedbackLaw
         rhs.push(b.neg(cr));
         rhs.extend((0..m).map(|k| if k == r { one } else { zero }));
     }
-    let x = b.solve(m, matrix, &rhs);
+    let x = b.solve(m, matrix, &rhs)?;
     let mut beta = vec![zero; m * m];
     for j in 0..m {
         for k in 0..m {
             beta[k * m + j] = x[j * width + 1 + k];
         }
     }
-    FeedbackLaw {
+    Ok(FeedbackLaw {
         alpha: (0..m).map(|j| x[j * width]).collect(),
         beta,
-    }
+    })
 }
 
 /// The closed loop of `system` under u = α(x) + β(x) w, with the law built by `law` into
@@ -81,13 +84,13 @@ pub(crate) fn solve_law(b: &mut Builder, matrix: &[Id], c: &[Id]) -> FeedbackLaw
 pub(crate) fn regular_feedback(
     system: &System,
     signature: Signature,
-    law: impl FnOnce(&mut Builder, &System) -> FeedbackLaw,
+    law: impl FnOnce(&mut Builder, &System) -> Built<FeedbackLaw>,
 ) -> Result<(System, FeedbackLaw)> {
     let n = system.signature().n();
     let m = signature.m();
     Ok(system.compose(signature, n, |b, sys| {
         let (f, g) = (sys.drift_nodes(), sys.input_nodes());
-        let law = law(b, sys);
+        let law = law(b, sys)?;
         let m0 = law.alpha.len();
         let mut drift = Vec::with_capacity(n);
         for i in 0..n {

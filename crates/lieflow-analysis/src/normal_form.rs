@@ -84,7 +84,7 @@ impl NormalCoordinates {
             let (f, h) = (sys.drift_nodes(), sys.output_nodes());
             let mut z = Vec::with_capacity(n);
             for (&hi, &r) in h.iter().zip(degrees) {
-                z.extend_from_slice(&lie_chain(b, f, hi, r - 1));
+                z.extend_from_slice(&lie_chain(b, f, hi, r - 1)?);
             }
             z.extend(complement.iter().map(|&c| b.input(c)));
             Ok((f.to_vec(), sys.input_nodes().to_vec(), z, ()))

@@ -60,7 +60,7 @@ impl StaticDecoupling {
         let signature = s.with_inputs(format!("{}_decoupled", s.name()), inputs)?;
         let (closed, law) = regular_feedback(system, signature, |b, sys| {
             let fields = (sys.drift_nodes(), sys.input_nodes(), sys.output_nodes());
-            let (a, drift_terms) = decoupling_nodes(b, fields, degrees);
+            let (a, drift_terms) = decoupling_nodes(b, fields, degrees)?;
             solve_law(b, &a, &drift_terms)
         })?;
         Ok(Self {

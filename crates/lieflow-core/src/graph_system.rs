@@ -448,7 +448,7 @@ impl System {
     /// The graph of ad_f^k gⱼ for k = 0..=order: entry `[k][j]` holds the n nodes of
     /// ad_f^k gⱼ, with ad_f^0 g = g and ad_f^{k+1} g = [f, ad_f^k g], the bracket
     /// [X, Y] = (∂Y/∂x)X − (∂X/∂x)Y built as a graph.
-    pub fn ad_graph(&self, order: usize) -> (Graph, Vec<Vec<Vec<Id>>>) {
+    pub fn ad_graph(&self, order: usize) -> Result<(Graph, Vec<Vec<Vec<Id>>>)> {
         let (n, m) = (self.signature.n(), self.signature.m());
         let mut b = self.graph.extend();
         let mut levels = Vec::with_capacity(order + 1);
@@ -459,11 +459,11 @@ impl System {
             let next = current
                 .iter()
                 .map(|y| jvp::lie_bracket(&mut b, &self.f, y))
-                .collect();
+                .collect::<lieflow_graph::Result<_>>()?;
             levels.push(std::mem::replace(&mut current, next));
         }
         levels.push(current);
-        (b.finish(), levels)
+        Ok((b.finish(), levels))
     }
 
     /// ad_f^k gⱼ(x) for k = 0..=order: entry k is the n × m matrix whose column j is
@@ -471,7 +471,7 @@ impl System {
     pub fn ad(&self, x: &[f64], order: usize) -> Result<Vec<DMatrix<f64>>> {
         let (n, m) = (self.signature.n(), self.signature.m());
         let (here, _) = self.checked_at(x)?;
-        let (graph, levels) = here.ad_graph(order);
+        let (graph, levels) = here.ad_graph(order)?;
         let nodes: Vec<Id> = levels.iter().flatten().flatten().copied().collect();
         let program = Program::new(&graph, &nodes)?;
         let out: Vec<f64> = program.eval_outputs(x, &here.params)?;
@@ -537,7 +537,7 @@ impl System {
     /// [`LieError::NoTableGraph`] where the system's graph does not hold everywhere.
     pub fn ad_table_graph(&self, order: usize) -> Result<TableGraph> {
         self.check_everywhere("ad_f^k g")?;
-        let (graph, levels) = self.ad_graph(order);
+        let (graph, levels) = self.ad_graph(order)?;
         Ok(TableGraph {
             graph,
             entries: levels.into_iter().flatten().flatten().collect(),
@@ -573,7 +573,8 @@ impl System {
             if mixed {
                 let per_input: Vec<Vec<Id>> = (0..m)
                     .map(|j| jvp::lie_derivative(&mut b, &level, &self.g[j * n..(j + 1) * n]))
-                    .collect();
+                    .collect::<lieflow_graph::Result<_>>()
+                    .ok()?;
                 for i in 0..level.len() {
                     entries.extend(per_input.iter().map(|l| l[i]));
                 }
@@ -584,7 +585,7 @@ impl System {
                 return None;
             }
             if k < order {
-                level = jvp::lie_derivative(&mut b, &level, &self.f);
+                level = jvp::lie_derivative(&mut b, &level, &self.f).ok()?;
             }
         }
         Some(TableGraph {

@@ -84,20 +84,20 @@ impl RecordedFamily {
         b: &mut Builder,
         word: &LieWord,
         memo: &mut HashMap<LieWord, Vec<Id>>,
-    ) -> Vec<Id> {
+    ) -> Result<Vec<Id>> {
         if let Some(nodes) = memo.get(word) {
-            return nodes.clone();
+            return Ok(nodes.clone());
         }
         let nodes = match word {
             LieWord::Generator(i) => self.fields[*i].clone(),
             LieWord::Bracket(a, c) => {
-                let a = self.word_nodes(b, a, memo);
-                let c = self.word_nodes(b, c, memo);
-                jvp::lie_bracket(b, &a, &c)
+                let a = self.word_nodes(b, a, memo)?;
+                let c = self.word_nodes(b, c, memo)?;
+                jvp::lie_bracket(b, &a, &c)?
             }
         };
         memo.insert(word.clone(), nodes.clone());
-        nodes
+        Ok(nodes)
     }
 
     /// The program of `words` (n outputs each) on the recording's graph. The words'
@@ -105,10 +105,10 @@ impl RecordedFamily {
     pub(crate) fn words_program(&self, words: &[LieWord]) -> Result<Program> {
         let mut b = self.graph.extend();
         let mut memo = HashMap::new();
-        let nodes: Vec<Id> = words
-            .iter()
-            .flat_map(|w| self.word_nodes(&mut b, w, &mut memo))
-            .collect();
+        let mut nodes: Vec<Id> = Vec::with_capacity(words.len() * self.dim);
+        for word in words {
+            nodes.extend(self.word_nodes(&mut b, word, &mut memo)?);
+        }
         Ok(Program::new(&b.finish(), &nodes)?)
     }
 
@@ -141,10 +141,10 @@ impl RecordedFamily {
         check_scales(scales, n)?;
         let mut b = self.graph.extend();
         let mut memo = HashMap::new();
-        let a = self.word_nodes(&mut b, a, &mut memo);
-        let c = self.word_nodes(&mut b, c, &mut memo);
-        let dc_a = jvp::jvp(&mut b, &c, &a);
-        let da_c = jvp::jvp(&mut b, &a, &c);
+        let a = self.word_nodes(&mut b, a, &mut memo)?;
+        let c = self.word_nodes(&mut b, c, &mut memo)?;
+        let dc_a = jvp::jvp(&mut b, &c, &a)?;
+        let da_c = jvp::jvp(&mut b, &a, &c)?;
         let nodes: Vec<Id> = a
             .iter()
             .chain(&c)

@@ -226,7 +226,9 @@ fn a_system_with_a_linear_solve_goes_point_by_point() -> Result<()> {
         let a2 = b.mul(x[0], x[0]);
         let a00 = b.add(two, a2);
         let f = s.drift_nodes().to_vec();
-        let solved = b.solve(2, &[a00, x[1], x[1], three], &f[..2]);
+        let solved = b
+            .solve(2, &[a00, x[1], x[1], three], &f[..2])
+            .expect("sizes");
         let f1 = b.add(f[1], solved[0]);
         let f2 = b.add(f[2], solved[1]);
         let fields = (vec![f[0], f1, f2], s.input_nodes().to_vec());

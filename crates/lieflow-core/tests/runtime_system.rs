@@ -205,7 +205,7 @@ fn a_feedback_through_a_solve_node_composes_into_a_system() -> Result<()> {
     let (closed, beta) = plant.compose(sig, 2, |b, sys| {
         let g = sys.input_nodes().to_vec();
         let one = b.constant(1.0);
-        let beta = b.solve(1, &[g[1]], &[one])[0];
+        let beta = b.solve(1, &[g[1]], &[one]).expect("sizes")[0];
         let g_new = vec![b.mul(g[0], beta), b.mul(g[1], beta)];
         Ok((
             sys.drift_nodes().to_vec(),

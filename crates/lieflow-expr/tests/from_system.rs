@@ -250,7 +250,7 @@ fn what_a_model_file_cannot_state_is_an_error() -> Result<()> {
     let solve = with_h(one_state("x")?, &|b| {
         let x = b.input(0);
         let two = b.constant(2.0);
-        b.solve(1, &[x], &[two])[0]
+        b.solve(1, &[x], &[two]).expect("sizes")[0]
     })?;
     assert!(matches!(
         ModelFile::from_system(&solve),

@@ -133,7 +133,7 @@ mod tests {
         let mut b = Builder::new(4, 0);
         let a: Vec<_> = (0..4).map(|i| b.input(i)).collect();
         let (zero, one) = (b.constant(0.0), b.constant(1.0));
-        let x = b.solve(2, &a, &[one, zero, zero, one]);
+        let x = b.solve(2, &a, &[one, zero, zero, one]).expect("sizes");
         let g = b.finish();
         let v = eval(&g, &[0.0, 1.0, 2.0, 3.0], &[]).expect("lengths match");
         let got: Vec<f64> = x.iter().map(|id| v[id.index()]).collect();

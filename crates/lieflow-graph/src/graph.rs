@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+use crate::error::{GraphError, Result};
 use crate::guard::Guard;
 use crate::op::{Fun, Id, Op};
 
@@ -332,13 +333,36 @@ impl Builder {
     }
 
     /// X = A⁻¹B for A n×n (`a`, row-major) and B n×r (`b`, row-major, r = b.len()/n): the
-    /// n·r entries of X, row-major. `a.len()` must be n² and `b.len()` a multiple of n.
-    pub fn solve(&mut self, n: usize, a: &[Id], b: &[Id]) -> Vec<Id> {
-        debug_assert_eq!(a.len(), n * n);
-        debug_assert!(n > 0 && b.len().is_multiple_of(n));
+    /// n·r entries of X, row-major.
+    ///
+    /// # Errors
+    ///
+    /// [`GraphError::DimensionMismatch`] unless n ≥ 1, `a.len()` = n² and `b.len()` is a
+    /// multiple of n; [`GraphError::NoSuchNode`] if an entry is not a node of the builder.
+    pub fn solve(&mut self, n: usize, a: &[Id], b: &[Id]) -> Result<Vec<Id>> {
+        if n == 0 || a.len() != n * n {
+            return Err(GraphError::DimensionMismatch {
+                what: "solve matrix (n·n entries, n ≥ 1)",
+                expected: n * n,
+                found: a.len(),
+            });
+        }
+        if !b.len().is_multiple_of(n) {
+            return Err(GraphError::DimensionMismatch {
+                what: "solve right-hand side (a multiple of n entries)",
+                expected: n * (b.len() / n + 1),
+                found: b.len(),
+            });
+        }
+        if let Some(id) = a.iter().chain(b).find(|id| id.index() >= self.len()) {
+            return Err(GraphError::NoSuchNode {
+                index: id.index(),
+                len: self.len(),
+            });
+        }
         let r = b.len() / n;
         if r == 0 {
-            return Vec::new();
+            return Ok(Vec::new());
         }
         let args: Arc<[Id]> = a.iter().chain(b).copied().collect();
         let head = self.push_verbatim(Op::Solve {
@@ -351,7 +375,7 @@ impl Builder {
         for k in 1..n * r {
             out.push(self.push_verbatim(Op::SolveOut(head, k as u32)));
         }
-        out
+        Ok(out)
     }
 
     /// Σ terms (0 for none).
@@ -410,7 +434,7 @@ mod tests {
         let mut b = Builder::new(4, 0);
         let a: Vec<Id> = (0..4).map(|i| b.input(i)).collect();
         let one = b.constant(1.0);
-        let x = b.solve(2, &a, &[one, one]);
+        let x = b.solve(2, &a, &[one, one]).expect("sizes");
         assert_eq!(x.len(), 2);
         assert!(matches!(b.op(x[1]), Op::SolveOut(h, 1) if *h == x[0]));
     }

@@ -43,6 +43,7 @@
 
 use std::collections::HashMap;
 
+use crate::error::{GraphError, Result};
 use crate::graph::Builder;
 use crate::op::{Fun, Id, Op};
 
@@ -58,23 +59,28 @@ use crate::op::{Fun, Id, Op};
 /// vector field's component for a Lie derivative); parameters and constants have zero
 /// tangent. The nodes of `outputs` are left as they are.
 ///
-/// # Panics
+/// # Errors
 ///
-/// If `seeds.len()` is not the builder's number of inputs, or an output is not a node of `b`.
-pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Vec<Id> {
-    assert_eq!(
-        seeds.len(),
-        b.n_inputs(),
-        "jvp: one seed per input of the builder"
-    );
+/// [`GraphError::DimensionMismatch`] if `seeds.len()` is not the builder's number of inputs,
+/// [`GraphError::NoSuchNode`] if an output or a seed is not a node of `b`.
+pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Result<Vec<Id>> {
+    if seeds.len() != b.n_inputs() {
+        return Err(GraphError::DimensionMismatch {
+            what: "jvp seeds (one per input of the builder)",
+            expected: b.n_inputs(),
+            found: seeds.len(),
+        });
+    }
+    if let Some(id) = outputs.iter().chain(seeds).find(|id| id.index() >= b.len()) {
+        return Err(GraphError::NoSuchNode {
+            index: id.index(),
+            len: b.len(),
+        });
+    }
     let zero = b.constant(0.0);
     let Some(limit) = outputs.iter().map(|id| id.index() + 1).max() else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
-    assert!(
-        limit <= b.len(),
-        "jvp: an output is not a node of the builder"
-    );
 
     // The nodes the outputs depend on (a solve entry depends on its head, an operand).
     let mut live = vec![false; limit];
@@ -105,7 +111,7 @@ pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Vec<Id> {
                 .get(&head)
                 .map_or(zero, |entries| entries[k as usize]),
             Op::Solve { n, r, ref args } => {
-                let entries = solve_tangent(b, id, n as usize, r as usize, args, &tangent);
+                let entries = solve_tangent(b, id, n as usize, r as usize, args, &tangent)?;
                 let head = entries[0];
                 solve_tangents.insert(id, entries);
                 head
@@ -126,7 +132,7 @@ pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Vec<Id> {
         };
         tangent[i] = dv;
     }
-    outputs.iter().map(|id| tangent[id.index()]).collect()
+    Ok(outputs.iter().map(|id| tangent[id.index()]).collect())
 }
 
 /// The Lie derivative of each component of h along the vector field X (one node per input):
@@ -138,10 +144,10 @@ pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Vec<Id> {
 /// the [`jvp`] of `h` seeded with `field`. Iterate it for L_X^k h, or alternate fields for
 /// mixed derivatives L_Y L_X h.
 ///
-/// # Panics
+/// # Errors
 ///
-/// If `field.len()` is not the builder's number of inputs.
-pub fn lie_derivative(b: &mut Builder, h: &[Id], field: &[Id]) -> Vec<Id> {
+/// As [`jvp`]: `field` must have one node per input of the builder.
+pub fn lie_derivative(b: &mut Builder, h: &[Id], field: &[Id]) -> Result<Vec<Id>> {
     jvp(b, h, field)
 }
 
@@ -154,14 +160,13 @@ pub fn lie_derivative(b: &mut Builder, h: &[Id], field: &[Id]) -> Vec<Id> {
 /// the convention of Isidori and of Yun & Yamamoto (ad_X Y = [X, Y]; for the unicycle's
 /// g₁ = (cos θ, sin θ, 0), g₂ = (0, 0, 1), [g₁, g₂] = (sin θ, −cos θ, 0)).
 ///
-/// # Panics
+/// # Errors
 ///
-/// If `x` or `y` does not have one node per input of the builder.
-pub fn lie_bracket(b: &mut Builder, x: &[Id], y: &[Id]) -> Vec<Id> {
-    assert_eq!(x.len(), y.len(), "lie_bracket: fields of different lengths");
-    let dy_x = jvp(b, y, x);
-    let dx_y = jvp(b, x, y);
-    dy_x.iter().zip(&dx_y).map(|(&p, &q)| b.sub(p, q)).collect()
+/// As [`jvp`]: `x` and `y` must each have one node per input of the builder.
+pub fn lie_bracket(b: &mut Builder, x: &[Id], y: &[Id]) -> Result<Vec<Id>> {
+    let dy_x = jvp(b, y, x)?;
+    let dx_y = jvp(b, x, y)?;
+    Ok(dy_x.iter().zip(&dx_y).map(|(&p, &q)| b.sub(p, q)).collect())
 }
 
 /// The Jacobian of `outputs` with respect to the inputs,
@@ -172,20 +177,24 @@ pub fn lie_bracket(b: &mut Builder, x: &[Id], y: &[Id]) -> Vec<Id> {
 ///
 /// as nodes, row-major (`outputs.len()` × n_inputs): column j is the [`jvp`] along the
 /// coordinate direction e_j.
-pub fn jacobian(b: &mut Builder, outputs: &[Id]) -> Vec<Id> {
+///
+/// # Errors
+///
+/// [`GraphError::NoSuchNode`] if an output is not a node of `b`.
+pub fn jacobian(b: &mut Builder, outputs: &[Id]) -> Result<Vec<Id>> {
     let n = b.n_inputs();
     let (zero, one) = (b.constant(0.0), b.constant(1.0));
     let mut jac = vec![zero; outputs.len() * n];
     let mut seeds = vec![zero; n];
     for j in 0..n {
         seeds[j] = one;
-        let column = jvp(b, outputs, &seeds);
+        let column = jvp(b, outputs, &seeds)?;
         seeds[j] = zero;
         for (i, d) in column.into_iter().enumerate() {
             jac[i * n + j] = d;
         }
     }
-    jac
+    Ok(jac)
 }
 
 /// Whether the node is a constant zero (±0).
@@ -359,7 +368,7 @@ fn solve_tangent(
     r: usize,
     args: &[Id],
     tangent: &[Id],
-) -> Vec<Id> {
+) -> Result<Vec<Id>> {
     let zero = b.constant(0.0);
     let (a, rhs) = args.split_at(n * n);
     let da: Vec<Id> = a.iter().map(|id| tangent[id.index()]).collect();
@@ -367,11 +376,11 @@ fn solve_tangent(
     let a_moves = da.iter().any(|&t| !is_zero(b, t));
     let b_moves = db.iter().any(|&t| !is_zero(b, t));
     if !a_moves && !b_moves {
-        return vec![zero; n * r];
+        return Ok(vec![zero; n * r]);
     }
     // X's entries: the same solve again, which value numbering resolves to `head` and its
     // entries.
-    let x = b.solve(n, a, rhs);
+    let x = b.solve(n, a, rhs)?;
     debug_assert_eq!(x[0], head);
     let mut new_rhs = db;
     if a_moves {
@@ -386,7 +395,7 @@ fn solve_tangent(
         }
     }
     if new_rhs.iter().all(|&t| is_zero(b, t)) {
-        return vec![zero; n * r];
+        return Ok(vec![zero; n * r]);
     }
     b.solve(n, a, &new_rhs)
 }

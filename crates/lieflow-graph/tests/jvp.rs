@@ -133,8 +133,8 @@ fn every_fun_first_and_second_derivative_match_closed_forms() {
         let x = b.input(0);
         let v = b.unary(fun, x);
         let one = b.constant(1.0);
-        let dv = jvp(&mut b, &[v], &[one])[0];
-        let ddv = jvp(&mut b, &[dv], &[one])[0];
+        let dv = jvp(&mut b, &[v], &[one]).expect("sizes")[0];
+        let ddv = jvp(&mut b, &[dv], &[one]).expect("sizes")[0];
         let got = values(&b, &[dv, ddv], &[u0], &[]);
         let name = fun.name();
         assert_close(got[0], d1, &format!("{name}′({u0})"));
@@ -158,10 +158,10 @@ fn every_fun_of_a_composite_matches_num_dual_along_a_field() {
         let w = b.add(w0, t2);
         let v = b.unary(fun, w);
         let s = [x[1], b.unary(Fun::Sin, x[0])];
-        let dv = jvp(&mut b, &[v], &s)[0];
+        let dv = jvp(&mut b, &[v], &s).expect("sizes")[0];
         let (zero, one) = (b.constant(0.0), b.constant(1.0));
-        let d0 = jvp(&mut b, &[v], &[one, zero])[0];
-        let d01 = jvp(&mut b, &[d0], &[zero, one])[0];
+        let d0 = jvp(&mut b, &[v], &[one, zero]).expect("sizes")[0];
+        let d01 = jvp(&mut b, &[d0], &[zero, one]).expect("sizes")[0];
         for pt in [[0.3f64, 0.4], [0.31, 0.38]] {
             let sv = [pt[1], pt[0].sin()];
             let want = dual_dir(&b, &[v], &pt, &sv, &[])[0];
@@ -179,7 +179,7 @@ fn abs_has_no_derivative_at_zero() {
     let x = b.input(0);
     let v = b.unary(Fun::Abs, x);
     let one = b.constant(1.0);
-    let dv = jvp(&mut b, &[v], &[one])[0];
+    let dv = jvp(&mut b, &[v], &[one]).expect("sizes")[0];
     assert!(!values(&b, &[dv], &[0.0], &[])[0].is_finite());
     assert_eq!(values(&b, &[dv], &[-2.0], &[])[0], -1.0);
 }
@@ -192,8 +192,8 @@ fn powf_follows_the_power_rule() {
         let v = b.powf(x, a);
         assert!(matches!(b.op(v), Op::Powf(..)));
         let one = b.constant(1.0);
-        let dv = jvp(&mut b, &[v], &[one])[0];
-        let ddv = jvp(&mut b, &[dv], &[one])[0];
+        let dv = jvp(&mut b, &[v], &[one]).expect("sizes")[0];
+        let ddv = jvp(&mut b, &[dv], &[one]).expect("sizes")[0];
         for &u in &[0.4, 1.0, 2.7] {
             let got = values(&b, &[dv, ddv], &[u], &[]);
             assert_close(got[0], a * u.powf(a - 1.0), &format!("d x^{a}"));
@@ -210,7 +210,7 @@ fn powf_follows_the_power_rule() {
     let x = b.input(0);
     let v = b.powf(x, 3.0);
     let one = b.constant(1.0);
-    let dv = jvp(&mut b, &[v], &[one])[0];
+    let dv = jvp(&mut b, &[v], &[one]).expect("sizes")[0];
     assert_close(values(&b, &[dv], &[0.0], &[])[0], 0.0, "d x³ at 0");
     assert_close(values(&b, &[dv], &[1.3], &[])[0], 3.0 * 1.69, "d x³");
 }
@@ -220,9 +220,9 @@ fn atan2_in_every_quadrant() {
     let mut b = Builder::new(2, 0);
     let x = inputs(&mut b);
     let v = b.atan2(x[0], x[1]);
-    let jac = jacobian(&mut b, &[v]);
+    let jac = jacobian(&mut b, &[v]).expect("sizes");
     let s = [x[1], x[0]];
-    let dv = jvp(&mut b, &[v], &s)[0];
+    let dv = jvp(&mut b, &[v], &s).expect("sizes")[0];
     for (y0, x0) in [(0.3, 1.2), (0.8, -0.4), (-0.5, -1.1), (-1.3, 0.2)] {
         let r2 = x0 * x0 + y0 * y0;
         let got = values(&b, &jac, &[y0, x0], &[]);
@@ -247,10 +247,10 @@ fn division_quotient_rule() {
     let den = b.add(one, x01);
     let v = b.div(num, den);
     let rec = b.div(one, x[0]);
-    let jac = jacobian(&mut b, &[v, rec]);
+    let jac = jacobian(&mut b, &[v, rec]).expect("sizes");
     let zero = b.constant(0.0);
     let drec = jac[2];
-    let ddrec = jvp(&mut b, &[drec], &[one, zero])[0];
+    let ddrec = jvp(&mut b, &[drec], &[one, zero]).expect("sizes")[0];
     for pt in [[0.7, -0.3], [1.9, 0.45], [-0.6, 0.8]] {
         let got = values(&b, &jac, &pt, &[]);
         let d0 = dual_dir(&b, &[v], &pt, &[1.0, 0.0], &[])[0];
@@ -310,7 +310,7 @@ fn solve_system(b: &mut Builder, n: usize, r: usize) -> Vec<Id> {
             rhs.push(b.sub(c, t));
         }
     }
-    b.solve(n, &a, &rhs)
+    b.solve(n, &a, &rhs).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -321,12 +321,12 @@ fn solve_tangents_match_num_dual_through_eval_lu() {
         assert_eq!(xs.len(), n * r);
         let x = inputs(&mut b);
         let s = [b.unary(Fun::Cos, x[2]), x[0], b.constant(0.7)];
-        let dx = jvp(&mut b, &xs, &s);
-        let jac = jacobian(&mut b, &xs);
+        let dx = jvp(&mut b, &xs, &s).expect("sizes");
+        let jac = jacobian(&mut b, &xs).expect("sizes");
         // Second derivatives along (e₀, e₂): jvp of the jvp, a solve of a solve.
         let (zero, one) = (b.constant(0.0), b.constant(1.0));
-        let d0 = jvp(&mut b, &xs, &[one, zero, zero]);
-        let d02 = jvp(&mut b, &d0, &[zero, zero, one]);
+        let d0 = jvp(&mut b, &xs, &[one, zero, zero]).expect("sizes");
+        let d02 = jvp(&mut b, &d0, &[zero, zero, one]).expect("sizes");
         // The transform keeps the graph closed: the tangents are entries of new solves.
         assert!(
             dx.iter()
@@ -366,8 +366,8 @@ fn solve_with_a_constant_matrix_and_an_output_entry() {
     let p = b.param(0);
     let a = [b.constant(2.0), p, b.constant(1.0), b.constant(3.0)];
     let rhs = [b.mul(x[0], x[0]), b.unary(Fun::Sin, x[1])];
-    let xs = b.solve(2, &a, &rhs);
-    let jac = jacobian(&mut b, &[xs[1]]);
+    let xs = b.solve(2, &a, &rhs).expect("sizes");
+    let jac = jacobian(&mut b, &[xs[1]]).expect("sizes");
     for pt in [[0.3, 0.4], [-1.2, 2.0]] {
         let pv = 0.5;
         let det = 6.0 - pv;
@@ -394,10 +394,10 @@ fn parameters_and_constants_have_zero_tangent() {
     let v = b.mul(x, ep);
     let (zero, one) = (b.constant(0.0), b.constant(1.0));
     let before = b.len();
-    let d = jvp(&mut b, &[ep, sp, p], &[one]);
+    let d = jvp(&mut b, &[ep, sp, p], &[one]).expect("sizes");
     assert_eq!(d, vec![zero; 3]);
     assert!(d.iter().all(|id| b.constant_value(*id) == Some(0.0)));
-    let dv = jvp(&mut b, &[v], &[one])[0];
+    let dv = jvp(&mut b, &[v], &[one]).expect("sizes")[0];
     // d(x·e^{sin p}) = e^{sin p}: the node ep itself, no cos p built.
     assert_eq!(dv, ep);
     assert_eq!(b.len(), before);
@@ -412,11 +412,11 @@ fn unicycle_bracket() {
     let (zero, one) = (b.constant(0.0), b.constant(1.0));
     let g1 = [b.unary(Fun::Cos, th), b.unary(Fun::Sin, th), zero];
     let g2 = [zero, zero, one];
-    let br = lie_bracket(&mut b, &g1, &g2);
+    let br = lie_bracket(&mut b, &g1, &g2).expect("sizes");
     assert_eq!(b.constant_value(br[2]), Some(0.0));
     // [g₁, g₂] = −(∂g₁/∂θ): sin θ is the node already there.
     assert_eq!(br[0], g1[1]);
-    let rev = lie_bracket(&mut b, &g2, &g1);
+    let rev = lie_bracket(&mut b, &g2, &g1).expect("sizes");
     for &t in &[0.0, 0.4, 2.1, -2.9] {
         let got = values(&b, &br, &[1.0, -2.0, t], &[]);
         assert_close(got[0], t.sin(), "[g₁, g₂]₀");
@@ -474,15 +474,15 @@ const POINTS: [[f64; 3]; 4] = [
 fn brackets_are_antisymmetric_and_satisfy_jacobi() {
     let mut b = Builder::new(3, 1);
     let [fx, fy, fz] = three_fields(&mut b);
-    let xy = lie_bracket(&mut b, &fx, &fy);
-    let yx = lie_bracket(&mut b, &fy, &fx);
-    let yz = lie_bracket(&mut b, &fy, &fz);
-    let zx = lie_bracket(&mut b, &fz, &fx);
-    let t1 = lie_bracket(&mut b, &fx, &yz);
-    let t2 = lie_bracket(&mut b, &fy, &zx);
-    let t3 = lie_bracket(&mut b, &fz, &xy);
+    let xy = lie_bracket(&mut b, &fx, &fy).expect("sizes");
+    let yx = lie_bracket(&mut b, &fy, &fx).expect("sizes");
+    let yz = lie_bracket(&mut b, &fy, &fz).expect("sizes");
+    let zx = lie_bracket(&mut b, &fz, &fx).expect("sizes");
+    let t1 = lie_bracket(&mut b, &fx, &yz).expect("sizes");
+    let t2 = lie_bracket(&mut b, &fy, &zx).expect("sizes");
+    let t3 = lie_bracket(&mut b, &fz, &xy).expect("sizes");
     // [X, X] = 0 exactly, by value numbering.
-    let xx = lie_bracket(&mut b, &fx, &fx);
+    let xx = lie_bracket(&mut b, &fx, &fx).expect("sizes");
     assert!(xx.iter().all(|id| b.constant_value(*id) == Some(0.0)));
     for pt in POINTS {
         for pv in [0.8, -1.3] {
@@ -525,12 +525,12 @@ fn lie_derivative_along_a_bracket_is_the_commutator() {
     let x00 = b.mul(x[0], x[0]);
     let w = b.add(two, x00);
     let h = vec![b.add(a, x22), b.unary(Fun::Ln, w)];
-    let br = lie_bracket(&mut b, &fx, &fy);
-    let lhs = lie_derivative(&mut b, &h, &br);
-    let ly = lie_derivative(&mut b, &h, &fy);
-    let lxly = lie_derivative(&mut b, &ly, &fx);
-    let lx = lie_derivative(&mut b, &h, &fx);
-    let lylx = lie_derivative(&mut b, &lx, &fy);
+    let br = lie_bracket(&mut b, &fx, &fy).expect("sizes");
+    let lhs = lie_derivative(&mut b, &h, &br).expect("sizes");
+    let ly = lie_derivative(&mut b, &h, &fy).expect("sizes");
+    let lxly = lie_derivative(&mut b, &ly, &fx).expect("sizes");
+    let lx = lie_derivative(&mut b, &h, &fx).expect("sizes");
+    let lylx = lie_derivative(&mut b, &lx, &fy).expect("sizes");
     let rhs: Vec<Id> = lxly.iter().zip(&lylx).map(|(&p, &q)| b.sub(p, q)).collect();
     for pt in POINTS {
         let p = [0.6];
@@ -558,7 +558,7 @@ fn iterated_lie_derivatives_of_the_pendulum_to_depth_12() {
     let f = [x[1], b.neg(s)];
     let mut l = vec![x[0]];
     for _ in 0..12 {
-        let next = lie_derivative(&mut b, &[*l.last().expect("non-empty")], &f)[0];
+        let next = lie_derivative(&mut b, &[*l.last().expect("non-empty")], &f).expect("sizes")[0];
         l.push(next);
     }
     assert_eq!(l[1], x[1]);
@@ -600,7 +600,7 @@ fn ad_f_k_g_does_not_blow_up() {
     let mut ad = vec![g.clone()];
     let mut sizes = vec![b.len()];
     for _ in 0..8 {
-        let next = lie_bracket(&mut b, &f, ad.last().expect("non-empty"));
+        let next = lie_bracket(&mut b, &f, ad.last().expect("non-empty")).expect("sizes");
         ad.push(next);
         sizes.push(b.len());
     }
@@ -608,7 +608,7 @@ fn ad_f_k_g_does_not_blow_up() {
     let len = b.len();
     let mut again = g;
     for level in &ad[1..] {
-        again = lie_bracket(&mut b, &f, &again);
+        again = lie_bracket(&mut b, &f, &again).expect("sizes");
         assert_eq!(&again, level);
     }
     assert_eq!(b.len(), len);
@@ -652,7 +652,7 @@ fn jacobian_is_row_major() {
     let x01 = b.mul(x[0], x[1]);
     let e = b.unary(Fun::Exp, x[1]);
     let outs = [x01, e, x[0]];
-    let jac = jacobian(&mut b, &outs);
+    let jac = jacobian(&mut b, &outs).expect("sizes");
     assert_eq!(jac.len(), 6);
     let got = values(&b, &jac, &[2.0, 0.5], &[]);
     let want = [0.5, 2.0, 0.0, 0.5f64.exp(), 1.0, 0.0];
@@ -660,5 +660,50 @@ fn jacobian_is_row_major() {
         assert_close(got[k], want[k], &format!("J[{k}]"));
     }
     let seeds = constants(&mut b, &[0.0, 0.0]);
-    assert!(jvp(&mut b, &[], &seeds).is_empty());
+    assert!(jvp(&mut b, &[], &seeds).expect("sizes").is_empty());
+}
+
+#[test]
+fn wrong_sizes_and_foreign_nodes_are_errors_not_panics() {
+    use lieflow_graph::GraphError;
+    let mut b = Builder::new(2, 0);
+    let x = b.input(0);
+    let v = b.mul(x, x);
+    let one = b.constant(1.0);
+    // One seed for two inputs.
+    assert!(matches!(
+        jvp(&mut b, &[v], &[one]),
+        Err(GraphError::DimensionMismatch {
+            expected: 2,
+            found: 1,
+            ..
+        })
+    ));
+    assert!(matches!(
+        lie_bracket(&mut b, &[v, v], &[v]),
+        Err(GraphError::DimensionMismatch { .. })
+    ));
+    // A node of another, longer graph.
+    let mut other = Builder::new(2, 0);
+    let mut last = other.input(0);
+    for _ in 0..20 {
+        last = other.mul(last, last);
+    }
+    assert!(matches!(
+        jvp(&mut b, &[last], &[one, one]),
+        Err(GraphError::NoSuchNode { .. })
+    ));
+    // A solve whose matrix is not n × n, or whose right-hand side is not a multiple of n.
+    assert!(matches!(
+        b.solve(2, &[v, v, v], &[one, one]),
+        Err(GraphError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        b.solve(2, &[v, v, v, v], &[one]),
+        Err(GraphError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        b.solve(0, &[], &[]),
+        Err(GraphError::DimensionMismatch { .. })
+    ));
 }

@@ -424,6 +424,7 @@ fn a_two_by_two_solve_matches_the_closed_form_inverse() {
         let b00 = b.add(one, xx);
         let b10 = b.unary(Fun::Cos, x);
         b.solve(2, &[a00, a01, a10, a11], &[b00, x, b10, one])
+            .expect("sizes")
     });
     let order = 6;
     let series = flow_series::<f64>(&program, &[x0], &[], order).expect("lengths match");
@@ -486,6 +487,7 @@ fn a_three_by_three_solve_matches_nested_duals() {
             &[a00, a01, a02, a10, a11, a12, a20, a21, a22],
             &[x, xs, co],
         )
+        .expect("sizes")
     };
     let program = unit_flow(0, build);
     let order = 6;
@@ -549,7 +551,7 @@ fn order_zero_is_the_evaluation() {
     let px = b.mul(p, x);
     let a = [px, y, x, big];
     let rhs = [half, x, y, p];
-    outs.extend(b.solve(2, &a, &rhs));
+    outs.extend(b.solve(2, &a, &rhs).expect("sizes"));
     let s = b.unary(Fun::Sin, x);
     let f0 = b.mul(s, y);
     let f1 = b.sub(p, x);

@@ -200,7 +200,7 @@ fn closed_loop_program(
             let term = b.mul(weight, error);
             acc = b.add(acc, term);
             if k + 1 < r {
-                level = lie_derivative(&mut b, &[level], &flow)[0];
+                level = lie_derivative(&mut b, &[level], &flow).map_err(LieError::from)?[0];
             }
         }
         v.push(acc);
