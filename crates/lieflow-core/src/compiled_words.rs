@@ -1,11 +1,14 @@
 //! [`CompiledWords`]: Lie words of a family of vector fields, prepared once and then evaluated
 //! at any number of points, from any number of threads.
 
+use num_traits::Zero;
+
 use crate::compiled::{self, Program};
 use crate::compiled_batch::{check_output, eval_prepared};
 use crate::map::check_point;
+use crate::nested::{MaxNesting, Nesting};
 use crate::trace::Trace;
-use crate::{FieldFamily, LieWord, RecordedFamily, Result};
+use crate::{FieldFamily, LieWord, NATIVE_WORD_DEPTH, RecordedFamily, Result};
 
 /// The values of some [`LieWord`]s of a [`FieldFamily`] — the columns of a distribution
 /// whose rank an involutivity or accessibility test needs, say D = span{g₁, g₂, ad_f g₁,
@@ -80,20 +83,43 @@ impl<F: FieldFamily> CompiledWords<F> {
         }
         let n = family.dim();
         check_point(at, n)?;
-        // The words are the recorded family's (as single points take them), compiled where
-        // the recording holds everywhere.
-        let recorded = RecordedFamily::record(&family, at)?;
-        let program = if recorded.holds_everywhere() {
-            let graph = recorded.words_program(words)?;
+        // Each word as its single point computes it: natively up to NATIVE_WORD_DEPTH, on the
+        // recorded family's graph beyond (compiled only where that recording holds everywhere).
+        let deep: Vec<LieWord> = words
+            .iter()
+            .filter(|w| w.depth() > NATIVE_WORD_DEPTH)
+            .cloned()
+            .collect();
+        let deep_program = if deep.is_empty() {
+            Some(None)
+        } else {
+            let recorded = RecordedFamily::record(&family, at)?;
+            match recorded.holds_everywhere() {
+                true => Some(Some(recorded.words_program(&deep)?)),
+                false => None,
+            }
+        };
+        let program = deep_program.and_then(|deep_program| {
             compiled::compile_at(at, |x, results, _| {
-                if let Ok(values) = graph.eval_outputs::<Trace>(x, &[]) {
-                    results.extend_from_slice(&values);
+                let mut value = vec![Trace::zero(); n];
+                let deep_values = deep_program
+                    .as_ref()
+                    .and_then(|p| p.eval_outputs::<Trace>(x, &[]).ok())
+                    .unwrap_or_default();
+                let mut deep_words = deep_values.chunks(n.max(1));
+                for word in words {
+                    if word.depth() > NATIVE_WORD_DEPTH {
+                        if let Some(v) = deep_words.next() {
+                            results.extend_from_slice(v);
+                        }
+                    } else {
+                        MaxNesting::word(&family, word, x, &mut value);
+                        results.extend_from_slice(&value);
+                    }
                 }
             })
             .filter(|p| p.results() == words.len() * n)
-        } else {
-            None
-        };
+        });
         Ok(Self {
             family,
             words: words.to_vec(),
@@ -145,9 +171,8 @@ impl<F: FieldFamily> CompiledWords<F> {
     fn single(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.family.dim();
         check_point(x, n)?;
-        let recorded = RecordedFamily::record(&self.family, x)?;
         for (w, word) in self.words.iter().enumerate() {
-            out[w * n..(w + 1) * n].copy_from_slice(&word.eval_recorded(&recorded, x)?);
+            out[w * n..(w + 1) * n].copy_from_slice(&word.eval_at(&self.family, x)?);
         }
         Ok(())
     }

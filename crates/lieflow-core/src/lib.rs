@@ -126,7 +126,7 @@ pub use graph_system::{System, TableGraph};
 pub use jacobian::jacobian;
 pub use jet::Jet;
 pub use lie_derivative::LieDerivative;
-pub use lie_word::LieWord;
+pub use lie_word::{LieWord, NATIVE_WORD_DEPTH};
 /// The runtime graph a [`System`] is recorded into.
 pub use lieflow_graph as graph;
 pub use map::{SmoothMap, eval_at};

@@ -14,7 +14,7 @@ use num_dual::Dual;
 
 use crate::map::{self, check_drift_on, check_field_and_map, check_finite, vector_field_dim};
 use crate::scratch::with_zeros;
-use crate::{Result, Scalar, SmoothMap};
+use crate::{FieldFamily, LieWord, Result, Scalar, SmoothMap};
 
 /// The largest order of the nested-dual path (k levels for L_f^k h and ad_f^k g).
 pub const NESTED_MAX_ORDER: usize = 8;
@@ -26,6 +26,8 @@ pub(crate) trait Nesting {
     fn lie<S: Scalar, F: SmoothMap, H: SmoothMap>(f: &F, h: &H, k: usize, x: &[S], out: &mut [S]);
     /// ad_f^j g(x) for j = 0..=k into `out` ((k + 1)·n values, `[j][i]`), `k <= levels`.
     fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(f: &F, g: &G, k: usize, x: &[S], out: &mut [S]);
+    /// The value of a Lie word of depth `<= levels`.
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]);
 }
 
 /// No dual level: order 0 only.
@@ -34,7 +36,7 @@ pub(crate) struct Base;
 /// One dual level on top of `L`.
 pub(crate) struct Up<L>(PhantomData<L>);
 
-/// [`NESTED_MAX_ORDER`] = 8 levels.
+/// [`NESTED_MAX_ORDER`] = 8 levels (also [`crate::NATIVE_WORD_DEPTH`]).
 pub(crate) type MaxNesting = Up<Up<Up<Up<Up<Up<Up<Up<Base>>>>>>>>;
 
 impl Nesting for Base {
@@ -43,6 +45,13 @@ impl Nesting for Base {
     }
     fn ad<S: Scalar, F: SmoothMap, G: SmoothMap>(_: &F, g: &G, _: usize, x: &[S], out: &mut [S]) {
         g.eval(x, out);
+    }
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]) {
+        match w {
+            LieWord::Generator(i) => family.eval(*i, x, out),
+            // Unreachable: callers check the depth first. Poison rather than panic.
+            LieWord::Bracket(..) => out.fill(S::from(f64::NAN)),
+        }
     }
 }
 
@@ -96,6 +105,28 @@ impl<L: Nesting> Nesting for Up<L> {
             f.eval(point, df_y);
             for ((o, a), b) in top.iter_mut().zip(dy_f.iter()).zip(df_y.iter()) {
                 *o = a.eps - b.eps;
+            }
+        });
+    }
+
+    fn word<S: Scalar, Fam: FieldFamily>(family: &Fam, w: &LieWord, x: &[S], out: &mut [S]) {
+        let (a, b) = match w {
+            LieWord::Generator(i) => return family.eval(*i, x, out),
+            LieWord::Bracket(a, b) => (a, b),
+        };
+        // [A, B] = DB·A − DA·B; B(x) is the real part of B(x + ε A(x)).
+        // `out` holds A(x) until the result overwrites it; one buffer holds the duals.
+        let n = x.len();
+        L::word(family, a, x, out);
+        with_zeros(3 * n, |duals: &mut [Dual<S>]| {
+            let (point, rest) = duals.split_at_mut(n);
+            let (db_a, da_b) = rest.split_at_mut(n);
+            seed_into(point, x, out.iter().copied());
+            L::word(family, b, point, db_a);
+            seed_into(point, x, db_a.iter().map(|v| v.re));
+            L::word(family, a, point, da_b);
+            for ((o, p), q) in out.iter_mut().zip(db_a.iter()).zip(da_b.iter()) {
+                *o = p.eps - q.eps;
             }
         });
     }
