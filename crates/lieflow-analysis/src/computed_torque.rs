@@ -2,7 +2,7 @@
 //! computed-torque feedback (29) of Yun & Yamamoto turns the dynamics (28) into (30).
 
 use lieflow_core::graph::Id;
-use lieflow_core::{ControlAffine, LieError, Scalar, Signature, System};
+use lieflow_core::{ControlAffine, LieError, System};
 
 use crate::Result;
 use crate::feedback::{regular_feedback, solve_law};
@@ -82,25 +82,4 @@ impl ComputedTorque {
     }
 }
 
-/// The closed loop is a system: its runtime form is [`ComputedTorque::system`].
-impl ControlAffine for ComputedTorque {
-    fn signature(&self) -> &Signature {
-        self.closed.signature()
-    }
-
-    fn as_system(&self) -> Option<&System> {
-        Some(&self.closed)
-    }
-
-    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        self.closed.drift(x, f);
-    }
-
-    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
-        self.closed.input_fields(x, g);
-    }
-
-    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        self.closed.output(x, y);
-    }
-}
+crate::feedback::closed_loop_is_a_system!(ComputedTorque);

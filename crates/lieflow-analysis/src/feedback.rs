@@ -110,3 +110,33 @@ pub(crate) fn regular_feedback(
         Ok((drift, fields, sys.output_nodes().to_vec(), law))
     })?)
 }
+
+/// `ControlAffine` for a feedback law whose closed loop is its field `closed` (a [`System`]):
+/// every evaluation is the closed loop's, and its runtime form is that system.
+macro_rules! closed_loop_is_a_system {
+    ($law:ty) => {
+        /// The closed loop is a system: its runtime form is the law's closed loop.
+        impl lieflow_core::ControlAffine for $law {
+            fn signature(&self) -> &lieflow_core::Signature {
+                lieflow_core::ControlAffine::signature(&self.closed)
+            }
+
+            fn as_system(&self) -> Option<&lieflow_core::System> {
+                Some(&self.closed)
+            }
+
+            fn drift<S: lieflow_core::Scalar>(&self, x: &[S], f: &mut [S]) {
+                lieflow_core::ControlAffine::drift(&self.closed, x, f);
+            }
+
+            fn input_fields<S: lieflow_core::Scalar>(&self, x: &[S], g: &mut [S]) {
+                lieflow_core::ControlAffine::input_fields(&self.closed, x, g);
+            }
+
+            fn output<S: lieflow_core::Scalar>(&self, x: &[S], y: &mut [S]) {
+                lieflow_core::ControlAffine::output(&self.closed, x, y);
+            }
+        }
+    };
+}
+pub(crate) use closed_loop_is_a_system;

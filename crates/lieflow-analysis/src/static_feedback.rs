@@ -1,7 +1,7 @@
 //! Static input-output linearization and decoupling: the closed loop under
 //! u = A(x)⁻¹ (v − b(x)), which is again a runtime system.
 
-use lieflow_core::{ControlAffine, LieError, Scalar, Signature, System};
+use lieflow_core::{ControlAffine, LieError, System};
 
 use crate::feedback::{FeedbackLaw, decoupling_nodes, regular_feedback, solve_law};
 use crate::{AnalysisError, Result};
@@ -106,25 +106,4 @@ impl StaticDecoupling {
     }
 }
 
-/// The closed loop is a system: its runtime form is [`StaticDecoupling::system`].
-impl ControlAffine for StaticDecoupling {
-    fn signature(&self) -> &Signature {
-        self.closed.signature()
-    }
-
-    fn as_system(&self) -> Option<&System> {
-        Some(&self.closed)
-    }
-
-    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        self.closed.drift(x, f);
-    }
-
-    fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
-        self.closed.input_fields(x, g);
-    }
-
-    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        self.closed.output(x, y);
-    }
-}
+crate::feedback::closed_loop_is_a_system!(StaticDecoupling);

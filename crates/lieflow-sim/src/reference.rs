@@ -26,7 +26,7 @@ impl<R: Reference + ?Sized> Reference for &R {
     }
 }
 
-/// A reference recorded once into a graph of t (at t = 0): y_d(t + τ) = Σₖ [y_d]_k τᵏ along
+/// A reference recorded once into a graph of t (at t = 0): y_d(t + τ) = Σₖ \[y_d\]_k τᵏ along
 /// the flow ṫ = 1, propagated coefficient by coefficient at any order, on `f64` or on the
 /// stiff solvers' duals.
 #[derive(Debug, Clone)]

@@ -132,7 +132,8 @@ impl<R: Reference> Tracking<R> {
         let u = &values[n + 2 * p..n + 2 * p + m];
         if u.iter().any(|uj| !uj.re().is_finite()) {
             return Err(Singularity::new(
-                "the decoupling matrix A(x) has no inverse",
+                "the control u is not finite: the decoupling matrix A(x) has no inverse (or \
+                 the model is not finite there)",
             ));
         }
         Ok((values, yd))
