@@ -22,7 +22,8 @@ pub struct Args {
         long,
         value_name = "POINT",
         conflicts_with = "at_index",
-        required_unless_present = "at_index"
+        required_unless_present = "at_index",
+        allow_hyphen_values = true
     )]
     at: Option<String>,
     /// The point: sample N of the model's domain (random points first, then the probes).

@@ -22,7 +22,7 @@ pub struct Args {
     model: String,
     /// The initial state, as for `eval --at` (after a dynamic extension: the extended state,
     /// whose names the error message lists).
-    #[arg(long, value_name = "POINT")]
+    #[arg(long, value_name = "POINT", allow_hyphen_values = true)]
     x0: String,
     /// The end time.
     #[arg(long, default_value_t = 10.0, value_name = "T")]

@@ -414,3 +414,34 @@ fn simulate_tracks_and_writes_csv_and_svg() {
     assert_eq!(bad.code, 2, "{}", bad.stderr);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn negative_coordinates_need_no_equals_sign_and_svg_folders_are_created() {
+    // `--at -1,2,3` and `--x0 -0.5,…` are values, not options.
+    let r = json(&["eval", "unicycle", "--at", "-1,2,-3", "--json"]);
+    assert_eq!(r["point"][0].as_f64(), Some(-1.0), "{r}");
+    assert_eq!(r["point"][2].as_f64(), Some(-3.0), "{r}");
+    // `--svg` into a folder that does not exist yet.
+    let dir = std::env::temp_dir()
+        .join(format!("lieflow-cli-svg-{}", std::process::id()))
+        .join("new")
+        .join("plots");
+    let _ = std::fs::remove_dir_all(&dir);
+    let svg = dir.display().to_string();
+    let r = json(&[
+        "simulate",
+        "robot_reduced_look_ahead",
+        "--x0",
+        "-0.5,0,0,0,0,0",
+        "--reference",
+        "line:0.1,0",
+        "--t-end",
+        "1",
+        "--svg",
+        &svg,
+        "--json",
+    ]);
+    assert_eq!(r["report"]["termination"], "Completed", "{r}");
+    let written = std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0);
+    assert!(written > 0, "no plots in {svg}");
+}

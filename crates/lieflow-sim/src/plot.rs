@@ -151,7 +151,7 @@ pub fn plot_columns(
 /// output y against the reference y_d in the plane of the first two outputs, and the states
 /// `x1`, `x2` when there are such states — the robot's P₀), `<dir>/<stem>_errors.svg` (every
 /// `e:` column against time) and `<dir>/<stem>_internal.svg` (the columns `internal` against
-/// time). Returns the files written.
+/// time). `dir` is created if it does not exist. Returns the files written.
 pub fn plot_tracking(
     dir: impl AsRef<Path>,
     stem: &str,
@@ -159,6 +159,10 @@ pub fn plot_tracking(
     internal: &[&str],
 ) -> Result<Vec<std::path::PathBuf>> {
     let dir = dir.as_ref();
+    std::fs::create_dir_all(dir).map_err(|e| SimError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
     let outputs: Vec<String> = trajectory
         .names
         .iter()
