@@ -28,8 +28,9 @@ pub(crate) struct Evaluated<T> {
 }
 
 /// Evaluates `quantity` at every sample of the system's domain. Samples where the model gives
-/// a non-finite value are skipped and counted; other errors are returned; too many skips are
-/// an error ([`lieflow_core::enough_samples`]: [`LieError::TooFewSamples`]).
+/// a non-finite value, or where no SVD converges, are skipped and counted; other errors are
+/// returned; too many skips are an error ([`lieflow_core::enough_samples`]:
+/// [`LieError::TooFewSamples`]).
 pub(crate) fn over_samples<T>(
     system: &System,
     config: &AnalysisConfig,
@@ -41,7 +42,8 @@ pub(crate) fn over_samples<T>(
     for (index, x) in points.into_iter().enumerate() {
         match quantity(&x) {
             Ok(v) => values.push((index, x, v)),
-            Err(LieError::NonFinite { .. }) => {}
+            // Not finite there, or a rank decision no SVD could take: not used.
+            Err(LieError::NonFinite { .. } | LieError::SvdNoConvergence { .. }) => {}
             Err(e) => return Err(e.into()),
         }
     }

@@ -168,9 +168,8 @@ pub fn numerical_rank(
             }
         }
     }
-    let singular_values = scaled
-        .singular_values()
-        .map_err(|_| LieError::SvdNoConvergence { rows: n, cols: k })?;
+    let singular_values =
+        singular_values_of(&scaled).ok_or(LieError::SvdNoConvergence { rows: n, cols: k })?;
     let sigma_max = singular_values.first().copied().unwrap_or(0.0);
     let threshold = policy.rtol * sigma_max;
     let rank = singular_values.iter().filter(|&&s| s > threshold).count();
@@ -189,6 +188,24 @@ pub fn numerical_rank(
         threshold,
         margin,
     })
+}
+
+/// The singular values of a matrix, largest first: faer's SVD, retried where it does not
+/// converge on the transpose (the same singular values by another sequence of rotations) and
+/// then by nalgebra's Golub–Kahan iteration without an iteration limit. `None` only if all
+/// three fail.
+fn singular_values_of(m: &Mat<f64>) -> Option<Vec<f64>> {
+    if let Ok(values) = m.singular_values() {
+        return Some(values);
+    }
+    if let Ok(values) = m.transpose().to_owned().singular_values() {
+        return Some(values);
+    }
+    let matrix = DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+    let svd = nalgebra::linalg::SVD::try_new(matrix, false, false, f64::EPSILON, 0)?;
+    let mut values: Vec<f64> = svd.singular_values.iter().copied().collect();
+    values.sort_by(|a, b| b.total_cmp(a));
+    Some(values)
 }
 
 #[cfg(test)]
@@ -225,5 +242,50 @@ mod tests {
         let m = DMatrix::zeros(2, 1);
         assert!(numerical_rank(&m, &[1.0], &RankPolicy::default()).is_err());
         assert!(numerical_rank(&m, &[1.0, 0.0], &RankPolicy::default()).is_err());
+    }
+
+    /// A 6 × 10 span of the look-ahead robot's input-state test (`lieflow analyze
+    /// robot_reduced_look_ahead --samples 1644`), columns normalised, on which faer's SVD does
+    /// not converge: the retry ranks it. Columns e₅, e₆ and three independent ones in the
+    /// first four states, the rest zero: rank 5.
+    #[test]
+    fn a_span_whose_svd_does_not_converge_at_first_is_still_ranked() -> Result<()> {
+        let rows: [[f64; 10]; 6] = [
+            [
+                0.0,
+                0.0,
+                -0.39972465685759556,
+                -0.39972465685759556,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                -0.7457661956748417,
+            ],
+            [
+                0.0,
+                0.0,
+                -0.44745971740490503,
+                -0.44745971740490503,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.6662077614293259,
+            ],
+            [0.0, 0.0, -0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, -0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ];
+        let faer_alone = Mat::<f64>::from_fn(6, 10, |i, j| rows[i][j]).singular_values();
+        assert!(faer_alone.is_err(), "faer converges now: {faer_alone:?}");
+        let m = DMatrix::from_fn(6, 10, |i, j| rows[i][j]);
+        let report = numerical_rank(&m, &[1.0; 6], &RankPolicy::default())?;
+        assert_eq!(report.rank, 5);
+        assert_eq!(report.singular_values.len(), 6);
+        Ok(())
     }
 }
