@@ -178,6 +178,20 @@ impl Resolved {
         for u in &doc.inputs {
             inputs.add(u)?;
         }
+        // A name means one thing: an input may not be named like a state, a parameter or a
+        // def either (the error at the later of the two in the file).
+        let mut all: Vec<&Named> = doc
+            .states
+            .iter()
+            .chain(doc.params.iter().map(|(p, _)| p))
+            .chain(doc.defs.iter().map(|(d, _)| d))
+            .chain(&doc.inputs)
+            .collect();
+        all.sort_by_key(|named| named.span.start);
+        let mut everything = Namespace::new(source, false);
+        for named in all {
+            everything.add(named)?;
+        }
         check_count(
             source,
             "`f` (one per state)".into(),

@@ -227,6 +227,38 @@ fn names_defined_twice() {
     let e = error("[\"v\", \"omega\"]", "[\"v\", \"v\"]");
     assert!(matches!(e.kind, ErrorKind::DuplicateName { .. }), "{e}");
     assert_eq!(at(&e), (3, 16));
+    // An input named like a state, a parameter or a def named like an input: the error at
+    // the later of the two.
+    let e = error("inputs = [\"v\"", "inputs = [\"x\"");
+    assert_eq!(
+        e.kind,
+        ErrorKind::DuplicateName {
+            name: "x".into(),
+            first: Location {
+                line: 2,
+                column: 11
+            }
+        }
+    );
+    assert_eq!(at(&e), (3, 11));
+    let e = error("params = { L = 0.5 }", "params = { omega = 0.5 }");
+    assert_eq!(
+        e.kind,
+        ErrorKind::DuplicateName {
+            name: "omega".into(),
+            first: Location {
+                line: 3,
+                column: 16
+            }
+        }
+    );
+    assert_eq!(at(&e), (4, 12));
+    let e = error("defs = { px", "defs = { v");
+    assert!(
+        matches!(e.kind, ErrorKind::DuplicateName { ref name, .. } if name == "v"),
+        "{e}"
+    );
+    assert_eq!(at(&e), (5, 10));
     // The TOML parser itself refuses a key given twice in one table.
     let e = error("py = \"y", "px = \"y");
     assert!(matches!(e.kind, ErrorKind::Toml { .. }), "{e}");
