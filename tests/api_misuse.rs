@@ -108,8 +108,7 @@ fn empty_systems_build_and_give_empty_answers() -> TestResult {
     assert!(degrees.outputs.is_empty());
     assert_eq!(degrees.vector, Some(vec![]));
     // Zero states: accessibility of an empty algebra is rank 0 = n.
-    let zero = "name = \"z\"\nstates = []\ninputs = []\nf = []\ng = []\n";
-    let z = ExprModel::parse(zero, "z.toml")?;
+    let z = ZeroStates(Signature::new("z", &[], &[], &[], Domain::cube(0, 1.0)?)?);
     let report = accessibility(
         &z,
         Algebra::WithDrift,
@@ -117,7 +116,29 @@ fn empty_systems_build_and_give_empty_answers() -> TestResult {
         config.rank_policy(),
     )?;
     assert_eq!((report.n, report.rank, report.accessible), (0, 0, true));
+    // A model file must have a state: `states = []` is a model error at the list.
+    let zero = "name = \"z\"\nstates = []\ninputs = []\nf = []\ng = []\n";
+    let e = ExprModel::parse(zero, "z.toml").err();
+    assert_eq!(
+        e.as_ref().map(|e| &e.kind),
+        Some(&ErrorKind::NoStates),
+        "{e:?}"
+    );
+    let location = e.and_then(|e| e.location).map(|l| (l.line, l.column));
+    assert_eq!(location, Some((2, 10)));
     Ok(())
+}
+
+/// A system with no states, inputs or outputs.
+struct ZeroStates(Signature);
+
+impl ControlAffine for ZeroStates {
+    fn signature(&self) -> &Signature {
+        &self.0
+    }
+    fn drift<S: lieflow::core::Scalar>(&self, _x: &[S], _f: &mut [S]) {}
+    fn input_fields<S: lieflow::core::Scalar>(&self, _x: &[S], _g: &mut [S]) {}
+    fn output<S: lieflow::core::Scalar>(&self, _x: &[S], _y: &mut [S]) {}
 }
 
 #[test]

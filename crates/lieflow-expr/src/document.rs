@@ -136,7 +136,11 @@ impl Document {
         if let Some(d) = get("description") {
             reader.string(d, "`description`")?;
         }
-        let states = reader.names(required("states")?, "`states`")?;
+        let states_value = required("states")?;
+        let states = reader.names(states_value, "`states`")?;
+        if states.is_empty() {
+            return Err(source.error_at(states_value.span().start, ErrorKind::NoStates));
+        }
         let inputs = reader.names(required("inputs")?, "`inputs`")?;
         let outputs = match get("outputs") {
             Some(v) => Some((reader.names(v, "`outputs`")?, v.span())),

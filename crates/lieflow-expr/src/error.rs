@@ -102,6 +102,9 @@ pub enum ErrorKind {
         /// The number given.
         found: usize,
     },
+    /// `states = []`: a model has at least one state.
+    #[error("`states` is empty: a model needs at least one state")]
+    NoStates,
     /// A name given twice (among states, inputs, params, defs and outputs of its kind).
     #[error("`{name}` is defined twice: first at {first}")]
     DuplicateName {
