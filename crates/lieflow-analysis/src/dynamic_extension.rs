@@ -362,7 +362,7 @@ pub fn dynamic_extension(
 /// nonsingular, an output is unreachable, or `max_steps` steps were taken. Each step composes
 /// a new runtime [`System`] from the last one's graph, so the number of steps and the
 /// relative degrees inside them are not bounded by types. A model that is not yet a runtime
-/// system is recorded once ([`System::snapshot`]).
+/// system is recorded once ([`System::of`]).
 pub fn dynamic_extension_with_steps(
     system: &impl ControlAffine,
     config: &AnalysisConfig,
