@@ -328,19 +328,22 @@ impl System {
         Ok((here, fields))
     }
 
+    /// The nodes of f, then g (column-major), then h.
+    fn field_nodes(&self) -> Vec<Id> {
+        self.f
+            .iter()
+            .chain(&self.g)
+            .chain(&self.h)
+            .copied()
+            .collect()
+    }
+
     fn programs(&self) -> Result<&Programs> {
         let built = self.programs.get_or_init(|| {
             let flow_nodes: Vec<Id> = self.f.iter().chain(&self.h).copied().collect();
-            let field_nodes: Vec<Id> = self
-                .f
-                .iter()
-                .chain(&self.g)
-                .chain(&self.h)
-                .copied()
-                .collect();
             Ok(Programs {
                 flow: Program::new(&self.graph, &flow_nodes)?,
-                fields: Program::new(&self.graph, &field_nodes)?,
+                fields: Program::new(&self.graph, &self.field_nodes())?,
             })
         });
         built.as_ref().map_err(|e| LieError::Graph(e.clone()))
@@ -541,13 +544,7 @@ impl System {
         Ok(TableGraph {
             graph,
             entries: levels.into_iter().flatten().flatten().collect(),
-            fields: self
-                .f
-                .iter()
-                .chain(&self.g)
-                .chain(&self.h)
-                .copied()
-                .collect(),
+            fields: self.field_nodes(),
         })
     }
 
@@ -591,13 +588,7 @@ impl System {
         Some(TableGraph {
             graph: b.finish(),
             entries,
-            fields: self
-                .f
-                .iter()
-                .chain(&self.g)
-                .chain(&self.h)
-                .copied()
-                .collect(),
+            fields: self.field_nodes(),
         })
     }
 

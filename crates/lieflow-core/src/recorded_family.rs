@@ -26,8 +26,6 @@ pub struct RecordedFamily {
     graph: Arc<Graph>,
     /// The n nodes of each field.
     fields: Vec<Vec<Id>>,
-    /// One program per field, for [`FieldFamily::eval`].
-    programs: Vec<Program>,
     at: Vec<f64>,
     everywhere: bool,
 }
@@ -51,17 +49,12 @@ impl RecordedFamily {
         let fields: Vec<Vec<Id>> = (0..k)
             .map(|i| outputs[i * n..(i + 1) * n].to_vec())
             .collect();
-        let programs = fields
-            .iter()
-            .map(|nodes| Program::new(&graph, nodes))
-            .collect::<std::result::Result<_, _>>()?;
         Ok(Self {
             dim: n,
             names: (0..k).map(|i| family.name(i)).collect(),
             everywhere: !reads_values && graph.guards().is_empty(),
             graph: Arc::new(graph),
             fields,
-            programs,
             at: x.to_vec(),
         })
     }
@@ -170,10 +163,15 @@ impl FieldFamily for RecordedFamily {
     fn name(&self, i: usize) -> String {
         self.names[i].clone()
     }
-    /// Xᵢ by the recorded program (NaN where it cannot be evaluated).
+    /// Xᵢ by the recorded graph (NaN where it cannot be evaluated). The bracket algorithms
+    /// build words on the graph instead; this is the family's generic evaluation.
     fn eval<S: Scalar>(&self, i: usize, x: &[S], out: &mut [S]) {
-        match self.programs[i].eval_outputs(x, &[]) {
-            Ok(values) => out.copy_from_slice(&values),
+        match lieflow_graph::eval(&self.graph, x, &[]) {
+            Ok(values) => {
+                for (o, id) in out.iter_mut().zip(&self.fields[i]) {
+                    *o = values[id.index()];
+                }
+            }
             Err(_) => out.fill(S::from(f64::NAN)),
         }
     }
