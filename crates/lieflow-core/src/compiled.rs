@@ -1,19 +1,13 @@
-//! Straight-line `f64` programs compiled from one recording, run at many points at once.
+//! Straight-line `f64` programs compiled from the runtime graph, run at many points at once.
 //!
-//! A computation written for any [`Scalar`](crate::Scalar) — a nested-dual derivative, say —
-//! run once on [`Trace`] values leaves on the tape the `f64` operation behind every value it
-//! computed ([`Primal`]). When the computation never looked at a value (the tape is
-//! [replayable](crate::trace::Tape::replayable)), those operations are the whole computation
-//! at any point, and [`Program::compile`] turns them into a short program:
+//! A derivative table of a [`System`](crate::System) is a graph ([`lieflow_graph`]) whose nodes
+//! are `f64` operations. [`Program::compile_graph`] turns the nodes a table needs into a
+//! short program:
 //!
-//! - **constants are folded**, and 1·a → a, a/1 → a. The products with an exact zero that
-//!   nested duals are full of (the dual part of a constant), 0·a → 0, 0/a → 0 and a ± 0 → a,
-//!   the recording has already folded ([`Purpose::Compile`]), listing their operands as
-//!   [`ZeroFactor`]s;
+//! - **constants are folded** (the system's parameters among them), and 1·a → a, a/1 → a;
 //! - **repeated operations are merged** (value numbering): the same operation on the same
-//!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too — the
-//!   nested levels evaluate the model again and again on the same values;
-//! - **what no result needs is dropped**, such as the Taylor-rule helpers of `asin` or `tan`;
+//!   operands is computed once, a + b and b + a (exactly equal in IEEE arithmetic) too;
+//! - **what no result needs is dropped**;
 //! - **products and sums are fused into the sums** that alone read them: a·b + c, a·b + c·e
 //!   and t₀ + t₁ + t₂ as one instruction each ([`fused`]), with the same roundings;
 //! - values that are no longer needed free their **slot** for later ones, so the working set
@@ -26,23 +20,18 @@
 //! chosen when the program is compiled: AVX2 or SSE2 on x86-64), and the checks below are
 //! arithmetic, not branches.
 //!
-//! **What equals what.** Every result is computed by the `f64` operations of the computation
-//! itself, in the same order, so it equals (`==`) the value the computation gives on `f64`
-//! at that point. Folding only drops operations whose result is known: 0·a = ±0 and
-//! 0/a = ±0 hold for every finite a (resp. finite nonzero a), and a ± 0 = a, 1·a = a for every
-//! a; the only difference a folded program can show is the sign of a zero. Where a folded
-//! operand is not finite (or a divisor is zero), the `f64` computation would have produced a
-//! NaN or an infinity instead, so such operands become **checks**: a lane where a check fails
-//! is reported as not computed, as is a lane whose inputs or checked values (the caller's
-//! [`Checked`] values, such as f(x)) are not finite, and the caller recomputes that point
+//! **What equals what.** Every result is computed by the `f64` operations of the graph, in
+//! its order, so it equals (`==`) the graph's value at that point; the only difference a
+//! folded program can show is the sign of a zero. The inputs, and the values the caller asks
+//! to be finite (f(x), g(x) and h(x), say), become **checks**: a lane where a check fails or
+//! a result is not finite is reported as not computed, and the caller recomputes that point
 //! the ordinary way, with its ordinary error.
 
 use std::cell::RefCell;
 
 use pulp::{Arch, Simd, WithSimd};
 
-use crate::f64_fn::{self, Binary, Pair, Unary};
-use crate::trace::{Arith, Primal, Purpose, Tape, Trace, Traced, ZeroFactor};
+use crate::f64_fn::{self, Arith, Binary, Pair, Unary};
 use crate::word_hash::WordMap;
 
 mod fused;
@@ -121,13 +110,11 @@ enum Key {
     Pair(usize, Val),
 }
 
-/// What must hold of a value for the folds that dropped it to be exact.
+/// What must hold of a value at a point for the point to count as computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Check {
-    /// Finite (it was a factor of an exact zero).
+    /// Finite (an input, or a value the caller checks).
     Finite,
-    /// Finite and nonzero (it divided an exact zero).
-    FiniteNonzero,
 }
 
 /// Where a program instruction reads or writes: a slot, `[f64; L]` per slot.
@@ -169,10 +156,6 @@ enum Operand {
     Slot(Slot),
     Const(f64),
 }
-
-/// Values a compiled computation must find finite at a point for the point to count as
-/// computed, besides its results (the caller's own checks, such as f(x) and g(x)).
-pub(crate) type Checked = Vec<Trace>;
 
 /// A compiled computation: n inputs, a list of instructions over slots, and where each result
 /// is (see the module notes).
@@ -248,8 +231,6 @@ impl Numbering {
         let is = |v: Val, c: f64| v.as_const().is_some_and(|x| x == c);
         match (a.as_const(), b.as_const()) {
             (Some(x), Some(y)) => return Val::constant(o.apply(x, y)),
-            // Sums and products with an exact zero never get here: the recording folded them
-            // (`Purpose::Compile`).
             _ => match o {
                 Arith::Mul if is(a, 1.0) => return b,
                 Arith::Mul | Arith::Div if is(b, 1.0) => return a,
@@ -367,68 +348,6 @@ impl Program {
             }
         }
         Some(Self::emit(graph.n_inputs(), &numbering, results))
-    }
-
-    /// Compiles the recording `tape`, whose results are `results` and whose values in
-    /// `checked` must be finite: `None` if the tape is not
-    /// [replayable](crate::trace::Tape::replayable) (the computation looked at a value, or
-    /// used an operation without a rule) or was recorded without its rules.
-    /// `map` is scratch space for the program value of every tape node.
-    fn compile(
-        tape: &Tape,
-        inputs: usize,
-        results: &[Trace],
-        checked: &[Trace],
-        map: &mut Vec<Val>,
-    ) -> Option<Self> {
-        if !tape.replayable() {
-            return None;
-        }
-        let mut numbering = Numbering::default();
-        // The program value of every tape node.
-        map.clear();
-        let mut partner = None;
-        for &rule in tape.primal() {
-            let at = |t: Traced, map: &[Val]| match t {
-                Traced::Node(i) => map[i as usize],
-                Traced::Const(c) => Val::constant(c),
-            };
-            let v = match rule {
-                Primal::Var(i) => numbering.value(Def::Var(i)),
-                Primal::Arith(o, a, b) => numbering.arith(o, at(a, map), at(b, map)),
-                Primal::Unary(phi, a) => numbering.unary(phi, at(a, map)),
-                Primal::Binary(phi, a, b) => numbering.binary(phi, at(a, map), at(b, map)),
-                Primal::Pair(phi, a) => {
-                    let (first, second) = numbering.pair(phi, at(a, map));
-                    partner = Some(second);
-                    first
-                }
-                // The tape puts a partner right after its pair.
-                Primal::Partner => partner.take()?,
-            };
-            map.push(v);
-        }
-        let of = |t: &Trace| match t.traced() {
-            Traced::Node(i) => map[i as usize],
-            Traced::Const(c) => Val::constant(c),
-        };
-        let results: Vec<Val> = results.iter().map(of).collect();
-        for v in checked.iter().map(of) {
-            numbering.require(v, Check::Finite);
-        }
-        for (node, zero) in tape.zero_factors() {
-            let check = match zero {
-                ZeroFactor::Factor => Check::Finite,
-                ZeroFactor::Divisor => Check::FiniteNonzero,
-            };
-            numbering.require(map[node as usize], check);
-        }
-        for i in 0..numbering.defs.len() {
-            if let Def::Var(_) = numbering.defs[i] {
-                numbering.require(Val::Node(i as u32), Check::Finite);
-            }
-        }
-        Some(Self::emit(inputs, &numbering, &results))
     }
 
     /// The instructions of the values `results` need, and of the checks, with slots reused
@@ -778,11 +697,6 @@ fn poison_where<const L: usize>(poison: &mut [f64; L], check: Check, v: &[f64; L
                 *p += v * 0.0;
             }
         }
-        Check::FiniteNonzero => {
-            for (p, v) in poison.iter_mut().zip(v) {
-                *p += v * 0.0 + 0.0 / v;
-            }
-        }
     }
 }
 
@@ -1082,52 +996,33 @@ fn recompute<E>(
     Ok(())
 }
 
-/// The buffers of a compilation, kept per thread: a recording of a high order fills a tape of
-/// some megabytes, whose fresh allocation per call cost more in page faults than the
-/// compilation. Buffers of more than [`KEPT_NODES`] tape nodes are freed after use.
-#[derive(Default)]
-struct Scratch {
-    tape: Tape,
-    states: Vec<Trace>,
-    map: Vec<Val>,
-}
-
-/// The largest tape a thread keeps between compilations: 2¹⁸ nodes, about 16 MB with their
-/// rules (a compile recording keeps only distinct values: L_f^0..8 h of the robot's
-/// kinematics records 105).
-const KEPT_NODES: usize = 1 << 18;
-
-thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
-
-/// `body` — which writes its results and the values it must find finite (see [`Checked`]) —
-/// recorded at `x` and compiled, if it can be (the computation did not look at a value).
-pub(crate) fn compile_at(
-    x: &[f64],
-    body: impl FnOnce(&[Trace], &mut Vec<Trace>, &mut Checked),
-) -> Option<Program> {
-    // Taken, not borrowed: a model that runs a batch inside its own evaluation finds empty
-    // buffers (and its recording is refused, see `record`).
-    let mut scratch = SCRATCH.with_borrow_mut(std::mem::take);
-    let (mut results, mut checked) = (Vec::new(), Vec::new());
-    let Scratch { tape, states, map } = &mut scratch;
-    let ok = crate::trace::record(tape, states, x, Purpose::Compile, |x| {
-        body(x, &mut results, &mut checked);
-    });
-    let program = ok
-        .then(|| Program::compile(tape, x.len(), &results, &checked, map))
-        .flatten();
-    if scratch.tape.primal().len() <= KEPT_NODES {
-        SCRATCH.with_borrow_mut(|s| *s = scratch);
-    }
-    program
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use lieflow_graph::record::{Var, record};
     use num_dual::DualNum;
+
+    /// `body` — which returns its results and the values that must be finite — recorded at
+    /// `x` into a graph and compiled.
+    pub(crate) fn compile_at(x: &[f64], body: impl FnOnce(&[Var], &mut Vec<Var>, &mut Vec<Var>)) -> Program {
+        let recording = record(x, &[], |x, _| {
+            let (mut results, mut checked) = (Vec::new(), Vec::new());
+            body(x, &mut results, &mut checked);
+            let count = results.len();
+            results.extend(checked);
+            results.push(Var::from(count as f64));
+            results
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(!recording.reads_values && recording.graph.guards().is_empty());
+        let (count, outputs) = recording.outputs.split_last().unwrap_or_else(|| panic!("count"));
+        let count = lieflow_graph::eval(&recording.graph, x, &[]).unwrap_or_else(|e| panic!("{e}"))
+            [count.index()] as usize;
+        let program = lieflow_graph::Program::new(&recording.graph, outputs)
+            .unwrap_or_else(|e| panic!("{e}"));
+        Program::compile_graph(&program, &[], count)
+            .unwrap_or_else(|| panic!("a graph without a solve compiles"))
+    }
 
     /// The points of `xs` (two states each) at which `program` falls back to the single-point
     /// computation, and what it wrote elsewhere.
@@ -1162,7 +1057,6 @@ mod tests {
     fn a_long_program_runs_on_wide_groups_with_the_f64_values() {
         let xs: Vec<f64> = (0..2 * 300).map(|i| (f64::from(i) * 0.37).sin()).collect();
         let program = compile_at(&xs[..2], |x, results, _| long(x, results));
-        let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
         assert!(
             program.instrs.len() >= LONG_PROGRAM,
             "{}",
@@ -1208,14 +1102,13 @@ mod tests {
         xs[2 * 33] = 0.0;
         let program = compile_at(&xs[..2], |x, results, checked| {
             let (s, c) = (x[0] * 0.5 - x[1]).sin_cos();
-            results.push(s * x[1] + (Trace::from_re(2.0) - c) / x[0]);
+            results.push(s * x[1] + (Var::from(2.0) - c) / x[0]);
             results.push((x[0] * x[0] + 1.0).powf(2.5) + x[1].exp() * 3.0);
             results.push((x[0] / 3.0).sin() - 1.5);
             results.push(x[1] * x[1] + s * c);
             results.push(x[0] * x[1] + x[0] + s * x[0]);
             checked.push(x[1].recip());
         });
-        let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
         let kinds: std::collections::HashSet<_> =
             program.instrs.iter().map(std::mem::discriminant).collect();
         // Fused sums (s·x₁ + …, eˣ¹·3 + …, x₁·x₁ + s·c, x₀x₁ + x₀ + s·x₀) among them.
@@ -1253,7 +1146,6 @@ mod tests {
                 results.push(if divide { x[1] / e } else { x[1] * e });
                 checked.push(e);
             });
-            let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
             let checks = program
                 .instrs
                 .iter()

@@ -1,14 +1,10 @@
 //! [`CompiledWords`]: Lie words of a family of vector fields, prepared once and then evaluated
 //! at any number of points, from any number of threads.
 
-use num_traits::Zero;
-
-use crate::compiled::{self, Program};
-use crate::compiled_batch::{check_output, eval_prepared};
+use crate::batch::{check_output, eval_prepared};
+use crate::compiled::Program;
 use crate::map::check_point;
-use crate::nested::{MaxNesting, Nesting};
-use crate::trace::Trace;
-use crate::{FieldFamily, LieWord, NATIVE_WORD_DEPTH, RecordedFamily, Result};
+use crate::{FieldFamily, LieWord, RecordedFamily, Result};
 
 /// The values of some [`LieWord`]s of a [`FieldFamily`] — the columns of a distribution
 /// whose rank an involutivity or accessibility test needs, say D = span{g₁, g₂, ad_f g₁,
@@ -19,21 +15,21 @@ use crate::{FieldFamily, LieWord, NATIVE_WORD_DEPTH, RecordedFamily, Result};
 /// reference; a reference to any other family is a family too). It is `Sync` when the family
 /// is: threads can share one and evaluate disjoint chunks of a batch.
 ///
-/// The nested-dual computation of all the words is recorded once, on tracing scalars at the
-/// point given, and compiled to one straight-line `f64` program, as [`CompiledBatch`] does
-/// (constants folded, repeated operations merged, so that a field that several words
-/// contain is evaluated once per level). For the robot of the paper (kinematic model), the
-/// four columns of D and their six brackets, with the two SVDs of the involutivity test, take
-/// about 2 µs per point this way, against 3.5 µs word by word with [`LieWord::eval_at`]
-/// (`docs/performance.md`, W4).
+/// The family is recorded once at the point given ([`RecordedFamily`]), all the words are
+/// built on its graph as bracket nodes (a sub-word that several words contain once), and that
+/// graph is compiled to one straight-line `f64` program, as [`crate::GraphBatch`] compiles a
+/// table (constants folded, repeated operations merged, vector instructions over 64 or 128
+/// points).
 ///
-/// **Values and errors.** Every value equals (`==`) [`LieWord::eval_at`]'s at that point; a
-/// zero may differ in sign. A point where a folded operand or a result is not finite is
-/// recomputed word by word by [`LieWord::eval_at`], whose error is the error of the batch. A
-/// family that looks at its values (comparisons, `abs`, `re()`) is not compiled
-/// ([`CompiledWords::is_compiled`] is `false`), and its points go one by one.
+/// **Values and errors.** Every value is the graph's operation by operation, so it equals
+/// (`==`) [`LieWord::eval_at`]'s at that point up to the sign of a zero where the words
+/// share no sub-word, and agrees with it to round-off where they do (shared sub-words are
+/// built once, and the graph's builder folds and merges across words). A point where a result
+/// is not finite is recomputed word by word by [`LieWord::eval_at`], whose error is the error
+/// of the batch. A family that branches or looks at its values (comparisons, `abs`, `re()`)
+/// while it is recorded is not compiled ([`CompiledWords::is_compiled`] is `false`), and its
+/// points go one by one.
 ///
-/// [`CompiledBatch`]: crate::CompiledBatch
 /// [`SystemFields`]: crate::SystemFields
 ///
 /// ```
@@ -83,43 +79,12 @@ impl<F: FieldFamily> CompiledWords<F> {
         }
         let n = family.dim();
         check_point(at, n)?;
-        // Each word as its single point computes it: natively up to NATIVE_WORD_DEPTH, on the
-        // recorded family's graph beyond (compiled only where that recording holds everywhere).
-        let deep: Vec<LieWord> = words
-            .iter()
-            .filter(|w| w.depth() > NATIVE_WORD_DEPTH)
-            .cloned()
-            .collect();
-        let deep_program = if deep.is_empty() {
-            Some(None)
-        } else {
-            let recorded = RecordedFamily::record(&family, at)?;
-            match recorded.holds_everywhere() {
-                true => Some(Some(recorded.words_program(&deep)?)),
-                false => None,
-            }
+        let recorded = RecordedFamily::record(&family, at)?;
+        let program = match recorded.holds_everywhere() {
+            true => Program::compile_graph(&recorded.words_program(words)?, &[], words.len() * n)
+                .filter(|p| p.results() == words.len() * n),
+            false => None,
         };
-        let program = deep_program.and_then(|deep_program| {
-            compiled::compile_at(at, |x, results, _| {
-                let mut value = vec![Trace::zero(); n];
-                let deep_values = deep_program
-                    .as_ref()
-                    .and_then(|p| p.eval_outputs::<Trace>(x, &[]).ok())
-                    .unwrap_or_default();
-                let mut deep_words = deep_values.chunks(n.max(1));
-                for word in words {
-                    if word.depth() > NATIVE_WORD_DEPTH {
-                        if let Some(v) = deep_words.next() {
-                            results.extend_from_slice(v);
-                        }
-                    } else {
-                        MaxNesting::word(&family, word, x, &mut value);
-                        results.extend_from_slice(&value);
-                    }
-                }
-            })
-            .filter(|p| p.results() == words.len() * n)
-        });
         Ok(Self {
             family,
             words: words.to_vec(),

@@ -26,15 +26,14 @@ pub enum LieError {
         /// Output dimension.
         dim_out: usize,
     },
-    /// A derivative order beyond what the chosen engine path supports.
-    #[error("order {order} exceeds the maximum {max} of the {path} path")]
+    /// A derivative order whose table would not fit in the memory bound of one call,
+    /// [`crate::MAX_TABLE_BYTES`] (orders have no other limit).
+    #[error("order {order} exceeds {max}, the highest whose table fits in the memory bound of one call")]
     OrderTooHigh {
         /// The order asked for.
         order: usize,
-        /// The largest order supported.
+        /// The highest order whose table fits.
         max: usize,
-        /// The engine path ("nested", "taylor").
-        path: &'static str,
     },
     /// An index (input, output, generator) outside its range.
     #[error("{what} index {index} out of range: there are {count}")]

@@ -1,7 +1,37 @@
-//! The `f64` functions a recording applies ([`Trace`](crate::trace::Trace)'s primal values),
-//! each with the Rust code that applies it, so that a compiled program both runs them and
-//! writes them out as Rust source
-//! ([`CompiledBatch::rust_source`](crate::CompiledBatch::rust_source)) with the same bits.
+//! The `f64` operations a compiled program applies, each function with the Rust code that
+//! applies it, so that a program both runs them and writes them out as Rust source
+//! ([`GraphBatch::rust_source`](crate::GraphBatch::rust_source)) with the same bits.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+/// The four arithmetic operations, evaluated without a function call.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Arith {
+    /// a + b.
+    Add,
+    /// a − b.
+    Sub,
+    /// a·b.
+    Mul,
+    /// a/b.
+    Div,
+}
+
+impl Arith {
+    /// a ∘ b, on any operands with arithmetic (two `f64`, or `f64` lanes).
+    #[inline(always)]
+    pub(crate) fn apply<A, B>(self, a: A, b: B) -> A
+    where
+        A: Add<B, Output = A> + Sub<B, Output = A> + Mul<B, Output = A> + Div<B, Output = A>,
+    {
+        match self {
+            Arith::Add => a + b,
+            Arith::Sub => a - b,
+            Arith::Mul => a * b,
+            Arith::Div => a / b,
+        }
+    }
+}
 
 /// An `f64` function as a recording applies it: `eval`, and `rust`, a Rust expression that
 /// computes exactly `eval`, with `{0}` (and `{1}`) for its arguments, which are variables or
@@ -44,24 +74,16 @@ macro_rules! f64_fns {
 }
 
 f64_fns! {
-    /// 1/u.
-    RECIP: Unary = f64::recip, "f64::recip({0})";
     /// √u.
     SQRT: Unary = f64::sqrt, "f64::sqrt({0})";
     /// ∛u.
     CBRT: Unary = f64::cbrt, "f64::cbrt({0})";
     /// eᵘ.
     EXP: Unary = f64::exp, "f64::exp({0})";
-    /// 2ᵘ.
-    EXP2: Unary = f64::exp2, "f64::exp2({0})";
     /// eᵘ − 1.
     EXP_M1: Unary = f64::exp_m1, "f64::exp_m1({0})";
     /// ln u.
     LN: Unary = f64::ln, "f64::ln({0})";
-    /// log₂ u.
-    LOG2: Unary = f64::log2, "f64::log2({0})";
-    /// log₁₀ u.
-    LOG10: Unary = f64::log10, "f64::log10({0})";
     /// ln(1 + u).
     LN_1P: Unary = f64::ln_1p, "f64::ln_1p({0})";
     /// tan u.
@@ -82,20 +104,8 @@ f64_fns! {
     ATANH: Unary = f64::atanh, "f64::atanh({0})";
     /// |u| (a graph's [`Fun::Abs`](lieflow_graph::Fun::Abs) node, decided lane by lane).
     ABS: Unary = f64::abs, "f64::abs({0})";
-    /// 1 + u² (tan's derivative).
-    ONE_PLUS_SQUARE: Unary = |u| 1.0 + u * u, "1.0 + {0} * {0}";
-    /// 1 − u² (tanh's derivative, asin's and atanh's radicand).
-    ONE_MINUS_SQUARE: Unary = |u| 1.0 - u * u, "1.0 - {0} * {0}";
-    /// u² + 1 (asinh's radicand).
-    SQUARE_PLUS_ONE: Unary = |u| u * u + 1.0, "{0} * {0} + 1.0";
-    /// u² − 1 (acosh's radicand).
-    SQUARE_MINUS_ONE: Unary = |u| u * u - 1.0, "{0} * {0} - 1.0";
-    /// a % b.
-    REM: Binary = |a, b| a % b, "{0} % {1}";
     /// aᵇ.
     POWF: Binary = f64::powf, "f64::powf({0}, {1})";
-    /// log_b a.
-    LOG: Binary = f64::log, "f64::log({0}, {1})";
     /// atan2(a, b).
     ATAN2: Binary = f64::atan2, "f64::atan2({0}, {1})";
     /// (sin u, cos u).
@@ -111,7 +121,7 @@ mod tests {
     #[test]
     fn a_template_takes_its_arguments_in_order() {
         assert_eq!(POWF.code(&["v1", "-0.5"]), "f64::powf(v1, -0.5)");
-        assert_eq!(ONE_PLUS_SQUARE.code(&["v7"]), "1.0 + v7 * v7");
+        assert_eq!(ATAN2.code(&["v7", "1.5"]), "f64::atan2(v7, 1.5)");
         assert_eq!(SINH_COSH.code(&["v2"]), "(f64::sinh(v2), f64::cosh(v2))");
     }
 

@@ -10,7 +10,7 @@ use lieflow_graph::{Builder, Graph, Id, Program, eval, jvp, taylor};
 use nalgebra::DMatrix;
 use num_dual::Dual;
 
-use crate::map::check_point;
+use crate::map::{check_point, check_table};
 use crate::{ControlAffine, LieError, Result, Scalar, Signature};
 
 /// Records the model again at a point (for graphs with guards or value reads).
@@ -180,6 +180,13 @@ impl System {
             return Ok(system.clone());
         }
         record_model(model, &domain_centre(model.signature()), None)
+    }
+
+    /// Records a borrowed model once, at the point x: the graph holds at x whichever way the
+    /// model branches there (and, like [`System::snapshot`], only on that side of a branch).
+    pub fn recorded_at<Sys: ControlAffine + ?Sized>(model: &Sys, x: &[f64]) -> Result<Self> {
+        check_point(x, model.signature().n())?;
+        record_model(model, x, None)
     }
 
     /// The runtime form of `model`: the model itself when it is a [`System`] (borrowed),
@@ -378,6 +385,7 @@ impl System {
     /// along the flow of f (L_f^k h(x₀) = k!·[h(x(t))]_k), any order.
     pub fn lie_derivatives(&self, x: &[f64], order: usize) -> Result<DMatrix<f64>> {
         let p = self.signature.p();
+        check_table(order, p)?;
         let (here, _) = self.checked_at(x)?;
         let rows = taylor::lie_derivatives(&here.programs()?.flow, x, &here.params, order)?;
         check_finite(&rows, "Lie derivatives", x)?;
@@ -392,6 +400,7 @@ impl System {
     /// propagation), any order.
     pub fn mixed_lie_derivatives(&self, x: &[f64], order: usize) -> Result<Vec<DMatrix<f64>>> {
         let (m, p) = (self.signature.m(), self.signature.p());
+        check_table(order, p * m)?;
         let (here, (_, g, _)) = self.checked_at(x)?;
         let flow = &here.programs()?.flow;
         let mut tables = vec![DMatrix::zeros(p, m); order + 1];
@@ -419,6 +428,7 @@ impl System {
         states: &[usize],
     ) -> Result<Vec<DMatrix<f64>>> {
         let (n, p) = (self.signature.n(), self.signature.p());
+        check_table(orders, p * states.len())?;
         let (here, _) = self.checked_at(x)?;
         if let Some(&l) = states.iter().find(|&&l| l >= n) {
             return Err(LieError::IndexOutOfRange {
@@ -453,6 +463,7 @@ impl System {
     /// [X, Y] = (∂Y/∂x)X − (∂X/∂x)Y built as a graph.
     pub fn ad_graph(&self, order: usize) -> Result<(Graph, Vec<Vec<Vec<Id>>>)> {
         let (n, m) = (self.signature.n(), self.signature.m());
+        check_table(order, n * m)?;
         let mut b = self.graph.extend();
         let mut levels = Vec::with_capacity(order + 1);
         let mut current: Vec<Vec<Id>> = (0..m)

@@ -216,21 +216,6 @@ impl<T: DualNum<Primitive = f64> + Copy, const N: usize> Jet<T, N> {
         v
     }
 
-    /// Appends one coefficient to the antiderivative: the degree grows by one (if there is
-    /// room) and the new top coefficient is a_k / (k + 1) with a_k = `ak`, k = the old degree —
-    /// coefficient k + 1 of [`Jet::integral`] of a series whose coefficient k is `ak`.
-    ///
-    /// The Picard passes of the flow use it: coefficients 0..=k of f(x(t)) depend only on
-    /// coefficients 0..=k of x(t), so a pass changes only the new top coefficient of x.
-    #[inline]
-    pub(crate) fn push_integral_coeff(&mut self, ak: T) {
-        let k = self.deg;
-        if k + 1 < N {
-            self.coeffs[k + 1] = ak / (k + 1) as f64;
-            self.deg = k + 1;
-        }
-    }
-
     /// The jet with coefficients f(a_k), of any coefficient type, with the same degree —
     /// e.g. a jet of duals from a jet of reals (`|a| Dual64::from_re(a)`).
     #[inline]

@@ -17,7 +17,7 @@
 //! output $(x, y)$:
 //!
 //! ```
-//! use lieflow_core::{ControlAffine, Domain, Path, Scalar, Signature};
+//! use lieflow_core::{ControlAffine, Domain, Scalar, Signature};
 //!
 //! struct Unicycle(Signature);
 //!
@@ -38,7 +38,7 @@
 //! let x = [0.0, 0.0, 0.5];
 //!
 //! // The decoupling matrix [L_gj h_i] at x: rows (cos θ, 0) and (sin θ, 0) — singular.
-//! let a = &lieflow_core::mixed_lie_derivatives(&unicycle, &x, 0, Path::Taylor)?[0];
+//! let a = &lieflow_core::mixed_lie_derivatives(&unicycle, &x, 0)?[0];
 //! assert_eq!(a[(0, 0)], 0.5f64.cos());
 //! assert_eq!(a[(1, 1)], 0.0);
 //!
@@ -60,10 +60,11 @@
 //!   ($[X, Y] = \frac{\partial Y}{\partial x} X - \frac{\partial X}{\partial x} Y$, the convention of
 //!   Isidori and of Yun & Yamamoto) are
 //!   `SmoothMap`s again, so they nest.
-//! - Runtime orders: [`taylor`] (Taylor jets of the flow, cost polynomial in the order, up to
-//!   order 31) and [`nested`] (one dual level per order, cost $\sim 2^k$, up to order 8). Both are
-//!   exact; they agree to round-off. [`lie_derivatives`], [`mixed_lie_derivatives`] and
-//!   [`ad_sequence`] give a system's tables on either [`Path`].
+//! - [`System`]: the runtime form of every system, one recorded graph of `f64` operations
+//!   (f, the columns of g, h), shareable and composable at run time. Its derivatives have
+//!   orders, depths and dimensions chosen at run time, with no other limit than memory:
+//!   [`lie_derivatives`], [`mixed_lie_derivatives`] and [`ad_sequence`] record any model into
+//!   it, the `_batch` functions and [`GraphBatch`] compile its tables for many points.
 //! - [`FieldFamily`] and [`LieWord`]: iterated brackets of runtime shape, for distributions.
 //! - [`numerical_rank`] with a [`RankPolicy`] (faer SVD, unit-free scaling, the margin reported),
 //!   [`involutivity_at`], [`involutive_closure`] and [`accessibility`] (the Lie algebra rank
@@ -73,11 +74,10 @@
 //! behind it; nothing panics on user input.
 
 mod accessibility;
+mod batch;
 mod bracket;
-mod calls;
 mod closure;
 mod compiled;
-mod compiled_batch;
 mod compiled_words;
 mod derivatives;
 mod distribution;
@@ -89,20 +89,14 @@ mod graph_batch;
 mod graph_system;
 mod jacobian;
 mod jet;
-mod levels;
 mod lie_derivative;
 mod lie_word;
 mod map;
-pub mod nested;
 mod orthogonal;
 mod recorded_family;
 mod rescaled;
 mod scalar;
-mod scratch;
-mod sweep;
 mod system;
-pub mod taylor;
-mod trace;
 mod word_hash;
 
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};
@@ -111,10 +105,9 @@ pub use closure::{
     ClosureReport, InvolutivityReport, MIN_GOOD_FRACTION, enough_samples, ideal_closure,
     involutive_closure, involutivity_at, majority, span_at, span_with_terms_at,
 };
-pub use compiled_batch::CompiledBatch;
 pub use compiled_words::CompiledWords;
 pub use derivatives::{
-    Path, ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
+    ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
     mixed_lie_derivatives, mixed_lie_derivatives_batch,
 };
 pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_with_terms};
@@ -126,10 +119,10 @@ pub use graph_system::{System, TableGraph};
 pub use jacobian::jacobian;
 pub use jet::Jet;
 pub use lie_derivative::LieDerivative;
-pub use lie_word::{LieWord, NATIVE_WORD_DEPTH};
+pub use lie_word::LieWord;
 /// The runtime graph a [`System`] is recorded into.
 pub use lieflow_graph as graph;
-pub use map::{SmoothMap, eval_at};
+pub use map::{MAX_TABLE_BYTES, SmoothMap, eval_at};
 pub use orthogonal::OrthogonalChange;
 pub use recorded_family::RecordedFamily;
 pub use rescaled::Rescaled;

@@ -17,8 +17,8 @@ use crate::{Result, Scalar, SmoothMap};
 /// computed exactly with one level of [`num_dual::Dual`] on top of the caller's scalar. It is a
 /// [`SmoothMap`] again, so it can be differentiated further: `L_X L_X h` is
 /// `LieDerivative::new(&x, LieDerivative::new(&x, &h)?)?`, at a cost that doubles with each
-/// level. For high orders use the Taylor path ([`crate::taylor`]), whose cost grows
-/// polynomially.
+/// level. For high orders use [`crate::lie_derivatives`] (Taylor propagation on the
+/// system's graph), whose cost grows polynomially.
 #[derive(Debug, Clone, Copy)]
 pub struct LieDerivative<X, H> {
     field: X,

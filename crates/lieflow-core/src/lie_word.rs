@@ -2,23 +2,13 @@
 
 use std::fmt;
 
-use crate::bracket::bracket_with_terms;
-use crate::map::{check_finite, check_point};
-use crate::nested::{MaxNesting, NESTED_MAX_ORDER, Nesting};
-use crate::{FieldFamily, LieError, RecordedFamily, Result, Scalar, SmoothMap};
-
-/// The deepest word [`LieWord::eval_at`] evaluates natively, on the family's own generic
-/// evaluation with one dual level per bracket (fast at a single point); deeper words are
-/// built as bracket graphs of the family recorded at the point ([`RecordedFamily`]), at any
-/// depth.
-pub const NATIVE_WORD_DEPTH: usize = NESTED_MAX_ORDER;
+use crate::{FieldFamily, LieError, RecordedFamily, Result};
 
 /// An iterated Lie bracket of the members of a [`FieldFamily`], e.g. `[X₀, [X₀, X₁]]`.
 ///
-/// A word is a vector field; its value at a point is computed exactly at any depth: up to
-/// [`NATIVE_WORD_DEPTH`] with one dual level per bracket on the family itself, beyond on the
+/// A word is a vector field; its value at a point is computed exactly at any depth, on the
 /// graph of the family recorded there ([`RecordedFamily`]), each bracket a forward-mode graph
-/// transform. The distributions and closures evaluate every word on the recorded graph.
+/// transform whose sub-words are shared.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum LieWord {
     /// The family's field with this index.
@@ -61,18 +51,11 @@ impl LieWord {
         Named { word: self, family }
     }
 
-    /// The value of the word at `x`, with dimension and finiteness checks: natively up to
-    /// [`NATIVE_WORD_DEPTH`], on the family recorded at `x` beyond.
+    /// The value of the word at `x`, with dimension and finiteness checks, on the family
+    /// recorded at `x`.
     pub fn eval_at<F: FieldFamily>(&self, family: &F, x: &[f64]) -> Result<Vec<f64>> {
         self.check(family)?;
-        if self.depth() > NATIVE_WORD_DEPTH {
-            return self.eval_recorded(&RecordedFamily::record(family, x)?, x);
-        }
-        check_point(x, family.dim())?;
-        let mut out = vec![0.0; family.dim()];
-        MaxNesting::word(family, self, x, &mut out);
-        check_finite(&out, "Lie bracket", x)?;
-        Ok(out)
+        self.eval_recorded(&RecordedFamily::record(family, x)?, x)
     }
 
     /// The value of the word at `x` on a family recorded there.
@@ -92,20 +75,7 @@ impl LieWord {
         scales: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>)> {
         self.check(family)?;
-        match self {
-            _ if self.depth() > NATIVE_WORD_DEPTH => {
-                self.eval_with_terms_recorded(&RecordedFamily::record(family, x)?, x, scales)
-            }
-            Self::Generator(_) => {
-                let v = self.eval_at(family, x)?;
-                let terms = v.iter().map(|c| c.abs()).collect();
-                Ok((v, terms))
-            }
-            Self::Bracket(a, b) => {
-                let (a, b) = (WordField { family, word: a }, WordField { family, word: b });
-                bracket_with_terms(&a, &b, x, scales)
-            }
-        }
+        self.eval_with_terms_recorded(&RecordedFamily::record(family, x)?, x, scales)
     }
 
     /// [`LieWord::eval_with_terms`] on a family recorded at `x`.
@@ -130,24 +100,6 @@ impl LieWord {
             });
         }
         Ok(())
-    }
-}
-
-/// A word of a family as a vector field, evaluated natively (its depth checked by the caller).
-struct WordField<'a, F> {
-    family: &'a F,
-    word: &'a LieWord,
-}
-
-impl<F: FieldFamily> SmoothMap for WordField<'_, F> {
-    fn dim_in(&self) -> usize {
-        self.family.dim()
-    }
-    fn dim_out(&self) -> usize {
-        self.family.dim()
-    }
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        MaxNesting::word(self.family, self.word, x, out);
     }
 }
 

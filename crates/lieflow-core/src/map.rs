@@ -1,6 +1,5 @@
 //! Smooth maps and vector fields: the objects every operation of the engine takes.
 
-use crate::scratch::with_zeros;
 use crate::{LieError, Result, Scalar};
 
 /// A smooth map φ: ℝⁿ → ℝᵖ whose evaluation is generic over the [`Scalar`] type.
@@ -64,39 +63,19 @@ pub fn check_field_and_map(
     Ok(n)
 }
 
-/// Checks the drift f (a vector field), a map defined on its ℝⁿ, the point, and that f is
-/// finite at the point; returns n.
-///
-/// The last check is needed: a Lie derivative or bracket can come out finite where f is not —
-/// L_f h = ∇h · f is an exact 0 for an h that does not depend on the state along which f is
-/// NaN, and ad_f g of a constant g only sees ∂f/∂x — which would be an answer at a point where
-/// the system is not defined.
-pub(crate) fn check_drift_on(f: &impl SmoothMap, on: &impl SmoothMap, x: &[f64]) -> Result<usize> {
-    let n = check_field_and_map(f, on, "the drift")?;
-    check_point(x, n)?;
-    check_value_at(f, x, "drift")?;
-    Ok(n)
-}
+/// The most memory the table of one call may take, 8 GiB: orders have no limit but this one
+/// (`(order + 1)·values per order·8` bytes), so that an absurd order is an error, not an
+/// allocation that ends the process.
+pub const MAX_TABLE_BYTES: usize = 1 << 33;
 
-/// Checks that `field` (defined on ℝⁿ, n = x.len()) is finite at `x`.
-pub(crate) fn check_value_at(
-    field: &impl SmoothMap,
-    x: &[f64],
-    quantity: &'static str,
-) -> Result<()> {
-    with_zeros(field.dim_out(), |value: &mut [f64]| {
-        field.eval(x, value);
-        check_finite(value, quantity, x)
-    })
-}
-
-/// Checks `order <= max` for the engine path `path`.
-pub(crate) fn check_order(order: usize, max: usize, path: &'static str) -> Result<()> {
+/// Checks that a table of orders 0..=`order` with `per_order` values each fits
+/// [`MAX_TABLE_BYTES`].
+pub(crate) fn check_table(order: usize, per_order: usize) -> Result<()> {
+    let max = (MAX_TABLE_BYTES / (8 * per_order.max(1))).saturating_sub(1);
     if order > max {
-        Err(LieError::OrderTooHigh { order, max, path })
-    } else {
-        Ok(())
+        return Err(LieError::OrderTooHigh { order, max });
     }
+    Ok(())
 }
 
 /// Checks that a point has `n` components, all finite.

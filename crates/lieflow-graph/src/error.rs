@@ -21,6 +21,17 @@ pub enum GraphError {
         /// The number of nodes.
         len: usize,
     },
+    /// A Taylor propagation whose coefficients would not fit in the memory bound of one
+    /// propagation, [`crate::taylor::MAX_SWEEP_BYTES`].
+    #[error(
+        "order {order} exceeds {max}, the highest whose Taylor coefficients fit in the memory bound of one propagation"
+    )]
+    OrderTooHigh {
+        /// The order asked for.
+        order: usize,
+        /// The highest order that fits.
+        max: usize,
+    },
     /// A recording ran into an operation that has no graph rule, or mixed values of two
     /// recordings.
     #[error("cannot record: {0}")]

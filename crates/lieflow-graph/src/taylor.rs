@@ -58,6 +58,22 @@ use crate::program::Program;
 /// No auxiliary series.
 const NONE: usize = usize::MAX;
 
+/// The most memory the coefficients of one propagation may take, 8 GiB: a node holds
+/// order + 1 coefficients, and a node with an auxiliary series (sin, √, …) as many again.
+/// This bounds the order by memory only: a graph of 1 000 nodes propagates to order 500 000.
+pub const MAX_SWEEP_BYTES: usize = 1 << 33;
+
+/// Checks that a propagation of `order` over a graph of `nodes` nodes fits
+/// [`MAX_SWEEP_BYTES`] with coefficients of type `C`.
+fn check_order<C>(nodes: usize, order: usize) -> Result<()> {
+    let per_order = 2 * nodes.max(1) * std::mem::size_of::<C>().max(1);
+    let max = (MAX_SWEEP_BYTES / per_order).saturating_sub(1);
+    if order > max {
+        return Err(GraphError::OrderTooHigh { order, max });
+    }
+    Ok(())
+}
+
 /// Coefficients \[h_i\]_0..=\[h_i\]_K of h(x(t)) along the flow ẋ = f(x), x(0) = x₀, with
 /// \[h\]_k = (1/k!) dᵏ/dtᵏ h(x(t)) at t = 0, for the parameters `p`.
 ///
@@ -85,6 +101,7 @@ pub fn flow_series<C: DualNum<Primitive = f64> + Copy>(
             found: outputs.len(),
         });
     }
+    check_order::<C>(graph.len(), order)?;
     let c = Sweep::new(program, order).run(x0, p);
     let stride = order + 1;
     let mut out = Vec::with_capacity((outputs.len() - n) * stride);

@@ -11,7 +11,7 @@
 //! exactly equal in IEEE arithmetic, the fused operand may be either side of the sum.
 
 use super::{Def, Val};
-use crate::trace::Arith;
+use crate::f64_fn::Arith;
 
 /// A term of a [`Shape::Three`].
 #[derive(Debug, Clone, Copy)]

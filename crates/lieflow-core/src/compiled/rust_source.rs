@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use super::{Check, Instr, Operand, Program, Slot};
-use crate::trace::Arith;
+use crate::f64_fn::Arith;
 
 impl Program {
     /// The source of `pub fn {name}(x: &[f64; n], out: &mut [f64; results]) -> bool`, with
@@ -71,7 +71,6 @@ impl Program {
                     let v = slot(s);
                     match check {
                         Check::Finite => format!("ok &= {v}.is_finite();"),
-                        Check::FiniteNonzero => format!("ok &= {v}.is_finite() && {v} != 0.0;"),
                     }
                 }
             });
@@ -137,28 +136,28 @@ fn literal(c: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::literal;
-    use crate::compiled::compile_at;
+    use crate::compiled::tests::compile_at;
+    use num_dual::DualNum;
 
     #[test]
-    fn a_divisor_of_a_folded_zero_is_checked_nonzero() {
-        // x₀ + (x₀·0)/x₁: the quotient folds to 0, so x₁ must be finite and nonzero.
+    fn a_program_as_rust_applies_the_graphs_operations_and_checks_its_result() {
+        // x₀·x₁ + sin x₀: the product fused into the sum, sin from one `sin_cos` call; a
+        // finite result implies finite inputs, so they need no checks of their own.
         let program = compile_at(&[1.0, 2.0], |x, results, _| {
-            results.push(x[0] + x[0] * 0.0 / x[1]);
+            results.push(x[0] * x[1] + x[0].sin());
         });
-        let program = program.unwrap_or_else(|| panic!("a replayable recording compiles"));
         let source = program.rust_source("f", &["doc".to_string()]);
         let expected = "/// doc
 #[allow(clippy::all, clippy::pedantic)]
 #[inline]
 pub fn f(x: &[f64; 2], out: &mut [f64; 1]) -> bool {
-    let mut s = [0.0_f64; 2];
-    let mut ok = true;
+    let mut s = [0.0_f64; 4];
     s[0] = x[0];
-    ok &= s[0].is_finite();
     s[1] = x[1];
-    ok &= s[1].is_finite() && s[1] != 0.0;
-    out[0] = s[0];
-    ok && out.iter().all(|v| v.is_finite())
+    (s[2], s[3]) = f64::sin_cos(s[0]);
+    s[2] = s[0] * s[1] + s[2];
+    out[0] = s[2];
+    out.iter().all(|v| v.is_finite())
 }
 ";
         assert_eq!(source, expected);
