@@ -5,7 +5,7 @@
 //! Run with `cargo run --release --example flexible_joint`.
 
 use lieflow::analysis::{AnalysisConfig, input_state_linearizability, relative_degree};
-use lieflow::core::{Path, lie_derivatives};
+use lieflow::core::lie_derivatives;
 use lieflow::models::FlexibleJoint;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     println!("\n== the linearizing coordinates z = (h, L_f h, L_f² h, L_f³ h) at a point");
     let x = [0.3, -0.2, 0.5, 0.1];
-    let lie = lie_derivatives(&joint, &x, 4, Path::Taylor)?;
+    let lie = lie_derivatives(&joint, &x, 4)?;
     for k in 0..=4 {
         println!("  L_f^{k} h = {:+.12}", lie[(k, 0)]);
     }

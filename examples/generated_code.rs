@@ -3,20 +3,20 @@
 //! compile in and call without lieflow's interpreter.
 //!
 //! Run with `cargo run --release --example generated_code`. Prints the source that
-//! `CompiledBatch::rust_source` writes, and the table at one state through `CompiledBatch::eval`,
+//! `GraphBatch::rust_source` writes, and the table at one state through `GraphBatch::eval`,
 //! whose bits the generated function gives.
 
-use lieflow::core::{CompiledBatch, Path};
+use lieflow::core::{GraphBatch, System};
 use lieflow::models::{ReducedRobot, RobotOutput, RobotParams};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let robot = ReducedRobot::new(RobotParams::default(), RobotOutput::LookAhead)?;
     // x = (x1, x2, θ1, θ2, η1, η2): heading φ = c(θ1 − θ2) = 0.3 rad.
     let x = [0.2, -0.1, 2.0, -1.0, 1.5, 0.5];
-    let phi = CompiledBatch::mixed_lie_derivatives(&robot, 1..=1, Path::Nested, &x)?;
+    let phi = GraphBatch::mixed_lie_derivatives(&System::record(robot)?, 1..=1)?;
     println!("{}", phi.rust_source("decoupling_matrix")?);
     let at_x = phi.eval(&x)?;
-    println!("at x = {x:?}, through CompiledBatch::eval (row-major):");
+    println!("at x = {x:?}, through GraphBatch::eval (row-major):");
     println!("  [{:+.12e} {:+.12e}]", at_x[0], at_x[1]);
     println!("  [{:+.12e} {:+.12e}]", at_x[2], at_x[3]);
     Ok(())

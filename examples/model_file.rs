@@ -4,7 +4,7 @@
 //! Run with `cargo run --release --example model_file`.
 
 use lieflow::analysis::{AnalysisConfig, decoupling, input_state_linearizability};
-use lieflow::core::{Path, mixed_lie_derivatives};
+use lieflow::core::mixed_lie_derivatives;
 use lieflow_expr::ExprModel;
 
 const MODEL: &str = r#"
@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // [[cos θ, −L sin θ], [sin θ, L cos θ]]: determinant L, nonsingular for L ≠ 0.
     let x = [0.1, 0.2, 0.7];
-    let a = &mixed_lie_derivatives(&model, &x, 0, Path::Taylor)?[0];
+    let a = &mixed_lie_derivatives(&model, &x, 0)?[0];
     println!(
         "  decoupling matrix at θ = 0.7: [[{:+.6}, {:+.6}], [{:+.6}, {:+.6}]], det = {:+.6}",
         a[(0, 0)],

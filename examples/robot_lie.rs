@@ -6,7 +6,7 @@
 //! section 2.1 (Δ* and the number of holonomic constraints).
 
 use lieflow::core::{
-    Algebra, LieWord, Path, RankPolicy, Sampling, accessibility, ad_sequence, involutive_closure,
+    Algebra, LieWord, RankPolicy, Sampling, accessibility, ad_sequence, involutive_closure,
     lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow::models::{ConstraintFields, ReducedRobot, RobotOutput, RobotParams};
@@ -21,8 +21,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("state x = {x:?}\n");
 
     println!("L_f^k h of the look-ahead output (46), Taylor path; nested path for comparison");
-    let taylor = lie_derivatives(&look, &x, 8, Path::Taylor)?;
-    let nested = lie_derivatives(&look, &x, 8, Path::Nested)?;
+    let taylor = lie_derivatives(&look, &x, 8)?;
+    let nested = lie_derivatives(&look, &x, 8)?;
     for k in 0..=8 {
         let diff = (0..2)
             .map(|i| (taylor[(k, i)] - nested[(k, i)]).abs() / taylor.row(k).amax().max(1e-300))
@@ -39,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("centre point (31)", &center, 1),
         ("look-ahead point (46)", &look, 1),
     ] {
-        let a = &mixed_lie_derivatives(system, &x, k, Path::Taylor)?[k];
+        let a = &mixed_lie_derivatives(system, &x, k)?[k];
         let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
         println!("\ndecoupling matrix [L_gj L_f h_i] of the {name}:");
         println!(
@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     println!("\nad_f^k g_j (columns j = 1, 2):");
-    for (k, m) in ad_sequence(&look, &x, 3, Path::Taylor)?.iter().enumerate() {
+    for (k, m) in ad_sequence(&look, &x, 3)?.iter().enumerate() {
         for j in 0..2 {
             let v: Vec<String> = m.column(j).iter().map(|v| format!("{v:+.6}")).collect();
             println!("  ad_f^{k} g{} = ({})", j + 1, v.join(", "));

@@ -5,10 +5,8 @@
 //! few good ones remain. The table in `docs/reliability.md` follows this file.
 
 use lieflow::analysis::{AnalysisConfig, AnalysisError, decoupling, relative_degree};
-use lieflow::core::nested::NESTED_MAX_ORDER;
-use lieflow::core::taylor::TAYLOR_MAX_ORDER;
 use lieflow::core::{
-    Algebra, ControlAffine, Domain, LieError, LieWord, Path, RankPolicy, Sampling, Signature,
+    Algebra, ControlAffine, Domain, LieError, LieWord, RankPolicy, Sampling, Signature,
     SystemFields, accessibility, ad_sequence, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow_expr::{ErrorKind, ExprModel};
@@ -42,20 +40,15 @@ fn model(states: &[&str], f: &[&str], h: &[&str], domain: &str) -> ExprModel {
 #[test]
 fn wrong_dimensions_are_reported_with_both_numbers() {
     let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
-    for path in [Path::Taylor, Path::Nested] {
-        for bad in [&[][..], &[0.1][..], &[0.1, 0.2, 0.3][..]] {
-            let expected = LieError::DimensionMismatch {
-                what: "point",
-                expected: 2,
-                found: bad.len(),
-            };
-            assert_eq!(lie_derivatives(&m, bad, 2, path), Err(expected.clone()));
-            assert_eq!(
-                mixed_lie_derivatives(&m, bad, 2, path),
-                Err(expected.clone())
-            );
-            assert_eq!(ad_sequence(&m, bad, 2, path), Err(expected));
-        }
+    for bad in [&[][..], &[0.1][..], &[0.1, 0.2, 0.3][..]] {
+        let expected = LieError::DimensionMismatch {
+            what: "point",
+            expected: 2,
+            found: bad.len(),
+        };
+        assert_eq!(lie_derivatives(&m, bad, 2), Err(expected.clone()));
+        assert_eq!(mixed_lie_derivatives(&m, bad, 2), Err(expected.clone()));
+        assert_eq!(ad_sequence(&m, bad, 2), Err(expected));
     }
     // A domain with the wrong number of sides, and lower/upper corners of different lengths.
     assert!(matches!(
@@ -98,11 +91,8 @@ fn empty_systems_build_and_give_empty_answers() -> TestResult {
     // The same through a model file with no inputs and no outputs.
     let text = "name = \"e\"\nstates = [\"x\"]\ninputs = []\nf = [\"-x\"]\ng = []\n";
     let m = ExprModel::parse(text, "e.toml")?;
-    assert_eq!(
-        lie_derivatives(&m, &[0.5], 3, Path::Taylor)?.shape(),
-        (4, 0)
-    );
-    assert_eq!(ad_sequence(&m, &[0.5], 3, Path::Taylor)?[3].shape(), (1, 0));
+    assert_eq!(lie_derivatives(&m, &[0.5], 3)?.shape(), (4, 0));
+    assert_eq!(ad_sequence(&m, &[0.5], 3)?[3].shape(), (1, 0));
     let config = AnalysisConfig::default();
     let degrees = relative_degree(&m, &config)?;
     assert!(degrees.outputs.is_empty());
@@ -142,25 +132,20 @@ impl ControlAffine for ZeroStates {
 }
 
 #[test]
-fn orders_beyond_the_maximum_are_refused_and_words_of_any_depth_evaluate() -> TestResult {
+fn orders_and_words_of_any_depth_evaluate() -> TestResult {
     let m = model(&["x", "y"], &["y", "-x"], &["x"], "");
     let x = [0.1, 0.2];
-    for (path, max, name) in [
-        (Path::Nested, NESTED_MAX_ORDER, "nested"),
-        (Path::Taylor, TAYLOR_MAX_ORDER, "taylor"),
-    ] {
-        assert_eq!(lie_derivatives(&m, &x, max, path)?.nrows(), max + 1);
-        let too_high = LieError::OrderTooHigh {
-            order: max + 1,
-            max,
-            path: name,
-        };
-        assert_eq!(
-            lie_derivatives(&m, &x, max + 1, path),
-            Err(too_high.clone())
+    // f = (y, −x) rotates: L_f^k x cycles through x, y, −x, −y, at every order.
+    let table = lie_derivatives(&m, &x, 120)?;
+    for k in 0..=120 {
+        let expected = [x[0], x[1], -x[0], -x[1]][k % 4];
+        let got = table[(k, 0)];
+        assert!(
+            (got - expected).abs() <= 1e-15,
+            "L_f^{k} h = {got}, expected {expected}"
         );
-        assert_eq!(ad_sequence(&m, &x, max + 1, path), Err(too_high));
     }
+    assert_eq!(ad_sequence(&m, &x, 120)?.len(), 121);
     // Lie words have no depth limit: for f = Ax (A = [[0, 1], [−1, 0]]) and the constant
     // g = e₁, ad_f^k g = (−A)^k e₁, and (−A)² = −I.
     for (k, expected) in [(12, [1.0, 0.0]), (13, [0.0, 1.0]), (14, [-1.0, 0.0])] {
@@ -238,16 +223,14 @@ fn non_finite_points_are_refused_before_the_model_runs() {
         ([0.0, f64::INFINITY], 1),
         ([f64::NEG_INFINITY, 1.0], 0),
     ] {
-        for path in [Path::Taylor, Path::Nested] {
-            assert!(matches!(
-                lie_derivatives(&m, &bad, 2, path),
-                Err(LieError::NonFinitePoint { index: i, .. }) if i == index
-            ));
-            assert!(matches!(
-                ad_sequence(&m, &bad, 2, path),
-                Err(LieError::NonFinitePoint { .. })
-            ));
-        }
+        assert!(matches!(
+            lie_derivatives(&m, &bad, 2),
+            Err(LieError::NonFinitePoint { index: i, .. }) if i == index
+        ));
+        assert!(matches!(
+            ad_sequence(&m, &bad, 2),
+            Err(LieError::NonFinitePoint { .. })
+        ));
     }
 }
 
@@ -262,26 +245,24 @@ fn models_that_produce_nan_or_inf_give_an_error_naming_the_point_and_the_express
     ];
     for (f, x, expression) in cases {
         let m = model(&["x", "y"], &f, &["x + y"], "");
-        for path in [Path::Taylor, Path::Nested] {
-            match lie_derivatives(&m, &x, 2, path) {
-                Err(LieError::NonFinite { point, .. }) => assert_eq!(point, x.to_vec()),
-                other => panic!("{f:?} at {x:?}: expected NonFinite, got {other:?}"),
-            }
-            let ad = ad_sequence(&m, &x, 2, path);
-            assert!(
-                matches!(ad, Err(LieError::NonFinite { .. })),
-                "{f:?} {path:?} {ad:?}"
-            );
+        match lie_derivatives(&m, &x, 2) {
+            Err(LieError::NonFinite { point, .. }) => assert_eq!(point, x.to_vec()),
+            other => panic!("{f:?} at {x:?}: expected NonFinite, got {other:?}"),
         }
+        let ad = ad_sequence(&m, &x, 2);
+        assert!(
+            matches!(ad, Err(LieError::NonFinite { .. })),
+            "{f:?} {ad:?}"
+        );
         let diagnosis = m.diagnose(&x).ok_or("no diagnosis")?;
         assert!(diagnosis.to_string().contains(expression), "{diagnosis}");
     }
-    // Overflow only in a high-order jet: exp(x) is finite, its 31st Lie derivative along
+    // Overflow only at a high order: exp(x) is finite, its 31st Lie derivative along
     // ẋ = 1e12 is (1e12)^31 e^x = ∞.
     let m = model(&["x", "y"], &["1e12", "0"], &["exp(x)"], "");
-    assert!(lie_derivatives(&m, &[0.0, 0.0], 2, Path::Taylor).is_ok());
+    assert!(lie_derivatives(&m, &[0.0, 0.0], 2).is_ok());
     assert!(matches!(
-        lie_derivatives(&m, &[0.0, 0.0], TAYLOR_MAX_ORDER, Path::Taylor),
+        lie_derivatives(&m, &[0.0, 0.0], 31),
         Err(LieError::NonFinite { .. })
     ));
     Ok(())
@@ -430,7 +411,7 @@ fn a_finite_derivative_of_a_non_finite_value_is_not_an_answer() -> TestResult {
     // L_f h of an h that does not depend on y, with f NaN through y.
     let m = model(&["x", "y"], &["0", "log(y)"], &["x"], "");
     assert!(matches!(
-        lie_derivatives(&m, &[0.5, -1.0], 1, Path::Taylor),
+        lie_derivatives(&m, &[0.5, -1.0], 1),
         Err(LieError::NonFinite {
             quantity: "drift",
             ..

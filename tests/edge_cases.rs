@@ -2,8 +2,8 @@
 //! identically but not in floating point.
 
 use lieflow::core::{
-    ControlAffine, Domain, FieldFamily, LieError, LieWord, Path, RankPolicy, Result, Sampling,
-    Scalar, Signature, ad_sequence, involutive_closure, involutivity_at, lie_derivatives,
+    ControlAffine, Domain, FieldFamily, LieError, LieWord, MAX_TABLE_BYTES, RankPolicy, Result,
+    Sampling, Scalar, Signature, ad_sequence, involutive_closure, involutivity_at, lie_derivatives,
     mixed_lie_derivatives,
 };
 
@@ -93,53 +93,55 @@ impl ControlAffine for Empty {
 
 #[test]
 fn empty_dimensions_give_empty_tables() -> Result<()> {
-    for path in [Path::Taylor, Path::Nested] {
-        let no_inputs = Empty::new(2, 0, 1)?;
-        assert_eq!(
-            mixed_lie_derivatives(&no_inputs, &[0.1, 0.2], 3, path)?.len(),
-            4
-        );
-        assert_eq!(
-            ad_sequence(&no_inputs, &[0.1, 0.2], 3, path)?[0].shape(),
-            (2, 0)
-        );
-        let no_outputs = Empty::new(2, 1, 0)?;
-        assert_eq!(
-            lie_derivatives(&no_outputs, &[0.1, 0.2], 3, path)?.shape(),
-            (4, 0)
-        );
-        let no_states = Empty::new(0, 1, 0)?;
-        assert_eq!(ad_sequence(&no_states, &[], 2, path)?[2].shape(), (0, 1));
-        assert_eq!(lie_derivatives(&no_states, &[], 2, path)?.shape(), (3, 0));
-    }
+    let no_inputs = Empty::new(2, 0, 1)?;
+    assert_eq!(mixed_lie_derivatives(&no_inputs, &[0.1, 0.2], 3)?.len(), 4);
+    assert_eq!(ad_sequence(&no_inputs, &[0.1, 0.2], 3)?[0].shape(), (2, 0));
+    let no_outputs = Empty::new(2, 1, 0)?;
+    assert_eq!(
+        lie_derivatives(&no_outputs, &[0.1, 0.2], 3)?.shape(),
+        (4, 0)
+    );
+    let no_states = Empty::new(0, 1, 0)?;
+    assert_eq!(ad_sequence(&no_states, &[], 2)?[2].shape(), (0, 1));
+    assert_eq!(lie_derivatives(&no_states, &[], 2)?.shape(), (3, 0));
     Ok(())
 }
 
+/// Orders have no limit but memory: an order whose table would take more than
+/// `MAX_TABLE_BYTES` ((order + 1)·(8·values + 64) bytes) is an error before anything is
+/// allocated, even for a table with no values, and high orders below it work.
 #[test]
-fn orders_are_checked_before_anything_is_allocated() -> Result<()> {
+fn orders_are_bounded_by_memory_alone() -> Result<()> {
     let no_inputs = Empty::new(2, 0, 1)?;
-    for (path, max) in [(Path::Taylor, 31), (Path::Nested, 8)] {
-        assert_eq!(path.max_order(), max);
-        for order in [max + 1, usize::MAX] {
-            let expected = LieError::OrderTooHigh {
+    let table_max = |values: usize| MAX_TABLE_BYTES / (8 * values + 64) - 1;
+    for order in [table_max(0) + 1, usize::MAX] {
+        assert_eq!(
+            mixed_lie_derivatives(&no_inputs, &[0.0; 2], order),
+            Err(LieError::OrderTooHigh {
                 order,
-                max,
-                path: if max == 31 { "taylor" } else { "nested" },
-            };
-            assert_eq!(
-                mixed_lie_derivatives(&no_inputs, &[0.0; 2], order, path),
-                Err(expected.clone())
-            );
-            assert_eq!(
-                ad_sequence(&no_inputs, &[0.0; 2], order, path),
-                Err(expected.clone())
-            );
-            assert_eq!(
-                lie_derivatives(&no_inputs, &[0.0; 2], order, path),
-                Err(expected)
-            );
+                max: table_max(0)
+            })
+        );
+        assert_eq!(
+            ad_sequence(&no_inputs, &[0.0; 2], order),
+            Err(LieError::OrderTooHigh {
+                order,
+                max: table_max(0)
+            })
+        );
+        // L_f^k h meets the table's bound or the Taylor coefficients', whichever is lower.
+        match lie_derivatives(&no_inputs, &[0.0; 2], order) {
+            Err(LieError::OrderTooHigh { order: o, max }) => {
+                assert_eq!(o, order);
+                assert!((1 << 20..=table_max(1)).contains(&max), "{max}");
+            }
+            other => panic!("order {order}: {other:?}"),
         }
     }
+    assert_eq!(
+        lie_derivatives(&no_inputs, &[0.3, 0.4], 200)?.shape(),
+        (201, 1)
+    );
     Ok(())
 }
 

@@ -1,5 +1,6 @@
 //! Identities of the engine as property tests: automatic differentiation against central
-//! finite differences, the algebra of brackets, and agreement of the two engine paths.
+//! finite differences, the algebra of brackets, closed forms at high orders, and the tables
+//! of the runtime graph against the nested dual-number maps of the model itself.
 
 #![expect(
     clippy::expect_used,
@@ -10,9 +11,8 @@ mod common;
 
 use common::{Stress, normwise_error};
 use lieflow::core::{
-    ControlAffine, Domain, Drift, InputField, LieBracket, LieDerivative, Output, Path, Result,
-    Scalar, Signature, SmoothMap, ad_sequence, eval_at, jacobian, lie_derivatives,
-    mixed_lie_derivatives, nested, taylor,
+    ControlAffine, Domain, Drift, InputField, LieBracket, LieDerivative, Output, Result, Scalar,
+    Signature, SmoothMap, ad_sequence, eval_at, jacobian, lie_derivatives, mixed_lie_derivatives,
 };
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -46,33 +46,26 @@ fn error_against_terms(a: &[f64], b: &[f64], jac: &DMatrix<f64>, v: &[f64]) -> f
         .fold(0.0, f64::max)
 }
 
-/// ẋ = x² on ℝ.
-struct Square;
+/// ẋ = x², y = x on ℝ, no inputs.
+struct Square(Signature);
 
-impl SmoothMap for Square {
-    fn dim_in(&self) -> usize {
-        1
-    }
-    fn dim_out(&self) -> usize {
-        1
-    }
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        out[0] = x[0] * x[0];
+impl Square {
+    fn new() -> Self {
+        let domain = Domain::cube(1, 1.0).expect("domain");
+        Self(Signature::new("square", &["x"], &[], &["y"], domain).expect("signature"))
     }
 }
 
-/// h(x) = x on ℝ.
-struct Identity;
-
-impl SmoothMap for Identity {
-    fn dim_in(&self) -> usize {
-        1
+impl ControlAffine for Square {
+    fn signature(&self) -> &Signature {
+        &self.0
     }
-    fn dim_out(&self) -> usize {
-        1
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        f[0] = x[0] * x[0];
     }
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        out[0] = x[0];
+    fn input_fields<S: Scalar>(&self, _x: &[S], _g: &mut [S]) {}
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        y[0] = x[0];
     }
 }
 
@@ -202,26 +195,54 @@ proptest! {
     }
 
     #[test]
-    fn taylor_path_equals_nested_path(x in point3()) {
+    fn graph_tables_equal_the_nested_maps_of_the_model(x in point3()) {
+        // The runtime graph's Taylor propagation and bracket graphs against the model's own
+        // generic code on nested duals (`LieDerivative`, `LieBracket`: one dual level each).
         let stress = Stress::new().expect("system");
-        let taylor = lie_derivatives(&stress, &x, 7, Path::Taylor).expect("taylor");
-        let nested = lie_derivatives(&stress, &x, 7, Path::Nested).expect("nested");
-        for k in 0..=7 {
-            let a: Vec<f64> = taylor.row(k).iter().copied().collect();
-            let b: Vec<f64> = nested.row(k).iter().copied().collect();
-            prop_assert!(normwise_error(&a, &b) < 1e-12, "L_f^{k} h: {a:?} vs {b:?}");
+        let (f, h) = (Drift(&stress), Output(&stress));
+        let g: Vec<InputField<'_, Stress>> = (0..2).map(|j| InputField::new(&stress, j).expect("g")).collect();
+        let l1 = LieDerivative::new(&f, &h).expect("L");
+        let l2 = LieDerivative::new(&f, &l1).expect("L");
+        let l3 = LieDerivative::new(&f, &l2).expect("L");
+        let l4 = LieDerivative::new(&f, &l3).expect("L");
+        let nested_lie = [
+            eval_at(&h, &x).expect("h"),
+            eval_at(&l1, &x).expect("L"),
+            eval_at(&l2, &x).expect("L"),
+            eval_at(&l3, &x).expect("L"),
+            eval_at(&l4, &x).expect("L"),
+        ];
+        let lie = lie_derivatives(&stress, &x, 4).expect("lie");
+        for (k, want) in nested_lie.iter().enumerate() {
+            let got: Vec<f64> = lie.row(k).iter().copied().collect();
+            prop_assert!(normwise_error(&got, want) < 1e-12, "L_f^{k} h: {got:?} vs {want:?}");
         }
-        let mt = mixed_lie_derivatives(&stress, &x, 5, Path::Taylor).expect("taylor");
-        let mn = mixed_lie_derivatives(&stress, &x, 5, Path::Nested).expect("nested");
-        for (a, b) in mt.iter().zip(&mn) {
-            prop_assert!(normwise_error(a.as_slice(), b.as_slice()) < 1e-12);
+        let mixed = mixed_lie_derivatives(&stress, &x, 2).expect("mixed");
+        for (j, gj) in g.iter().enumerate() {
+            let want = [
+                eval_at(&LieDerivative::new(gj, &h).expect("L"), &x).expect("L"),
+                eval_at(&LieDerivative::new(gj, &l1).expect("L"), &x).expect("L"),
+                eval_at(&LieDerivative::new(gj, &l2).expect("L"), &x).expect("L"),
+            ];
+            for (k, want) in want.iter().enumerate() {
+                let got: Vec<f64> = mixed[k].column(j).iter().copied().collect();
+                prop_assert!(normwise_error(&got, want) < 1e-12, "L_g{j} L_f^{k} h: {got:?} vs {want:?}");
+            }
         }
-        let at = ad_sequence(&stress, &x, 5, Path::Taylor).expect("taylor");
-        let an = ad_sequence(&stress, &x, 5, Path::Nested).expect("nested");
-        for (k, (a, b)) in at.iter().zip(&an).enumerate() {
-            for j in 0..2 {
-                let (ca, cb): (Vec<f64>, Vec<f64>) = (a.column(j).iter().copied().collect(), b.column(j).iter().copied().collect());
-                prop_assert!(normwise_error(&ca, &cb) < 1e-12, "ad_f^{k} g{j}: {ca:?} vs {cb:?}");
+        let ad = ad_sequence(&stress, &x, 3).expect("ad");
+        for (j, gj) in g.iter().enumerate() {
+            let b1 = LieBracket::new(&f, gj).expect("b");
+            let b2 = LieBracket::new(&f, &b1).expect("b");
+            let b3 = LieBracket::new(&f, &b2).expect("b");
+            let want = [
+                eval_at(gj, &x).expect("g"),
+                eval_at(&b1, &x).expect("b"),
+                eval_at(&b2, &x).expect("b"),
+                eval_at(&b3, &x).expect("b"),
+            ];
+            for (k, want) in want.iter().enumerate() {
+                let got: Vec<f64> = ad[k].column(j).iter().copied().collect();
+                prop_assert!(normwise_error(&got, want) < 1e-12, "ad_f^{k} g{j}: {got:?} vs {want:?}");
             }
         }
     }
@@ -231,13 +252,12 @@ proptest! {
         entries in prop::collection::vec(-1.0..1.0f64, 32),
         x in prop::collection::vec(-1.0..1.0f64, 4),
     ) {
-        // L_f^k h = C A^k x, L_g L_f^k h = C A^k B, ad_f^k b = (−A)^k b, up to the largest
-        // order of the Taylor path (all four jet capacities).
+        // L_f^k h = C A^k x, L_g L_f^k h = C A^k B, ad_f^k b = (−A)^k b, to order 31.
         let system = Linear::new(&entries);
         let xv = DVector::from_column_slice(&x);
-        let lie = lie_derivatives(&system, &x, 31, Path::Taylor).expect("lie");
-        let mixed = mixed_lie_derivatives(&system, &x, 31, Path::Taylor).expect("mixed");
-        let ad = ad_sequence(&system, &x, 31, Path::Taylor).expect("ad");
+        let lie = lie_derivatives(&system, &x, 31).expect("lie");
+        let mixed = mixed_lie_derivatives(&system, &x, 31).expect("mixed");
+        let ad = ad_sequence(&system, &x, 31).expect("ad");
         // Errors are judged against the products of absolute values |C| |A|^k |x| etc. — the
         // size of the terms of each entry — so that entries that nearly cancel do not fail.
         let abs = |m: &DMatrix<f64>| m.map(f64::abs);
@@ -268,38 +288,28 @@ proptest! {
 
     #[test]
     fn quadratic_flow_has_closed_form_lie_derivatives(x0 in -0.9..0.9f64) {
-        // ẋ = x², h = x: L_f^k h = k! x^(k+1), every order of both paths.
-        let f = Square;
-        let taylor = taylor::lie_derivatives(&f, &Identity, &[x0], 31).expect("taylor");
-        let nested = nested::lie_derivatives_nested(&f, &Identity, &[x0], 8).expect("nested");
+        // ẋ = x², h = x: L_f^k h = k! x^(k+1), at every order to 40.
+        let lie = lie_derivatives(&Square::new(), &[x0], 40).expect("lie");
         let mut factorial = 1.0;
-        for k in 0..=31 {
+        for k in 0..=40 {
             if k > 0 {
                 factorial *= k as f64;
             }
             let want = factorial * x0.powi(k as i32 + 1);
-            prop_assert!((taylor[(k, 0)] - want).abs() <= 1e-13 * want.abs(), "k = {k}");
-            if k <= 8 {
-                prop_assert!((nested[(k, 0)] - want).abs() <= 1e-13 * want.abs(), "nested k = {k}");
-            }
+            prop_assert!((lie[(k, 0)] - want).abs() <= 1e-13 * want.abs(), "k = {k}");
         }
     }
 
     #[test]
-    fn high_orders_stay_exact_on_the_taylor_path(x in point3()) {
-        // The Taylor path at order 24 against its own order-8 evaluation (coefficients of a
-        // lower order must not change when more are computed).
+    fn lower_orders_do_not_change_when_more_are_computed(x in point3()) {
         let stress = Stress::new().expect("system");
-        let (f, h) = (Drift(&stress), Output(&stress));
-        let low = taylor::lie_derivatives(&f, &h, &x, 8).expect("low");
-        let high = taylor::lie_derivatives(&f, &h, &x, 24).expect("high");
+        let low = lie_derivatives(&stress, &x, 8).expect("low");
+        let high = lie_derivatives(&stress, &x, 24).expect("high");
         for k in 0..=8 {
             for i in 0..2 {
                 prop_assert!((low[(k, i)] - high[(k, i)]).abs() <= 1e-13 * low.row(k).amax().max(1e-300));
             }
         }
-        let nested8 = nested::lie_derivatives_nested(&f, &h, &x, 8).expect("nested");
-        prop_assert!(normwise_error(low.row(8).transpose().as_slice(), nested8.row(8).transpose().as_slice()) < 1e-12);
     }
 }
 
@@ -309,31 +319,15 @@ fn errors_carry_the_numbers() -> Result<()> {
     let stress = Stress::new()?;
     let too_short = [0.1, 0.2];
     assert_eq!(
-        lie_derivatives(&stress, &too_short, 2, Path::Taylor),
+        lie_derivatives(&stress, &too_short, 2),
         Err(LieError::DimensionMismatch {
             what: "point",
             expected: 3,
             found: 2
         })
     );
-    assert_eq!(
-        lie_derivatives(&stress, &[0.0; 3], 9, Path::Nested),
-        Err(LieError::OrderTooHigh {
-            order: 9,
-            max: 8,
-            path: "nested"
-        })
-    );
-    assert_eq!(
-        lie_derivatives(&stress, &[0.0; 3], 32, Path::Taylor),
-        Err(LieError::OrderTooHigh {
-            order: 32,
-            max: 31,
-            path: "taylor"
-        })
-    );
     assert!(matches!(
-        lie_derivatives(&stress, &[f64::NAN, 0.0, 0.0], 2, Path::Taylor),
+        lie_derivatives(&stress, &[f64::NAN, 0.0, 0.0], 2),
         Err(LieError::NonFinitePoint { index: 0, .. })
     ));
     assert!(matches!(
@@ -346,7 +340,7 @@ fn errors_carry_the_numbers() -> Result<()> {
     ));
     // A model value that overflows, exp(0.3·x1) at x1 = 1e4, is reported, not returned.
     assert!(matches!(
-        lie_derivatives(&stress, &[1e4, 0.0, 0.0], 2, Path::Taylor),
+        lie_derivatives(&stress, &[1e4, 0.0, 0.0], 2),
         Err(LieError::NonFinite { .. })
     ));
     Ok(())

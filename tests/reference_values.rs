@@ -12,8 +12,8 @@ mod common;
 
 use common::{Stress, assert_close, core_reference, floats};
 use lieflow::core::{
-    ControlAffine, Drift, FieldFamily, InputField, LieWord, Output, Path, Result, System,
-    ad_sequence, eval_at, lie_derivatives, mixed_lie_derivatives,
+    ControlAffine, Drift, FieldFamily, InputField, LieWord, Output, Result, System, ad_sequence,
+    eval_at, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow::models::{
     BallBeam, ConstraintFields, FlexibleJoint, ReducedRobot, RobotOutput, RobotParams,
@@ -63,14 +63,29 @@ fn check_system<Sys: ControlAffine>(system: &Sys, reference: &Value) -> Result<(
                 &at(&format!("g{j}")),
             );
         }
-        for path in [Path::Taylor, Path::Nested] {
-            let lie = lie_derivatives(system, &x, lie_order, path)?;
+        // The runtime form recorded once (`System::snapshot`), and the free functions, which
+        // record the model at the point.
+        let runtime = System::snapshot(system)?;
+        let routes = [
+            (
+                "graph",
+                runtime.lie_derivatives(&x, lie_order)?,
+                runtime.mixed_lie_derivatives(&x, mixed_order)?,
+                runtime.ad(&x, ad_order)?,
+            ),
+            (
+                "free functions",
+                lie_derivatives(system, &x, lie_order)?,
+                mixed_lie_derivatives(system, &x, mixed_order)?,
+                ad_sequence(system, &x, ad_order)?,
+            ),
+        ];
+        for (route, lie, mixed, ad) in &routes {
             for k in 0..=lie_order {
                 let row: Vec<f64> = lie.row(k).iter().copied().collect();
                 let want = floats(&reference["lie"][pi][k]);
-                assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h ({path:?})")));
+                assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h ({route})")));
             }
-            let mixed = mixed_lie_derivatives(system, &x, mixed_order, path)?;
             for (k, table) in mixed.iter().enumerate() {
                 for i in 0..system.signature().p() {
                     let row: Vec<f64> = table.row(i).iter().copied().collect();
@@ -79,39 +94,12 @@ fn check_system<Sys: ControlAffine>(system: &Sys, reference: &Value) -> Result<(
                         &row,
                         &want,
                         TOL,
-                        &at(&format!("L_g L_f^{k} h{i} ({path:?})")),
+                        &at(&format!("L_g L_f^{k} h{i} ({route})")),
                     );
                 }
             }
-            let ad = ad_sequence(system, &x, ad_order, path)?;
-            check_ad(&ad, &reference["ad"][pi], n, m, &at(&format!("{path:?}")));
+            check_ad(ad, &reference["ad"][pi], n, m, &at(route));
         }
-        // The runtime form: the model recorded once into a graph.
-        let runtime = System::snapshot(system)?;
-        let lie = runtime.lie_derivatives(&x, lie_order)?;
-        for k in 0..=lie_order {
-            let row: Vec<f64> = lie.row(k).iter().copied().collect();
-            let want = floats(&reference["lie"][pi][k]);
-            assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h (graph)")));
-        }
-        for (k, table) in runtime
-            .mixed_lie_derivatives(&x, mixed_order)?
-            .iter()
-            .enumerate()
-        {
-            for i in 0..system.signature().p() {
-                let row: Vec<f64> = table.row(i).iter().copied().collect();
-                let want = floats(&reference["mixed"][pi][k][i]);
-                assert_close(&row, &want, TOL, &at(&format!("L_g L_f^{k} h{i} (graph)")));
-            }
-        }
-        check_ad(
-            &runtime.ad(&x, ad_order)?,
-            &reference["ad"][pi],
-            n,
-            m,
-            &at("graph"),
-        );
     }
     Ok(())
 }

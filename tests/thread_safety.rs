@@ -7,7 +7,7 @@ use lieflow::analysis::{
 };
 use lieflow::core::{
     AccessibilityReport, ClosureReport, ControlAffine, Domain, Jet, LieError, LieWord,
-    OrthogonalChange, Path, RankPolicy, RankReport, Rescaled, Sampling, Signature, lie_derivatives,
+    OrthogonalChange, RankPolicy, RankReport, Rescaled, Sampling, Signature, lie_derivatives,
 };
 use lieflow::models::{
     BallBeam, FlexibleJoint, KinematicCar, LinearSystem, Pvtol, ReducedRobot, RobotDynamics,
@@ -60,7 +60,7 @@ fn batch(system: &impl ControlAffine, points: &[Vec<f64>]) -> Vec<Vec<f64>> {
     points
         .iter()
         .map(|x| {
-            lie_derivatives(system, x, 8, Path::Taylor)
+            lie_derivatives(system, x, 8)
                 .map(|m| m.as_slice().to_vec())
                 .unwrap_or_default()
         })

@@ -69,19 +69,16 @@ fn ball_and_beam_relative_degree_is_not_defined_where_x1_x4_vanishes() -> Result
 fn static_decoupling_gives_y_r_equals_v() -> Result<()> {
     // For the closed loop, L_f̃^r h = 0 and [L_g̃ L_f̃^(r−1) h] = I at every sample: y⁽ʳ⁾ = v.
     use lieflow_analysis::StaticDecoupling;
-    use lieflow_core::{ControlAffine, Path, lie_derivatives, mixed_lie_derivatives};
+    use lieflow_core::{ControlAffine, lie_derivatives, mixed_lie_derivatives};
     let robot = ReducedRobot::new(RobotParams::default(), RobotOutput::LookAhead)?;
     let closed = StaticDecoupling::new(&robot, &[2, 2])?;
     let (degrees, report) = decoupling(&closed, &AnalysisConfig::default())?;
     assert_eq!(degrees.vector, Some(vec![2, 2]));
     assert!(report.static_decouplable);
     for x in lieflow_core::Sampling::default().points(closed.signature().domain())? {
-        let lie = lie_derivatives(&closed, &x, 2, Path::Taylor)?;
-        let mixed = mixed_lie_derivatives(&closed, &x, 1, Path::Taylor)?;
-        let scale = lie_derivatives(&robot, &x, 2, Path::Taylor)?
-            .row(2)
-            .amax()
-            .max(1e-3);
+        let lie = lie_derivatives(&closed, &x, 2)?;
+        let mixed = mixed_lie_derivatives(&closed, &x, 1)?;
+        let scale = lie_derivatives(&robot, &x, 2)?.row(2).amax().max(1e-3);
         for i in 0..2 {
             assert!(
                 lie[(2, i)].abs() < 1e-12 * scale,

@@ -3,7 +3,7 @@
 use lieflow_analysis::{
     AnalysisConfig, ExtensionOutcome, Result, StaticDecoupling, decoupling, dynamic_extension,
 };
-use lieflow_core::{ControlAffine, Path, lie_derivatives, mixed_lie_derivatives};
+use lieflow_core::{ControlAffine, lie_derivatives, mixed_lie_derivatives};
 use lieflow_models::{Pvtol, ReducedRobot, RobotOutput, RobotParams, Unicycle};
 
 /// For the decoupled closed loop of `open`: L^r h = 0 and [L_g L^(r−1) h] = I at the samples,
@@ -28,8 +28,8 @@ fn check_y_r_equals_v<Sys: ControlAffine>(open: &Sys, degrees: &[usize]) -> Resu
         closed.input_fields(&x, &mut g);
         let size = f.iter().chain(&g).fold(0.0f64, |s, v| s.max(v.abs()));
         let tol = 1e-12 * (1.0 + size).powi(r as i32);
-        let lie = lie_derivatives(&closed, &x, r, Path::Taylor)?;
-        let mixed = mixed_lie_derivatives(&closed, &x, r - 1, Path::Taylor)?;
+        let lie = lie_derivatives(&closed, &x, r)?;
+        let mixed = mixed_lie_derivatives(&closed, &x, r - 1)?;
         for i in 0..m {
             assert!(
                 lie[(r, i)].abs() <= tol,

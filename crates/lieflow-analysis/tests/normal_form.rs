@@ -5,7 +5,7 @@ use lieflow_analysis::{
     AnalysisConfig, InternalDynamics, NormalCoordinates, Result, automatic_normal_coordinates,
     decoupling_matrix, normal_form_report,
 };
-use lieflow_core::{ControlAffine, Path, lie_derivatives};
+use lieflow_core::{ControlAffine, lie_derivatives};
 use lieflow_models::{NonMinimumPhase, Pvtol, ReducedRobot, RobotOutput, RobotParams};
 
 #[test]
@@ -25,7 +25,7 @@ fn robot_normal_form_50_is_a_diffeomorphism_and_its_zero_dynamics_54_vanish() ->
         let eta_dot = internal.at_state(&x, &[0.3, -0.7])?;
         assert!((eta_dot[0] - x[4]).abs() < 1e-15 && (eta_dot[1] - x[5]).abs() < 1e-15);
         let phi = decoupling_matrix(&robot, &[2, 2], &x)?.a;
-        let lie = lie_derivatives(&robot, &x, 1, Path::Taylor)?;
+        let lie = lie_derivatives(&robot, &x, 1)?;
         let image = &phi * nalgebra::DVector::from_column_slice(&eta_dot);
         for i in 0..2 {
             assert!((image[i] - lie[(1, i)]).abs() < 1e-14);

@@ -4,7 +4,7 @@
 use clap::Args as ClapArgs;
 use lieflow_analysis::{AnalysisConfig, decoupling_matrix, relative_degree};
 use lieflow_core::{
-    Drift, InputField, Output, Path, Sampling, ad_sequence, eval_at, lie_derivatives,
+    Drift, InputField, Output, Sampling, ad_sequence, eval_at, lie_derivatives,
     mixed_lie_derivatives,
 };
 use serde::Serialize;
@@ -148,14 +148,14 @@ pub fn evaluate(
         .collect::<Result<Vec<_>, _>>()
         .map_err(explain)?;
     let h = eval_at(&Output(model), x).map_err(explain)?;
-    let lie_table = lie_derivatives(model, x, order, Path::Taylor).map_err(explain)?;
+    let lie_table = lie_derivatives(model, x, order).map_err(explain)?;
     let lie = (0..p)
         .map(|i| (0..=order).map(|k| lie_table[(k, i)]).collect())
         .collect();
     let mixed = if order == 0 {
         vec![vec![Vec::new(); m]; p]
     } else {
-        let tables = mixed_lie_derivatives(model, x, order - 1, Path::Taylor).map_err(explain)?;
+        let tables = mixed_lie_derivatives(model, x, order - 1).map_err(explain)?;
         (0..p)
             .map(|i| {
                 (0..m)
@@ -164,7 +164,7 @@ pub fn evaluate(
             })
             .collect()
     };
-    let ad_tables = ad_sequence(model, x, order, Path::Taylor).map_err(explain)?;
+    let ad_tables = ad_sequence(model, x, order).map_err(explain)?;
     let ad = (0..m)
         .map(|j| {
             ad_tables
@@ -210,13 +210,6 @@ pub fn evaluate(
 
 /// Runs `lieflow eval`.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if args.order > Path::Taylor.max_order() {
-        return Err(CliError::Usage(format!(
-            "--order {} exceeds the maximum {}",
-            args.order,
-            Path::Taylor.max_order()
-        )));
-    }
     let config = AnalysisConfig::default()
         .with_samples(args.samples)
         .and_then(|c| c.with_seed(args.seed))

@@ -1004,7 +1004,10 @@ pub(crate) mod tests {
 
     /// `body` — which returns its results and the values that must be finite — recorded at
     /// `x` into a graph and compiled.
-    pub(crate) fn compile_at(x: &[f64], body: impl FnOnce(&[Var], &mut Vec<Var>, &mut Vec<Var>)) -> Program {
+    pub(crate) fn compile_at(
+        x: &[f64],
+        body: impl FnOnce(&[Var], &mut Vec<Var>, &mut Vec<Var>),
+    ) -> Program {
         let recording = record(x, &[], |x, _| {
             let (mut results, mut checked) = (Vec::new(), Vec::new());
             body(x, &mut results, &mut checked);
@@ -1015,7 +1018,10 @@ pub(crate) mod tests {
         })
         .unwrap_or_else(|e| panic!("{e}"));
         assert!(!recording.reads_values && recording.graph.guards().is_empty());
-        let (count, outputs) = recording.outputs.split_last().unwrap_or_else(|| panic!("count"));
+        let (count, outputs) = recording
+            .outputs
+            .split_last()
+            .unwrap_or_else(|| panic!("count"));
         let count = lieflow_graph::eval(&recording.graph, x, &[]).unwrap_or_else(|e| panic!("{e}"))
             [count.index()] as usize;
         let program = lieflow_graph::Program::new(&recording.graph, outputs)

@@ -9,7 +9,10 @@ use crate::{ControlAffine, Result, System};
 
 /// The runtime form of `model` that holds at x: a [`System`] itself (recorded again at x if
 /// it branched the other way there), any other model recorded at x.
-fn system_at<'a, Sys: ControlAffine + ?Sized>(model: &'a Sys, x: &[f64]) -> Result<Cow<'a, System>> {
+fn system_at<'a, Sys: ControlAffine + ?Sized>(
+    model: &'a Sys,
+    x: &[f64],
+) -> Result<Cow<'a, System>> {
     match model.as_system() {
         Some(system) => system.at(x),
         None => System::recorded_at(model, x).map(Cow::Owned),
@@ -73,7 +76,9 @@ pub fn mixed_lie_derivatives_batch<Sys: ControlAffine + ?Sized>(
     points: &[f64],
     order: usize,
 ) -> Result<Vec<f64>> {
-    batch(system, points, |s, xs| s.mixed_lie_derivatives_batch(xs, order))
+    batch(system, points, |s, xs| {
+        s.mixed_lie_derivatives_batch(xs, order)
+    })
 }
 
 /// [`ad_sequence`] at many points: block s of the result (length (order+1)·n·m) holds the

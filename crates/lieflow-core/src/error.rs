@@ -28,7 +28,9 @@ pub enum LieError {
     },
     /// A derivative order whose table would not fit in the memory bound of one call,
     /// [`crate::MAX_TABLE_BYTES`] (orders have no other limit).
-    #[error("order {order} exceeds {max}, the highest whose table fits in the memory bound of one call")]
+    #[error(
+        "order {order} exceeds {max}, the highest whose table fits in the memory bound of one call"
+    )]
     OrderTooHigh {
         /// The order asked for.
         order: usize,
@@ -187,7 +189,20 @@ pub enum LieError {
     },
     /// The runtime graph could not be built or evaluated.
     #[error(transparent)]
-    Graph(#[from] lieflow_graph::GraphError),
+    Graph(lieflow_graph::GraphError),
+}
+
+/// A graph error as the engine's: an order beyond the graph's memory bound is the engine's
+/// [`LieError::OrderTooHigh`], whichever bound it met first.
+impl From<lieflow_graph::GraphError> for LieError {
+    fn from(error: lieflow_graph::GraphError) -> Self {
+        match error {
+            lieflow_graph::GraphError::OrderTooHigh { order, max } => {
+                LieError::OrderTooHigh { order, max }
+            }
+            other => LieError::Graph(other),
+        }
+    }
 }
 
 /// Shorthand for results of the engine.

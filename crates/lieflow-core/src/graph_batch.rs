@@ -3,8 +3,8 @@
 
 use std::ops::RangeInclusive;
 
-use crate::compiled::Program;
 use crate::batch::{MIN_COMPILED_POINTS, Table, check_identifier, check_output, eval_prepared};
+use crate::compiled::Program;
 use crate::graph_system::TableGraph;
 use crate::map::check_table;
 use crate::{LieError, Result, System};

@@ -353,7 +353,7 @@ impl System {
                 fields: Program::new(&self.graph, &self.field_nodes())?,
             })
         });
-        built.as_ref().map_err(|e| LieError::Graph(e.clone()))
+        built.as_ref().map_err(|e| LieError::from(e.clone()))
     }
 
     /// f(x), g(x) (n × m, column j is gⱼ) and h(x) at a point, checked finite.

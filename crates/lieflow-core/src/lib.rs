@@ -107,8 +107,8 @@ pub use closure::{
 };
 pub use compiled_words::CompiledWords;
 pub use derivatives::{
-    ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch,
-    mixed_lie_derivatives, mixed_lie_derivatives_batch,
+    ad_sequence, ad_sequence_batch, lie_derivatives, lie_derivatives_batch, mixed_lie_derivatives,
+    mixed_lie_derivatives_batch,
 };
 pub use distribution::{RankPolicy, RankReport, numerical_rank, numerical_rank_with_terms};
 pub use domain::{Domain, Sampling, SplitMix64};

@@ -64,14 +64,14 @@ pub fn check_field_and_map(
 }
 
 /// The most memory the table of one call may take, 8 GiB: orders have no limit but this one
-/// (`(order + 1)·values per order·8` bytes), so that an absurd order is an error, not an
-/// allocation that ends the process.
+/// (a table takes (order + 1)·(8·values per order + 64) bytes, the 64 for the matrix of each
+/// order), so that an absurd order is an error, not an allocation that ends the process.
 pub const MAX_TABLE_BYTES: usize = 1 << 33;
 
 /// Checks that a table of orders 0..=`order` with `per_order` values each fits
 /// [`MAX_TABLE_BYTES`].
 pub(crate) fn check_table(order: usize, per_order: usize) -> Result<()> {
-    let max = (MAX_TABLE_BYTES / (8 * per_order.max(1))).saturating_sub(1);
+    let max = (MAX_TABLE_BYTES / (8 * per_order + 64)).saturating_sub(1);
     if order > max {
         return Err(LieError::OrderTooHigh { order, max });
     }

@@ -111,7 +111,7 @@ fn points(count: usize, seed: u64) -> Vec<f64> {
 fn ad_one_by_one(model: &Model, xs: &[f64], order: usize) -> Result<Vec<f64>> {
     let mut all = Vec::new();
     for x in xs.chunks(3) {
-        for table in ad_sequence(model, x, order, Path::Nested)? {
+        for table in ad_sequence(model, x, order)? {
             all.extend_from_slice(table.as_slice());
         }
     }
@@ -123,7 +123,7 @@ fn ad_one_by_one(model: &Model, xs: &[f64], order: usize) -> Result<Vec<f64>> {
 fn mixed_one_by_one(model: &Model, xs: &[f64], order: usize) -> Result<Vec<f64>> {
     let mut all = Vec::new();
     for x in xs.chunks(3) {
-        for table in mixed_lie_derivatives(model, x, order, Path::Nested)? {
+        for table in mixed_lie_derivatives(model, x, order)? {
             all.extend_from_slice(table.transpose().as_slice());
         }
     }
@@ -174,9 +174,9 @@ fn compiled_batches_equal_single_points() -> Result<()> {
         let xs = points(count, 11);
         let model = Model::new(kind)?;
         for order in 0..=4 {
-            let batch = ad_sequence_batch(&model, &xs, order, Path::Nested)?;
+            let batch = ad_sequence_batch(&model, &xs, order)?;
             assert_equal(&batch, &ad_one_by_one(&model, &xs, order)?, "ad_f^k g");
-            let batch = mixed_lie_derivatives_batch(&model, &xs, order, Path::Nested)?;
+            let batch = mixed_lie_derivatives_batch(&model, &xs, order)?;
             assert_equal(
                 &batch,
                 &mixed_one_by_one(&model, &xs, order)?,
@@ -184,10 +184,10 @@ fn compiled_batches_equal_single_points() -> Result<()> {
             );
         }
         for order in [0, 1, 3, 6] {
-            let batch = lie_derivatives_batch(&model, &xs, order, Path::Nested)?;
+            let batch = lie_derivatives_batch(&model, &xs, order)?;
             let mut single = Vec::new();
             for x in xs.chunks(3) {
-                let table = lie_derivatives(&model, x, order, Path::Nested)?;
+                let table = lie_derivatives(&model, x, order)?;
                 single.extend_from_slice(table.transpose().as_slice());
             }
             assert_equal(&batch, &single, "L_f^k h");
@@ -200,15 +200,15 @@ fn compiled_batches_equal_single_points() -> Result<()> {
 fn taylor_batches_are_the_single_point_taylor_values() -> Result<()> {
     let xs = points(9, 12);
     let model = Model::new(Kind::Smooth)?;
-    let batch = ad_sequence_batch(&model, &xs, 3, Path::Taylor)?;
+    let batch = ad_sequence_batch(&model, &xs, 3)?;
     for (x, block) in xs.chunks(3).zip(batch.chunks(4 * 6)) {
-        let tables = ad_sequence(&model, x, 3, Path::Taylor)?;
+        let tables = ad_sequence(&model, x, 3)?;
         let single: Vec<f64> = tables.iter().flat_map(|t| t.as_slice().to_vec()).collect();
         assert_equal(block, &single, "ad_f^k g, Taylor");
     }
-    let batch = mixed_lie_derivatives_batch(&model, &xs, 2, Path::Taylor)?;
+    let batch = mixed_lie_derivatives_batch(&model, &xs, 2)?;
     for (x, block) in xs.chunks(3).zip(batch.chunks(3 * 4)) {
-        let tables = mixed_lie_derivatives(&model, x, 2, Path::Taylor)?;
+        let tables = mixed_lie_derivatives(&model, x, 2)?;
         let single: Vec<f64> = tables
             .iter()
             .flat_map(|t| t.transpose().as_slice().to_vec())
@@ -228,19 +228,18 @@ fn a_point_on_a_pole_fails_the_batch_with_its_own_error() -> Result<()> {
     for pole in [0.5, 0.0] {
         xs[40 * 3 + 1] = pole;
         for order in 0..=3 {
-            let alone =
-                mixed_lie_derivatives(&model, &xs[120..123], order, Path::Nested).unwrap_err();
+            let alone = mixed_lie_derivatives(&model, &xs[120..123], order).unwrap_err();
             assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
-            let batch = mixed_lie_derivatives_batch(&model, &xs, order, Path::Nested).unwrap_err();
+            let batch = mixed_lie_derivatives_batch(&model, &xs, order).unwrap_err();
             assert_eq!(batch, alone, "L_g L_f^k h, order {order}, pole {pole}");
-            let alone = lie_derivatives(&model, &xs[120..123], order, Path::Nested).unwrap_err();
-            let batch = lie_derivatives_batch(&model, &xs, order, Path::Nested).unwrap_err();
+            let alone = lie_derivatives(&model, &xs[120..123], order).unwrap_err();
+            let batch = lie_derivatives_batch(&model, &xs, order).unwrap_err();
             assert_eq!(batch, alone, "L_f^k h, order {order}, pole {pole}");
         }
     }
     // Without the poles, the same batch is computed, and L_g₁ h₂ = 1 everywhere.
     xs[40 * 3 + 1] = 0.25;
-    let batch = mixed_lie_derivatives_batch(&model, &xs, 0, Path::Nested)?;
+    let batch = mixed_lie_derivatives_batch(&model, &xs, 0)?;
     assert_equal(
         &batch,
         &mixed_one_by_one(&model, &xs, 0)?,
@@ -296,7 +295,7 @@ fn a_model_that_runs_a_batch_of_its_own_in_a_failed_point_gets_its_answer() -> R
     let mut xs = points(100, 5);
     let table = CompiledBatch::lie_derivatives(&model, 0..=2, Path::Nested, &xs[..3])?;
     assert!(table.is_compiled());
-    let alone = |x: &[f64]| lie_derivatives(&model, x, 2, Path::Nested);
+    let alone = |x: &[f64]| lie_derivatives(&model, x, 2);
     // Without the pole: the single points' values, with the inner value as a constant.
     let batch = table.eval(&xs)?;
     for (p, x) in xs.chunks(3).enumerate() {
@@ -347,8 +346,8 @@ fn bad_batches_are_errors() -> Result<()> {
             value: f64::NAN,
         };
         for result in [
-            ad_sequence_batch(&model, &xs, 2, Path::Nested),
-            mixed_lie_derivatives_batch(&model, &xs, 2, Path::Nested),
+            ad_sequence_batch(&model, &xs, 2),
+            mixed_lie_derivatives_batch(&model, &xs, 2),
         ] {
             let err = result.unwrap_err();
             assert!(
@@ -429,7 +428,7 @@ fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Res
     let table = CompiledBatch::lie_derivatives(&pole, 1..=2, Path::Nested, &xs[..3])?;
     assert!(table.is_compiled());
     xs[50 * 3 + 1] = 0.5;
-    let alone = lie_derivatives(&pole, &xs[150..153], 2, Path::Nested).unwrap_err();
+    let alone = lie_derivatives(&pole, &xs[150..153], 2).unwrap_err();
     assert_eq!(table.eval(&xs).unwrap_err(), alone);
     // No orders, or orders beyond the nested path's: errors.
     let model = Model::new(Kind::Smooth)?;
@@ -473,8 +472,7 @@ fn batches_of_every_size_equal_single_points() -> Result<()> {
         for (index, value) in [(1, 0.5), (2, f64::NAN)] {
             let saved = bad[3 * at + index];
             bad[3 * at + index] = value;
-            let alone = mixed_lie_derivatives(&pole, &bad[3 * at..3 * at + 3], 0, Path::Nested)
-                .unwrap_err();
+            let alone = mixed_lie_derivatives(&pole, &bad[3 * at..3 * at + 3], 0).unwrap_err();
             // Compared as text: the NaN in the error is not equal to itself.
             let batch = table.eval(&bad).unwrap_err();
             assert_eq!(format!("{batch:?}"), format!("{alone:?}"), "{count}, {at}");
@@ -730,11 +728,8 @@ fn empty_tables_still_check_their_points() -> Result<()> {
     // L_g L_f^k h and ad_f^k g have no entries without inputs, but a NaN point is still an
     // error, as at a single point (300 points: compiled).
     let mut xs: Vec<f64> = (0..300).map(|i| f64::from(i) / 300.0).collect();
-    assert_eq!(
-        mixed_lie_derivatives_batch(&system, &xs, 2, Path::Nested)?,
-        vec![]
-    );
-    assert_eq!(ad_sequence_batch(&system, &xs, 2, Path::Nested)?, vec![]);
+    assert_eq!(mixed_lie_derivatives_batch(&system, &xs, 2)?, vec![]);
+    assert_eq!(ad_sequence_batch(&system, &xs, 2)?, vec![]);
     xs[290] = f64::NAN;
     // The errors carry the NaN, so they are compared as text.
     let text = |e: LieError| format!("{e:?}");
@@ -783,9 +778,9 @@ fn a_constant_with_an_infinite_derivative_fails_the_batch_as_a_single_point() ->
     // From order 1 on the derivatives come from the calls of the order below, in which √0 is
     // not folded to the constant 0.
     for order in 1..=3 {
-        let alone = lie_derivatives(&system, &xs[..2], order, Path::Nested).unwrap_err();
+        let alone = lie_derivatives(&system, &xs[..2], order).unwrap_err();
         assert!(matches!(alone, LieError::NonFinite { .. }), "{alone:?}");
-        let batch = lie_derivatives_batch(&system, &xs, order, Path::Nested).unwrap_err();
+        let batch = lie_derivatives_batch(&system, &xs, order).unwrap_err();
         assert_eq!(
             format!("{batch:?}"),
             format!("{alone:?}"),
@@ -793,8 +788,8 @@ fn a_constant_with_an_infinite_derivative_fails_the_batch_as_a_single_point() ->
         );
     }
     for order in 0..=2 {
-        let alone = mixed_lie_derivatives(&system, &xs[..2], order, Path::Nested).unwrap_err();
-        let batch = mixed_lie_derivatives_batch(&system, &xs, order, Path::Nested).unwrap_err();
+        let alone = mixed_lie_derivatives(&system, &xs[..2], order).unwrap_err();
+        let batch = mixed_lie_derivatives_batch(&system, &xs, order).unwrap_err();
         assert_eq!(
             format!("{batch:?}"),
             format!("{alone:?}"),

@@ -171,7 +171,7 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
     }
     // The Taylor table's program has the values of the single-point sweep, orders 1..=3.
     for (p, x) in xs.chunks(3).enumerate().filter(|(p, _)| *p != 7) {
-        let single = lie_derivatives(&model, x, 3, Path::Taylor)?.transpose();
+        let single = lie_derivatives(&model, x, 3)?.transpose();
         assert_eq!(
             tables[4].eval(x)?,
             single.as_slice()[2..],

@@ -6,7 +6,7 @@
 //! derivatives of a model file are as exact as those of a model written in Rust.
 //!
 //! ```
-//! use lieflow_core::{ControlAffine, Path, lie_derivatives, mixed_lie_derivatives};
+//! use lieflow_core::{ControlAffine, lie_derivatives, mixed_lie_derivatives};
 //! use lieflow_expr::ExprModel;
 //!
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -26,7 +26,7 @@
 //!
 //! // The decoupling matrix of the look-ahead point: [[cos θ, −L sin θ], [sin θ, L cos θ]].
 //! let x = [0.1, 0.2, 0.7];
-//! let a = &mixed_lie_derivatives(&model, &x, 0, Path::Taylor)?[0];
+//! let a = &mixed_lie_derivatives(&model, &x, 0)?[0];
 //! assert!((a[(0, 1)] + 0.5 * 0.7f64.sin()).abs() < 1e-15);
 //! assert!((a[(1, 0)] - 0.7f64.sin()).abs() < 1e-15);
 //!
@@ -37,7 +37,7 @@
 //!     error.to_string(),
 //!     "unicycle.toml:9:19: function `sin` takes 1 argument(s), found 2"
 //! );
-//! # let _ = lie_derivatives(&model, &x, 2, Path::Taylor)?;
+//! # let _ = lie_derivatives(&model, &x, 2)?;
 //! # Ok(())
 //! # }
 //! ```

@@ -6,9 +6,7 @@
 
 use std::path::PathBuf;
 
-use lieflow_core::{
-    ControlAffine, Path, Sampling, ad_sequence, lie_derivatives, mixed_lie_derivatives,
-};
+use lieflow_core::{ControlAffine, Sampling, ad_sequence, lie_derivatives, mixed_lie_derivatives};
 use lieflow_expr::ExprModel;
 use lieflow_models::{
     BallBeam, BrockettIntegrator, FlexibleJoint, KinematicCar, LinearSystem, NonMinimumPhase,
@@ -57,8 +55,8 @@ fn same_system(file: &ExprModel, rust: &impl ControlAffine) -> TestResult {
                 );
             }
         }
-        let la = lie_derivatives(file, x, 5, Path::Taylor)?;
-        let lb = lie_derivatives(rust, x, 5, Path::Taylor)?;
+        let la = lie_derivatives(file, x, 5)?;
+        let lb = lie_derivatives(rust, x, 5)?;
         let scale = lb.amax();
         for (u, v) in la.iter().zip(lb.iter()) {
             assert!(
@@ -67,8 +65,8 @@ fn same_system(file: &ExprModel, rust: &impl ControlAffine) -> TestResult {
                 s.name()
             );
         }
-        let ma = mixed_lie_derivatives(file, x, 4, Path::Taylor)?;
-        let mb = mixed_lie_derivatives(rust, x, 4, Path::Taylor)?;
+        let ma = mixed_lie_derivatives(file, x, 4)?;
+        let mb = mixed_lie_derivatives(rust, x, 4)?;
         for (k, (a, b)) in ma.iter().zip(&mb).enumerate() {
             let scale = b.amax();
             for (u, v) in a.iter().zip(b.iter()) {
@@ -79,8 +77,8 @@ fn same_system(file: &ExprModel, rust: &impl ControlAffine) -> TestResult {
                 );
             }
         }
-        let aa = ad_sequence(file, x, 4, Path::Taylor)?;
-        let ab = ad_sequence(rust, x, 4, Path::Taylor)?;
+        let aa = ad_sequence(file, x, 4)?;
+        let ab = ad_sequence(rust, x, 4)?;
         for (k, (a, b)) in aa.iter().zip(&ab).enumerate() {
             let scale = b.amax();
             for (u, v) in a.iter().zip(b.iter()) {

@@ -1,7 +1,7 @@
 //! Evaluation: precedence as in mathematics, the documented behaviour at the edges of the
 //! functions' domains, and the expression named when a value is not finite.
 
-use lieflow_core::{ControlAffine, LieError, Path, SmoothMap, eval_at, lie_derivatives};
+use lieflow_core::{ControlAffine, LieError, SmoothMap, eval_at, lie_derivatives};
 use lieflow_expr::{ExprMap, ExprModel};
 use num_dual::Dual64;
 
@@ -99,16 +99,16 @@ fn atan2_is_differentiable_on_the_axes() -> TestResult {
 }
 
 #[test]
-fn abs_at_zero_has_the_right_derivative_on_both_engine_paths() -> TestResult {
+fn abs_at_zero_has_the_right_derivative_on_duals_and_on_the_graph() -> TestResult {
     // |x| at 0: the value decides the branch, x ≥ 0 gives +x, so d/dx |x| = +1 at 0 — on
-    // dual numbers and on Taylor jets alike.
+    // dual numbers, on the model's tapes recorded into a graph, and on its direct graph.
     assert_eq!(derivative("abs(x)", 0.0)?, 1.0);
     let text =
         "name = \"a\"\nstates = [\"x\"]\ninputs = []\nf = [\"1\"]\ng = []\nh = [\"abs(x)\"]\n";
     let model = ExprModel::parse(text, "a.toml")?;
-    let taylor = lie_derivatives(&model, &[0.0], 1, Path::Taylor)?;
-    let nested = lie_derivatives(&model, &[0.0], 1, Path::Nested)?;
-    assert_eq!((taylor[(1, 0)], nested[(1, 0)]), (1.0, 1.0));
+    let recorded = lie_derivatives(&model, &[0.0], 1)?;
+    let direct = model.to_system()?.lie_derivatives(&[0.0], 1)?;
+    assert_eq!((recorded[(1, 0)], direct[(1, 0)]), (1.0, 1.0));
     Ok(())
 }
 
@@ -138,7 +138,7 @@ h = ["x"]
     assert_eq!(culprit.label, "defs.r");
     assert_eq!(culprit.derivative_along.as_deref(), Some("x"));
     // The engine reports the point; the diagnosis explains it.
-    let error = lie_derivatives(&model, &[0.0, 1.0], 2, Path::Taylor);
+    let error = lie_derivatives(&model, &[0.0, 1.0], 2);
     assert!(
         matches!(error, Err(LieError::NonFinite { .. })),
         "{error:?}"

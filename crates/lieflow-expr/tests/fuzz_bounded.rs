@@ -14,7 +14,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path as FsPath, PathBuf};
 
 use lieflow_core::{
-    ControlAffine, LieError, Path, SmoothMap, SplitMix64, ad_sequence, eval_at, jacobian,
+    ControlAffine, LieError, SmoothMap, SplitMix64, ad_sequence, eval_at, jacobian,
     lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow_expr::{ErrorKind, ExprMap, ExprModel, ModelError};
@@ -379,7 +379,6 @@ fn check_values(values: &[f64], x: &[f64], what: &str) -> Result<(), String> {
 fn check_engine_error(error: &LieError, x: &[f64], what: &str) -> Result<(), String> {
     match error {
         LieError::NonFinite { .. } | LieError::NonFinitePoint { .. } => Ok(()),
-        LieError::OrderTooHigh { .. } => Ok(()),
         other => Err(format!("{what} at {x:?}: unexpected {other}")),
     }
 }
@@ -421,27 +420,25 @@ fn run_file(text: &str) -> Result<Outcome, String> {
         }
     };
     for x in points(&model) {
-        for path in [Path::Taylor, Path::Nested] {
-            match lie_derivatives(&model, &x, 3, path) {
-                Ok(v) => check_values(v.as_slice(), &x, "lie_derivatives")?,
-                Err(e) => check_engine_error(&e, &x, "lie_derivatives")?,
-            }
-            match mixed_lie_derivatives(&model, &x, 2, path) {
-                Ok(v) => {
-                    for a in &v {
-                        check_values(a.as_slice(), &x, "mixed_lie_derivatives")?;
-                    }
+        match lie_derivatives(&model, &x, 3) {
+            Ok(v) => check_values(v.as_slice(), &x, "lie_derivatives")?,
+            Err(e) => check_engine_error(&e, &x, "lie_derivatives")?,
+        }
+        match mixed_lie_derivatives(&model, &x, 2) {
+            Ok(v) => {
+                for a in &v {
+                    check_values(a.as_slice(), &x, "mixed_lie_derivatives")?;
                 }
-                Err(e) => check_engine_error(&e, &x, "mixed_lie_derivatives")?,
             }
-            match ad_sequence(&model, &x, 2, path) {
-                Ok(v) => {
-                    for a in &v {
-                        check_values(a.as_slice(), &x, "ad_sequence")?;
-                    }
+            Err(e) => check_engine_error(&e, &x, "mixed_lie_derivatives")?,
+        }
+        match ad_sequence(&model, &x, 2) {
+            Ok(v) => {
+                for a in &v {
+                    check_values(a.as_slice(), &x, "ad_sequence")?;
                 }
-                Err(e) => check_engine_error(&e, &x, "ad_sequence")?,
             }
+            Err(e) => check_engine_error(&e, &x, "ad_sequence")?,
         }
         // The explanation of a non-finite value: any answer, but no panic.
         let _ = model.diagnose(&x);
@@ -608,7 +605,7 @@ fn huge_integer_powers_evaluate_on_duals_and_jets() {
     // 1ⁿ + 1⁻ⁿ = 2 and d/dx xⁿ at 1 is n.
     assert_eq!(out[0].re, 2.0);
     assert_eq!(out[0].eps, 2_147_483_647.0);
-    // Through the engine (nested duals and jets): a typed error at most, here finite values.
+    // Through the engine: a typed error at most, here finite values.
     match lie_derivatives(
         &ExprModel::parse(
             "name = \"p\"\nstates = [\"x\"]\ninputs = []\nf = [\"1\"]\ng = []\nh = [\"x^-2147483647\"]\n",
@@ -617,7 +614,6 @@ fn huge_integer_powers_evaluate_on_duals_and_jets() {
         .unwrap_or_else(|e| panic!("{e}")),
         &[1.0],
         2,
-        Path::Nested,
     ) {
         Ok(v) => assert_eq!(v[(0, 0)], 1.0),
         Err(e) => assert!(matches!(e, LieError::NonFinite { .. }), "{e}"),

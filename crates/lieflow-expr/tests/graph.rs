@@ -5,9 +5,10 @@
 //!   of a zero) for models without `log10` and variable powers aᵇ, which the graph computes
 //!   as ln(a)/ln 10 and exp(b ln a), and to 1e-15 relative otherwise;
 //! - L_f^k h (k ≤ 4) and L_g L_f^k h (k ≤ 3) of the system (Taylor propagation on the graph)
-//!   agree with those of the model by the independent nested-dual path of lieflow-core
-//!   ([`Path::Nested`]) to 1e-12 relative, with an absolute floor of 1e-12 × the largest entry
-//!   of the order's table.
+//!   agree with those of the model's tapes recorded as any Rust model is (`lie_derivatives`
+//!   of the model: its generic evaluation run on the recording scalar, a graph built by
+//!   another route) to 1e-12 relative, with an absolute floor of 1e-12 × the largest entry of
+//!   the order's table.
 //!
 //! Points where the model's values or derivatives are not finite are skipped (each check
 //! still needs most of its points). The models are every file of `models/` and inline models
@@ -17,7 +18,7 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use lieflow_core::graph::{Builder, Op};
-use lieflow_core::{ControlAffine, LieError, Path, System, lie_derivatives, mixed_lie_derivatives};
+use lieflow_core::{ControlAffine, LieError, System, lie_derivatives, mixed_lie_derivatives};
 use lieflow_expr::ExprModel;
 use lieflow_expr::function::Unary;
 use lieflow_expr::tape::{Instr, Tape};
@@ -181,8 +182,8 @@ fn check_model(name: &str, model: &ExprModel) -> Result<usize, Box<dyn std::erro
             );
         }
         // The reference: the model's tapes on nested duals.
-        let lie = lie_derivatives(model, &x, 4, Path::Nested);
-        let mixed = mixed_lie_derivatives(model, &x, 3, Path::Nested);
+        let lie = lie_derivatives(model, &x, 4);
+        let mixed = mixed_lie_derivatives(model, &x, 3);
         let (lie, mixed) = match (lie, mixed) {
             (Ok(lie), Ok(mixed)) => (lie, mixed),
             (Err(LieError::NonFinite { .. }), _) | (_, Err(LieError::NonFinite { .. })) => continue,

@@ -182,7 +182,7 @@ proptest! {
         );
         if let Ok(model) = ExprModel::parse(&file, "m.toml") {
             let _ = model.diagnose(&[0.0, 0.0]);
-            let _ = lieflow_core::lie_derivatives(&model, &[0.1, 0.2], 3, lieflow_core::Path::Taylor);
+            let _ = lieflow_core::lie_derivatives(&model, &[0.1, 0.2], 3);
         }
         let _ = ExprModel::parse(&junk, "junk.toml");
         let _ = ExprModel::parse(&format!("{file}{junk}"), "m.toml");

@@ -30,12 +30,12 @@
 //!
 //! ```
 //! use lieflow_models::{ReducedRobot, RobotOutput, RobotParams};
-//! use lieflow_core::{Path, lie_derivatives};
+//! use lieflow_core::lie_derivatives;
 //!
 //! # fn main() -> lieflow_core::Result<()> {
 //! let robot = ReducedRobot::new(RobotParams::default(), RobotOutput::LookAhead)?;
 //! let x = [0.0, 0.0, 0.0, 0.0, 1.0, 1.0]; // heading east, both wheels at 1 rad/s
-//! let table = lie_derivatives(&robot, &x, 2, Path::Taylor)?;
+//! let table = lie_derivatives(&robot, &x, 2)?;
 //! // ẏ₁ = L_f h₁ = cb (η₁ + η₂) cos φ − c L (η₁ − η₂) sin φ = 0.075 · 2 = 0.15 m/s.
 //! assert!((table[(1, 0)] - 0.15).abs() < 1e-15);
 //! # Ok(())

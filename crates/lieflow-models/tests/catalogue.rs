@@ -3,7 +3,7 @@
 //!
 //! `tests/reference/derive_analysis.py` derives the reference values with SymPy (exact rationals,
 //! 60/100-digit evaluation) into `tests/reference/analysis.json`. Every tabulated quantity must
-//! agree to 1e-12 normwise relative error on both engine paths. The closed forms (the robot's
+//! agree to 1e-12 normwise relative error. The closed forms (the robot's
 //! constant SᵀMS, the η̇ polynomials, det A = −ε, the dynamic extensions) are checked at seeded
 //! points of each system's sampling box.
 
@@ -14,8 +14,8 @@
 
 use lieflow_core::{
     Algebra, ControlAffine, Domain, Drift, InputField, InputFields, LieDerivative, LieError,
-    LieWord, Output, Path, RankPolicy, Result, Sampling, Scalar, Signature, SmoothMap,
-    SystemFields, accessibility, ad_sequence, eval_at, involutivity_at, jacobian, lie_derivatives,
+    LieWord, Output, RankPolicy, Result, Sampling, Scalar, Signature, SmoothMap, SystemFields,
+    accessibility, ad_sequence, eval_at, involutivity_at, jacobian, lie_derivatives,
     mixed_lie_derivatives, numerical_rank, span_at,
 };
 use lieflow_models::{
@@ -84,7 +84,7 @@ fn assert_close(actual: &[f64], reference: &[f64], tol: f64, what: &str) {
     );
 }
 
-/// f, g, h, L_f^k h, L_g L_f^k h and ad_f^k g at the reference points, on both paths.
+/// f, g, h, L_f^k h, L_g L_f^k h and ad_f^k g at the reference points.
 fn check_tables<Sys: ControlAffine>(system: &Sys, entry: &Value) -> Result<()> {
     let name = system.signature().name().to_string();
     let (n, m, p) = (
@@ -128,30 +128,28 @@ fn check_tables<Sys: ControlAffine>(system: &Sys, entry: &Value) -> Result<()> {
             let gj = eval_at(&InputField::new(system, j)?, &x)?;
             assert_close(&gj, &floats(&entry["g"][pi][j]), TOL, &at(&format!("g{j}")));
         }
-        for path in [Path::Taylor, Path::Nested] {
-            let lie = lie_derivatives(system, &x, lie_order, path)?;
-            for k in 0..=lie_order {
-                let row: Vec<f64> = lie.row(k).iter().copied().collect();
-                let want = floats(&entry["lie"][pi][k]);
-                assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h ({path:?})")));
+        let lie = lie_derivatives(system, &x, lie_order)?;
+        for k in 0..=lie_order {
+            let row: Vec<f64> = lie.row(k).iter().copied().collect();
+            let want = floats(&entry["lie"][pi][k]);
+            assert_close(&row, &want, TOL, &at(&format!("L_f^{k} h")));
+        }
+        let mixed = mixed_lie_derivatives(system, &x, mixed_order)?;
+        for (k, table) in mixed.iter().enumerate() {
+            for i in 0..p {
+                let row: Vec<f64> = table.row(i).iter().copied().collect();
+                let want = floats(&entry["mixed"][pi][k][i]);
+                let what = at(&format!("L_g L_f^{k} h{i}"));
+                assert_close(&row, &want, TOL, &what);
             }
-            let mixed = mixed_lie_derivatives(system, &x, mixed_order, path)?;
-            for (k, table) in mixed.iter().enumerate() {
-                for i in 0..p {
-                    let row: Vec<f64> = table.row(i).iter().copied().collect();
-                    let want = floats(&entry["mixed"][pi][k][i]);
-                    let what = at(&format!("L_g L_f^{k} h{i} ({path:?})"));
-                    assert_close(&row, &want, TOL, &what);
-                }
-            }
-            let ad = ad_sequence(system, &x, ad_order, path)?;
-            for (k, table) in ad.iter().enumerate() {
-                for j in 0..m {
-                    let col: Vec<f64> = table.column(j).iter().copied().collect();
-                    let want = floats(&entry["ad"][pi][k][j]);
-                    assert_eq!(want.len(), n);
-                    assert_close(&col, &want, TOL, &at(&format!("ad_f^{k} g{j} ({path:?})")));
-                }
+        }
+        let ad = ad_sequence(system, &x, ad_order)?;
+        for (k, table) in ad.iter().enumerate() {
+            for j in 0..m {
+                let col: Vec<f64> = table.column(j).iter().copied().collect();
+                let want = floats(&entry["ad"][pi][k][j]);
+                assert_eq!(want.len(), n);
+                assert_close(&col, &want, TOL, &at(&format!("ad_f^{k} g{j}")));
             }
         }
     }
@@ -165,8 +163,8 @@ fn decoupling<Sys: ControlAffine>(
     degrees: &[usize],
 ) -> Result<(Vec<Vec<f64>>, Vec<f64>)> {
     let top = degrees.iter().copied().max().unwrap_or(1);
-    let mixed = mixed_lie_derivatives(system, x, top - 1, Path::Taylor)?;
-    let lie = lie_derivatives(system, x, top, Path::Taylor)?;
+    let mixed = mixed_lie_derivatives(system, x, top - 1)?;
+    let lie = lie_derivatives(system, x, top)?;
     let m = system.signature().m();
     let a = degrees
         .iter()
@@ -591,7 +589,7 @@ fn unicycle_with_an_integrator_on_v_is_decouplable() -> Result<()> {
     for x in samples(extended.signature().domain(), 16)? {
         let (s, c) = x[2].sin_cos();
         let v = x[3];
-        let mixed = mixed_lie_derivatives(&extended, &x, 1, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&extended, &x, 1)?;
         assert!(mixed[0].iter().all(|&e| e == 0.0), "L_g h = 0");
         let (a, _) = decoupling(&extended, &x, &[2, 2])?;
         let want = [c, -v * s, s, v * c];
@@ -661,7 +659,7 @@ fn pvtol_decoupling_determinant_is_minus_epsilon() -> Result<()> {
     for epsilon in [0.0, 0.1, -0.3] {
         let pvtol = Pvtol::new(epsilon)?;
         for x in samples(pvtol.signature().domain(), 16)? {
-            let mixed = mixed_lie_derivatives(&pvtol, &x, 0, Path::Taylor)?;
+            let mixed = mixed_lie_derivatives(&pvtol, &x, 0)?;
             assert!(mixed[0].iter().all(|&e| e == 0.0), "relative degree > 1");
             let (a, b) = decoupling(&pvtol, &x, &[2, 2])?;
             let (s, c) = x[4].sin_cos();
@@ -689,7 +687,7 @@ fn pvtol_without_coupling_needs_two_integrators_on_the_thrust() -> Result<()> {
     for x in samples(extended.signature().domain(), 16)? {
         let (s, c) = x[4].sin_cos();
         let u1 = x[6];
-        let mixed = mixed_lie_derivatives(&extended, &x, 3, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&extended, &x, 3)?;
         for (k, table) in mixed.iter().take(3).enumerate() {
             assert!(table.iter().all(|&e| e == 0.0), "L_g L_f^{k} h = 0");
         }
@@ -722,14 +720,14 @@ fn non_minimum_phase_matches_sympy_and_has_unstable_zero_dynamics() -> Result<()
     check_tables(&system, &entry)?;
     assert_eq!(entry["zero_dynamics"]["x1dot_on_y0"], "x1");
     for x in samples(system.signature().domain(), 16)? {
-        let mixed = mixed_lie_derivatives(&system, &x, 0, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&system, &x, 0)?;
         assert_eq!(mixed[0][(0, 0)], 1.0, "L_g h = 1: relative degree 1");
     }
     // On y = 0 (x₂ = x₁) the feedback u* = −L_f h / L_g h keeps y = 0, and ẋ₁ = x₁.
     for s in [-0.9, -0.25, 0.4, 1.0] {
         let x = [s, s];
-        let lie = lie_derivatives(&system, &x, 1, Path::Taylor)?;
-        let lgh = mixed_lie_derivatives(&system, &x, 0, Path::Taylor)?[0][(0, 0)];
+        let lie = lie_derivatives(&system, &x, 1)?;
+        let lgh = mixed_lie_derivatives(&system, &x, 0)?[0][(0, 0)];
         let u = -lie[(1, 0)] / lgh;
         let f = eval_at(&Drift(&system), &x)?;
         let g = eval_at(&InputField::new(&system, 0)?, &x)?;
@@ -776,7 +774,7 @@ fn controllable_chain_known_answers() -> Result<()> {
             .collect();
         assert_eq!(indices, [2, 1]);
         // Relative degrees (2, 1) with decoupling matrix I.
-        let mixed = mixed_lie_derivatives(&chain, &x, 1, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&chain, &x, 1)?;
         assert_eq!((mixed[0][(0, 0)], mixed[0][(0, 1)]), (0.0, 0.0));
         let (a, _) = decoupling(&chain, &x, &[2, 1])?;
         assert_eq!(a, vec![vec![1.0, 0.0], vec![0.0, 1.0]]);
@@ -798,14 +796,11 @@ fn uncontrollable_known_answers() -> Result<()> {
     assert_eq!((sig.n(), sig.m(), sig.p()), (2, 1, 1));
     for x in samples(sig.domain(), 8)? {
         // ad_f g = −A b = (0, −1): D₂ = D₁ has dimension 1 < 2.
-        let ad = ad_sequence(&unc, &x, 1, Path::Taylor)?;
+        let ad = ad_sequence(&unc, &x, 1)?;
         assert_eq!((ad[1][(0, 0)], ad[1][(1, 0)]), (0.0, -1.0));
         assert_eq!(rank_of_d(&unc, &x, 2)?, 1);
         // Relative degree 1 (CB = 1).
-        assert_eq!(
-            mixed_lie_derivatives(&unc, &x, 0, Path::Taylor)?[0][(0, 0)],
-            1.0
-        );
+        assert_eq!(mixed_lie_derivatives(&unc, &x, 0)?[0][(0, 0)], 1.0);
     }
     let policy = RankPolicy::default();
     let strong = accessibility(&unc, Algebra::Strong, &Sampling::default(), &policy)?;
@@ -889,28 +884,26 @@ fn ball_beam_mixed_derivatives_match_sympy() -> Result<()> {
         .enumerate()
     {
         let x = floats(point);
-        for path in [Path::Taylor, Path::Nested] {
-            let mixed = mixed_lie_derivatives(&system, &x, 3, path)?;
-            assert_eq!((mixed[0][(0, 0)], mixed[1][(0, 0)]), (0.0, 0.0));
-            let want2 = entry["LgLf2h"][pi].as_f64().expect("value");
-            let want3 = entry["LgLf3h"][pi].as_f64().expect("value");
-            assert_close(&[mixed[2][(0, 0)]], &[want2], TOL, "L_g L_f² h");
-            assert_close(&[mixed[3][(0, 0)]], &[want3], TOL, "L_g L_f³ h");
-            let (b, g) = (system.b, system.gravity);
-            assert_close(
-                &[mixed[2][(0, 0)]],
-                &[2.0 * b * x[0] * x[3]],
-                1e-15,
-                "2Bx1x4",
-            );
-            let closed = 2.0 * b * x[1] * x[3] - b * g * x[2].cos();
-            assert_close(
-                &[mixed[3][(0, 0)]],
-                &[closed],
-                1e-14,
-                "L_g L_f³ h closed form",
-            );
-        }
+        let mixed = mixed_lie_derivatives(&system, &x, 3)?;
+        assert_eq!((mixed[0][(0, 0)], mixed[1][(0, 0)]), (0.0, 0.0));
+        let want2 = entry["LgLf2h"][pi].as_f64().expect("value");
+        let want3 = entry["LgLf3h"][pi].as_f64().expect("value");
+        assert_close(&[mixed[2][(0, 0)]], &[want2], TOL, "L_g L_f² h");
+        assert_close(&[mixed[3][(0, 0)]], &[want3], TOL, "L_g L_f³ h");
+        let (b, g) = (system.b, system.gravity);
+        assert_close(
+            &[mixed[2][(0, 0)]],
+            &[2.0 * b * x[0] * x[3]],
+            1e-15,
+            "2Bx1x4",
+        );
+        let closed = 2.0 * b * x[1] * x[3] - b * g * x[2].cos();
+        assert_close(
+            &[mixed[3][(0, 0)]],
+            &[closed],
+            1e-14,
+            "L_g L_f³ h closed form",
+        );
     }
     Ok(())
 }
@@ -938,7 +931,7 @@ fn flexible_joint_distributions_match_sympy() -> Result<()> {
             .collect();
         assert_eq!(dims, want);
         assert_eq!(dims, [1, 2, 3, 4]);
-        let mixed = mixed_lie_derivatives(&system, &x, 3, Path::Taylor)?;
+        let mixed = mixed_lie_derivatives(&system, &x, 3)?;
         let want3 = entry["LgLf3h"][pi].as_f64().expect("value");
         assert_close(&[mixed[3][(0, 0)]], &[want3], TOL, "L_g L_f³ h");
         assert_close(&[mixed[3][(0, 0)]], &[2.5 / (0.8 * 0.4)], 1e-15, "k/(I J)");

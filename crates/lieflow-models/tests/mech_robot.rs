@@ -8,7 +8,7 @@
     reason = "a test fails loudly on a broken fixture"
 )]
 
-use lieflow_core::{ControlAffine, Domain, Path, Sampling, lie_derivatives, mixed_lie_derivatives};
+use lieflow_core::{ControlAffine, Domain, Sampling, lie_derivatives, mixed_lie_derivatives};
 use lieflow_mech::{
     ConstrainedDynamics, ConstraintNullSpace, MechanicalSystem, Result, basis_matrix, bias_forces,
     constraint_forces, mass_matrix,
@@ -264,23 +264,21 @@ fn pipeline_equals_hand_written_robot_dynamics() -> Result<()> {
 }
 
 #[test]
-fn the_engine_differentiates_the_pipeline_on_both_paths() -> Result<()> {
+fn the_engine_differentiates_the_pipeline() -> Result<()> {
     let pipeline = RobotPipeline::new(RobotParams::default())?;
     let ours = pipeline.dynamics(RobotOutput::LookAhead)?;
     let theirs = RobotDynamics::new(RobotParams::default(), RobotOutput::LookAhead)?;
     for x in robot_points(3, 17)? {
-        for path in [Path::Taylor, Path::Nested] {
-            let a = lie_derivatives(&ours, &x, 3, path)?;
-            let b = lie_derivatives(&theirs, &x, 3, path)?;
-            assert_close("L_f^k h", a.as_slice(), b.as_slice(), 1e-11);
-            let a = mixed_lie_derivatives(&ours, &x, 1, path)?;
-            let b = mixed_lie_derivatives(&theirs, &x, 1, path)?;
-            for (ma, mb) in a.iter().zip(&b) {
-                assert_close("L_g L_f^k h", ma.as_slice(), mb.as_slice(), 1e-11);
-            }
+        let a = lie_derivatives(&ours, &x, 3)?;
+        let b = lie_derivatives(&theirs, &x, 3)?;
+        assert_close("L_f^k h", a.as_slice(), b.as_slice(), 1e-11);
+        let a = mixed_lie_derivatives(&ours, &x, 1)?;
+        let b = mixed_lie_derivatives(&theirs, &x, 1)?;
+        for (ma, mb) in a.iter().zip(&b) {
+            assert_close("L_g L_f^k h", ma.as_slice(), mb.as_slice(), 1e-11);
         }
         // The decoupling matrix: det = −2c²bL / det(SᵀMS) = −0.0075 / 0.1241365.
-        let phi = &mixed_lie_derivatives(&ours, &x, 1, Path::Taylor)?[1];
+        let phi = &mixed_lie_derivatives(&ours, &x, 1)?[1];
         let det = phi[(0, 0)] * phi[(1, 1)] - phi[(0, 1)] * phi[(1, 0)];
         let k = 0.35255f64 * 0.35255 - 0.01245 * 0.01245;
         assert_close("det Φ", &[det], &[-0.0075 / k], 1e-12);
