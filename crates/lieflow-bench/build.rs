@@ -1,5 +1,5 @@
 //! Writes the tables of the generated path (`src/generated_tables.rs`) out as Rust with
-//! `CompiledBatch::rust_source`, into `OUT_DIR`: one file per function, and `generated.rs`,
+//! `GraphBatch::rust_source`, into `OUT_DIR`: one file per function, and `generated.rs`,
 //! which includes them, with their batches and their sources by name.
 
 use std::fmt::Write as _;
@@ -7,23 +7,15 @@ use std::path::PathBuf;
 
 #[path = "src/generated_tables.rs"]
 mod generated_tables;
-// The build uses the models' constructors and the point sets' first points only.
+// The build uses the models' constructors only.
 #[allow(dead_code)]
 #[path = "src/models.rs"]
 mod models;
-#[allow(dead_code)]
-#[path = "src/points.rs"]
-mod points;
 
 use generated_tables::GeneratedTable;
 
 fn main() {
-    for file in [
-        "build.rs",
-        "src/generated_tables.rs",
-        "src/models.rs",
-        "src/points.rs",
-    ] {
+    for file in ["build.rs", "src/generated_tables.rs", "src/models.rs"] {
         println!("cargo::rerun-if-changed={file}");
     }
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_else(|| panic!("OUT_DIR")));

@@ -10,7 +10,7 @@ use lieflow_core::LieError;
 pub enum BenchError {
     /// A flag that the program does not know.
     #[error(
-        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--paths taylor,nested,generated] [--models kin,dyn] [--expected FILE])"
+        "unknown argument `{arg}` (usage: lieflow-bench --out DIR [--workloads W1,W3] [--threads N] [--paths graph,generated] [--models kin,dyn] [--expected FILE])"
     )]
     UnknownArgument {
         /// The argument as given.
@@ -37,8 +37,8 @@ pub enum BenchError {
         /// The name as given.
         name: String,
     },
-    /// An engine path that is not `taylor`, `nested` or `generated`.
-    #[error("unknown engine path `{name}` (known: taylor, nested, generated)")]
+    /// A path that is not `graph` or `generated`.
+    #[error("unknown path `{name}` (known: graph, generated)")]
     UnknownPath {
         /// The name as given.
         name: String,
@@ -127,8 +127,8 @@ pub enum BenchError {
         /// What is wrong.
         problem: &'static str,
     },
-    /// A generated function's batch differs from the nested path's in a bit.
-    #[error("{key}: point {point}, value {quantity} is {found:e}, the nested path's {expected:e}")]
+    /// A generated function's batch differs from the graph path's in a bit.
+    #[error("{key}: point {point}, value {quantity} is {found:e}, the graph path's {expected:e}")]
     NotBitIdentical {
         /// The record's label.
         key: String,
@@ -138,7 +138,7 @@ pub enum BenchError {
         quantity: usize,
         /// The generated function's value.
         found: f64,
-        /// The nested path's value.
+        /// The graph path's value.
         expected: f64,
     },
     /// rustc could not be run on a generated source, or failed on it.

@@ -1,5 +1,5 @@
 //! The generated path: the tables of [`GeneratedTable::all`], written out as Rust by
-//! [`CompiledBatch::rust_source`](lieflow_core::CompiledBatch::rust_source) when the bench is
+//! [`GraphBatch::rust_source`](lieflow_core::GraphBatch::rust_source) when the bench is
 //! built (`build.rs`) and compiled into it, as a user who generates code compiles it into
 //! their program.
 //!
@@ -26,7 +26,7 @@ pub struct Around<'r> {
     /// The step that turns the table's values at a point into the workload's; without it the
     /// table's values are the workload's.
     pub finish: Option<Finish>,
-    /// The computation of a point the function refuses: the nested path's, whose bits the
+    /// The computation of a point the function refuses: the graph path's, whose bits the
     /// function has.
     pub fallback: &'r PointFn<'r>,
 }

@@ -1,12 +1,11 @@
 //! The tables of the generated path: which workload tables the build writes out as Rust with
-//! [`CompiledBatch::rust_source`] (`build.rs`, which includes this file), prepared exactly as
-//! the nested path prepares them, so that the bench can check at run time that the functions
+//! [`GraphBatch::rust_source`] (`build.rs`, which includes this file), prepared exactly as
+//! the graph path prepares them, so that the bench can check at run time that the functions
 //! compiled into it are the source of the tables it measures.
 
-use lieflow_core::{CompiledBatch, Path, Result};
+use lieflow_core::{GraphBatch, Result, System};
 
 use crate::models::{Family, Robot, RobotModel, RobotOutput};
-use crate::points::PointSet;
 
 /// One table of the generated path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,31 +56,26 @@ impl GeneratedTable {
         }
     }
 
-    /// Its source, from the table prepared on the nested path at point 0 of its point set, as
-    /// the workload prepares it.
+    /// Its source, from the table the graph path prepares: the model recorded into a
+    /// [`System`] and the table compiled from its graph.
     pub fn source(self) -> Result<String> {
         let name = self.name();
-        let robot_at = PointSet::robot(1);
-        let at = robot_at.point(0);
         match self {
             Self::W1(m) => {
-                let robot = Robot::new(m, RobotOutput::Look)?;
-                CompiledBatch::lie_derivatives(&robot, 1..=8, Path::Nested, at)?.rust_source(&name)
+                let robot = System::record(Robot::new(m, RobotOutput::Look)?)?;
+                GraphBatch::lie_derivatives(&robot, 1..=8)?.rust_source(&name)
             }
             Self::W2(m) => {
-                let robot = Robot::new(m, RobotOutput::Look)?;
-                CompiledBatch::ad_sequence(&robot, 1..=4, Path::Nested, at)?.rust_source(&name)
+                let robot = System::record(Robot::new(m, RobotOutput::Look)?)?;
+                GraphBatch::ad(&robot, 1..=4)?.rust_source(&name)
             }
             Self::W3(m, o) => {
-                let robot = Robot::new(m, o)?;
-                CompiledBatch::mixed_lie_derivatives(&robot, 1..=1, Path::Nested, at)?
-                    .rust_source(&name)
+                let robot = System::record(Robot::new(m, o)?)?;
+                GraphBatch::mixed_lie_derivatives(&robot, 1..=1)?.rust_source(&name)
             }
             Self::W5 { n, k } => {
-                let family = Family::new(n)?;
-                let points = PointSet::family(n, 1);
-                CompiledBatch::lie_derivatives(&family, k..=k, Path::Nested, points.point(0))?
-                    .rust_source(&name)
+                let family = System::record(Family::new(n)?)?;
+                GraphBatch::lie_derivatives(&family, k..=k)?.rust_source(&name)
             }
         }
     }

@@ -4,20 +4,20 @@
 //!
 //! ```text
 //! cargo run --release -p lieflow-bench -- --out DIR [--workloads W1,W3] [--threads N]
-//!                                          [--paths taylor,nested,generated,graph]
+//!                                          [--paths graph,generated]
 //!                                          [--models kin,dyn] [--expected FILE]
 //! ```
 //!
-//! Every workload runs on both engine paths (`taylor`, `nested`) where both apply, on one
-//! thread, and W1 and W5 also on `N` threads (default 2). The tables of
+//! Every workload runs on the runtime form of its model (path `graph`): the model recorded
+//! once into a `System`, its tables compiled from the graph (`GraphBatch`), W4's columns one
+//! `CompiledWords`; on one thread, and W1 and W5 also on `N` threads (default 2). With
+//! `generated`, the tables of
 //! [`GeneratedTable::all`](generated_tables::GeneratedTable::all) also run on the generated
-//! path: written out as Rust by `CompiledBatch::rust_source` when the bench is built, and
-//! compiled into it ([`generated`]). The graph path (`graph`) runs W1, W1_k, W2, W3 and W5
-//! on the tables of the runtime `System` compiled from its graph (`GraphBatch`), each timed
-//! interleaved, repeat by repeat, with the engine paths' tables of the same workload. Any result that differs from the reference values beyond
-//! 1e-9 (normwise relative, §9), or from the other engine path, or a generated result that
-//! differs from the nested path's in a bit, stops the program with a nonzero exit status
-//! before anything is written.
+//! path: the same programs written out as Rust by `GraphBatch::rust_source` when the bench is
+//! built, and compiled into it ([`generated`]). Any result that differs from the reference
+//! values beyond 1e-9 (normwise relative, §9) or from the single-point functions of the
+//! recorded system, or a generated result that differs from the graph path's in a bit, stops
+//! the program with a nonzero exit status before anything is written.
 
 mod calibration;
 mod error;
@@ -34,8 +34,6 @@ mod workloads;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use lieflow_core::Path;
-
 use crate::error::{BenchError, Result};
 use crate::models::RobotModel;
 use crate::runner::{Options, Workload};
@@ -51,9 +49,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
     let mut workloads = Workload::ALL.to_vec();
     let mut threads = 2;
     let mut expected = PathBuf::from(DEFAULT_EXPECTED);
-    let mut paths = vec![Path::Taylor, Path::Nested];
-    let mut generated = true;
-    let mut graph = true;
+    let mut generated = false;
     let mut models = RobotModel::ALL.to_vec();
     while let Some(arg) = args.next() {
         let mut value = |flag: &'static str| args.next().ok_or(BenchError::MissingValue { flag });
@@ -82,16 +78,12 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
                     .collect::<Result<_>>()?;
             }
             "--paths" => {
-                let names = value("--paths")?;
-                let names: Vec<&str> = names.split(',').filter(|s| !s.is_empty()).collect();
-                graph = names.iter().any(|s| s.trim().eq_ignore_ascii_case("graph"));
-                let chosen: Vec<Option<Path>> = names
-                    .into_iter()
-                    .filter(|s| !s.trim().eq_ignore_ascii_case("graph"))
+                let chosen: Vec<bool> = value("--paths")?
+                    .split(',')
+                    .filter(|s| !s.is_empty())
                     .map(runner::parse_path)
                     .collect::<Result<_>>()?;
-                generated = chosen.contains(&None);
-                paths = chosen.into_iter().flatten().collect();
+                generated = chosen.contains(&true);
             }
             _ => return Err(BenchError::UnknownArgument { arg }),
         }
@@ -101,9 +93,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Options> {
         workloads,
         threads,
         expected,
-        paths,
         generated,
-        graph,
         models,
     })
 }

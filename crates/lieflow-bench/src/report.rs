@@ -25,7 +25,7 @@ pub struct Record {
     /// The dimension (W5).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub n: Option<usize>,
-    /// The engine path: `taylor` or `nested`.
+    /// The path: `graph` or `generated`.
     pub path: &'static str,
     /// Threads of the batch.
     pub threads: usize,

@@ -26,15 +26,14 @@ pub fn median(mut times: Vec<f64>) -> f64 {
     }
 }
 
-/// Points per task of a parallel batch: a multiple of the Taylor sweep's lanes and of the
-/// compiled programs' 32 and 128, small enough for the two threads to balance a 1 000-point batch.
+/// Points per task of a parallel batch: a multiple of the compiled programs' 64 and 128 lanes,
+/// small enough for the two threads to balance a 1 000-point batch.
 const CHUNK: usize = 128;
-const _: () = assert!(CHUNK.is_multiple_of(lieflow_core::taylor::BATCH_LANES));
 
 /// One batch call: computes the quantity at every point into a fresh output array
 /// (`width` values per point), serially (one call with all points) or on the pool's threads
 /// (the array zeroed by them, then one call per chunk of [`CHUNK`] points; a prepared
-/// `CompiledBatch` is shared by the threads).
+/// `GraphBatch` is shared by the threads).
 pub fn batch(
     work: &PointFn<'_>,
     points: &PointSet,
