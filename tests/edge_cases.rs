@@ -138,10 +138,16 @@ fn orders_are_bounded_by_memory_alone() -> Result<()> {
             other => panic!("order {order}: {other:?}"),
         }
     }
-    assert_eq!(
-        lie_derivatives(&no_inputs, &[0.3, 0.4], 200)?.shape(),
-        (201, 1)
-    );
+    // ẋ = x, h = x₀: L_f^k h = x₀ at every order. k!·[h]_k stays inside f64 up to k = 170
+    // (171! overflows, and the table is then an error, not a wrong number).
+    let table = lie_derivatives(&no_inputs, &[0.3, 0.4], 170)?;
+    for k in 0..=170 {
+        assert!((table[(k, 0)] - 0.3).abs() <= 1e-12, "L_f^{k} h = {}", table[(k, 0)]);
+    }
+    assert!(matches!(
+        lie_derivatives(&no_inputs, &[0.3, 0.4], 200),
+        Err(LieError::NonFinite { .. })
+    ));
     Ok(())
 }
 

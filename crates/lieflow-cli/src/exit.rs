@@ -60,7 +60,11 @@ impl From<ModelError> for CliError {
 
 impl From<LieError> for CliError {
     fn from(e: LieError) -> Self {
-        CliError::Numerical(e.to_string())
+        match e {
+            // The order came from the command line.
+            LieError::OrderTooHigh { .. } => CliError::Usage(e.to_string()),
+            _ => CliError::Numerical(e.to_string()),
+        }
     }
 }
 

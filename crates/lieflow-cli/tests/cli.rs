@@ -82,6 +82,17 @@ fn eval_at_a_named_and_a_positional_point() {
     );
 }
 
+/// Orders have no limit but memory: order 60 of the unicycle (f = 0) is 61 rows of L_f^k h,
+/// all zero beyond k = 0.
+#[test]
+fn eval_takes_any_order() {
+    let high = json(&["eval", "unicycle", "--at", "0.1,0.2,0.5", "--order", "60", "--json"]);
+    let lie = high["lie"][0].as_array().cloned().unwrap_or_default();
+    assert_eq!(lie.len(), 61);
+    assert_eq!(lie[0], 0.1);
+    assert!(lie[1..].iter().all(|v| v.as_f64() == Some(0.0)), "{lie:?}");
+}
+
 #[test]
 fn eval_the_robot_look_ahead_decoupling_matrix() {
     // det Φ = −2c²bL at every point (Yun & Yamamoto, section 4.3).
@@ -173,7 +184,7 @@ fn exit_code_2_for_usage_errors() {
         vec!["eval", "unicycle", "--at", "x=1,y=2,z=3"],
         vec!["eval", "unicycle", "--at", "1,2,nan"],
         vec!["eval", "unicycle", "--at-index", "100000"],
-        vec!["eval", "unicycle", "--at", "1,2,3", "--order", "99"],
+        vec!["eval", "unicycle", "--at", "1,2,3", "--order", "18446744073709551615"],
         vec!["analyze", "unicycle", "--samples", "0"],
         vec!["analyze", "unicycle", "--param", "L"],
         vec!["analyze", "unicycle", "--param", "L=0.5"],
