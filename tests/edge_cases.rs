@@ -142,7 +142,11 @@ fn orders_are_bounded_by_memory_alone() -> Result<()> {
     // (171! overflows, and the table is then an error, not a wrong number).
     let table = lie_derivatives(&no_inputs, &[0.3, 0.4], 170)?;
     for k in 0..=170 {
-        assert!((table[(k, 0)] - 0.3).abs() <= 1e-12, "L_f^{k} h = {}", table[(k, 0)]);
+        assert!(
+            (table[(k, 0)] - 0.3).abs() <= 1e-12,
+            "L_f^{k} h = {}",
+            table[(k, 0)]
+        );
     }
     assert!(matches!(
         lie_derivatives(&no_inputs, &[0.3, 0.4], 200),

@@ -86,7 +86,15 @@ fn eval_at_a_named_and_a_positional_point() {
 /// all zero beyond k = 0.
 #[test]
 fn eval_takes_any_order() {
-    let high = json(&["eval", "unicycle", "--at", "0.1,0.2,0.5", "--order", "60", "--json"]);
+    let high = json(&[
+        "eval",
+        "unicycle",
+        "--at",
+        "0.1,0.2,0.5",
+        "--order",
+        "60",
+        "--json",
+    ]);
     let lie = high["lie"][0].as_array().cloned().unwrap_or_default();
     assert_eq!(lie.len(), 61);
     assert_eq!(lie[0], 0.1);
@@ -184,7 +192,14 @@ fn exit_code_2_for_usage_errors() {
         vec!["eval", "unicycle", "--at", "x=1,y=2,z=3"],
         vec!["eval", "unicycle", "--at", "1,2,nan"],
         vec!["eval", "unicycle", "--at-index", "100000"],
-        vec!["eval", "unicycle", "--at", "1,2,3", "--order", "18446744073709551615"],
+        vec![
+            "eval",
+            "unicycle",
+            "--at",
+            "1,2,3",
+            "--order",
+            "18446744073709551615",
+        ],
         vec!["analyze", "unicycle", "--samples", "0"],
         vec!["analyze", "unicycle", "--param", "L"],
         vec!["analyze", "unicycle", "--param", "L=0.5"],

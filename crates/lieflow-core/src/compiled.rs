@@ -278,8 +278,8 @@ impl Program {
     /// Compiles a program of the runtime graph ([`lieflow_graph::Program`]): its first
     /// `results` outputs are the results, the outputs after them values that must be finite
     /// at a point for it to count as computed (f, g and h, as the single-point functions of
-    /// [`crate::System`] check them), and `params` the values of its parameters (folded in
-    /// as constants). Each node becomes the `f64` operation [`lieflow_graph::eval()`] applies
+    /// [`crate::System`] check them, and every input, read or not), and `params` the values
+    /// of its parameters (folded in as constants). Each node becomes the `f64` operation [`lieflow_graph::eval()`] applies
     /// to it, in the graph's order, so every result equals (`==`, up to the sign of a zero)
     /// the graph's value at that point: −a is (−1)·a, sin u and cos u of the same u are one
     /// `sin_cos` call (whose halves are `f64::sin` and `f64::cos`), uᵉ is `powf`.
@@ -342,10 +342,11 @@ impl Program {
         for &v in checked {
             numbering.require(v, Check::Finite);
         }
-        for i in 0..numbering.defs.len() {
-            if let Def::Var(_) = numbering.defs[i] {
-                numbering.require(Val::Node(i as u32), Check::Finite);
-            }
+        // Every input is checked, also one that no result reads: a point is computed only
+        // where the single-point functions, which check the whole point, compute it.
+        for i in 0..graph.n_inputs() {
+            let input = numbering.value(Def::Var(i));
+            numbering.require(input, Check::Finite);
         }
         Some(Self::emit(graph.n_inputs(), &numbering, results))
     }

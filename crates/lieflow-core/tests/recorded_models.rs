@@ -1,37 +1,90 @@
-//! The coefficient-at-a-time sweep behind `taylor::lie_derivatives` (orders ≥ 2) against
-//! closed forms and against the Picard passes of `taylor::lie_series`.
+//! Models written generically over the scalar, recorded by the free functions
+//! (`lie_derivatives`, `lie_derivatives_batch`) into their runtime graph at the point: closed
+//! forms to high orders, every elementary function, branches, `abs` and `atan2` against the
+//! model's own nested dual numbers (`LieDerivative` nested k times), what the recording does
+//! with functions that have no graph rule, a model that calls the engine while it is being
+//! recorded, threads, truncated orders, non-finite drifts and empty dimensions.
 
-use lieflow_core::taylor::{lie_derivatives, lie_series};
-use lieflow_core::{Scalar, SmoothMap};
+use lieflow_core::graph::GraphError;
+use lieflow_core::{
+    ControlAffine, Domain, Drift, LieDerivative, LieError, Output, Scalar, Signature, eval_at,
+    lie_derivatives, lie_derivatives_batch,
+};
 
 mod common;
 use common::elementary_terms;
 
-/// A map given by a generic function.
-struct Map<F> {
-    n_in: usize,
-    n_out: usize,
-    f: F,
-}
+type Result<T> = lieflow_core::Result<T>;
 
 /// Stands for a generic `fn eval<S: Scalar>(x, out)`: one impl per concrete map below.
 trait Eval {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]);
 }
 
-impl<F: Eval> SmoothMap for Map<F> {
-    fn dim_in(&self) -> usize {
-        self.n_in
+/// A system without inputs, ẋ = f(x), y = h(x), on ℝⁿ with p outputs.
+struct Flow<F, H> {
+    signature: Signature,
+    f: F,
+    h: H,
+}
+
+impl<F: Eval, H: Eval> ControlAffine for Flow<F, H> {
+    fn signature(&self) -> &Signature {
+        &self.signature
     }
-    fn dim_out(&self) -> usize {
-        self.n_out
+    fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
+        self.f.eval(x, f);
     }
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        self.f.eval(x, out);
+    fn input_fields<S: Scalar>(&self, _x: &[S], _g: &mut [S]) {}
+    fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
+        self.h.eval(x, y);
     }
 }
 
-/// ẋ = x²: x(t) = x₀/(1 − x₀t), so L_f^k x = k! x₀^{k+1}.
+/// ẋ = f(x), y = h(x) on ℝⁿ (states x0, x1, …) with p outputs (y0, y1, …).
+fn flow<F: Eval, H: Eval>(n: usize, p: usize, f: F, h: H) -> Result<Flow<F, H>> {
+    let names = |prefix: &str, count: usize| (0..count).map(|i| format!("{prefix}{i}")).collect();
+    let signature = Signature::from_names(
+        "flow",
+        names("x", n),
+        Vec::new(),
+        names("y", p),
+        Domain::cube(n, 2.0)?,
+    )?;
+    Ok(Flow { signature, f, h })
+}
+
+/// L_f^k h(x) for k = 0..=4 by the model's own maps on nested dual numbers: h, then
+/// `LieDerivative::new(f, ·)` nested k times (2^k evaluations of h, independent of the
+/// recording and of the Taylor propagation).
+fn nested_rows<F: Eval, H: Eval>(model: &Flow<F, H>, x: &[f64]) -> Result<[Vec<f64>; 5]> {
+    let (f, h) = (Drift(model), Output(model));
+    let l1 = LieDerivative::new(&f, &h)?;
+    let l2 = LieDerivative::new(&f, &l1)?;
+    let l3 = LieDerivative::new(&f, &l2)?;
+    let l4 = LieDerivative::new(&f, &l3)?;
+    Ok([
+        eval_at(&h, x)?,
+        eval_at(&l1, x)?,
+        eval_at(&l2, x)?,
+        eval_at(&l3, x)?,
+        eval_at(&l4, x)?,
+    ])
+}
+
+/// Asserts |got − want| ≤ `tol`·max(1, max |want|) for one row.
+fn assert_row_close(got: &[f64], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            (g - w).abs() <= tol * scale,
+            "{what}, entry {i}: {g:e} vs {w:e}"
+        );
+    }
+}
+
+/// ẋ = x²: x(t) = x₀/(1 − x₀t), so L_f^k x = k!·x₀^{k+1}.
 struct Square;
 impl Eval for Square {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
@@ -47,8 +100,7 @@ impl Eval for Identity {
     }
 }
 
-/// ẋ₁ = x₂, ẋ₂ = −x₁ with h = exp(x₁): not closed, but every operation of the tape is used by
-/// [`Everything`]; here the rotation gives L_f^k x₁ = x₁, x₂, −x₁, −x₂, … .
+/// ẋ₁ = x₂, ẋ₂ = −x₁: L_f^k x cycles through x, (x₂, −x₁), −x, (−x₂, x₁).
 struct Rotation;
 impl Eval for Rotation {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
@@ -57,8 +109,9 @@ impl Eval for Rotation {
     }
 }
 
-/// A drift on ℝ³ using every elementary function with a tape rule, constants on either side,
-/// a branch on the primal value, and constant components.
+/// A drift on ℝ³ using every elementary function with a graph rule, constants on either side,
+/// a branch on a value, `abs` of a value that changes sign, `atan2`, and constant components
+/// (not `%`: see [`Remainder`]).
 struct Everything;
 impl Eval for Everything {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
@@ -71,33 +124,13 @@ impl Eval for Everything {
             + (a * 0.3).atanh()
             + b.cosh();
         let branch = if a > b { a - b } else { (b - a) * 2.0 };
-        out[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() + branch.abs() % 1.7;
-        out[1] = l * 0.3 - r * 0.1 + (a * b).recip() * 0.01 + S::from(2.0) - a % b;
+        out[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() + branch * 0.3;
+        out[1] = l * 0.3 - r * 0.1 + (a * b).recip() * 0.01 + S::from(2.0) - (a - c * 0.5).abs();
         out[2] = t * 0.2 - c + S::from(0.5);
     }
 }
 
-/// [`Everything`] without what reads a value (the branch, `abs`, `%`, `atan2`), plus
-/// negation and constants divided by states: a batch records it once and replays it.
-struct Smooth;
-impl Eval for Smooth {
-    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let (a, b, c) = (x[0], x[1], x[2]);
-        let [s, e, l, r] = elementary_terms(a, b, c);
-        let t = (a * 0.4).asin()
-            + (b * 0.3).acos()
-            + c.atan()
-            + c.asinh()
-            + (c * c + 2.0).acosh()
-            + (a * 0.3).atanh()
-            + b.cosh();
-        out[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() - S::from(3.0) / (a * a + 1.0);
-        out[1] = l * 0.3 - r * 0.1 + (a * b).recip() * 0.01 + S::from(2.0) - a / 4.0;
-        out[2] = -(t * 0.2) - c + S::from(0.5) - (S::from(1.5) - b);
-    }
-}
-
-/// A two-output function of ℝ³ for [`Everything`].
+/// A two-output function of ℝ³ for [`Everything`]: a·sin b + c and the constant 5/4.
 struct Outputs;
 impl Eval for Outputs {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
@@ -106,7 +139,83 @@ impl Eval for Outputs {
     }
 }
 
-/// A drift that calls a spherical Bessel function, which has no tape rule.
+fn factorial(k: usize) -> f64 {
+    (1..=k).map(|i| i as f64).product()
+}
+
+#[test]
+fn square_matches_the_closed_form() -> Result<()> {
+    let model = flow(1, 1, Square, Identity)?;
+    for x0 in [0.3, -0.7, 1.1] {
+        for order in [0, 2, 3, 8, 16, 31, 40] {
+            let table = lie_derivatives(&model, &[x0], order)?;
+            assert_eq!(table.shape(), (order + 1, 1));
+            for k in 0..=order {
+                let want = factorial(k) * x0.powi(k as i32 + 1);
+                let got = table[(k, 0)];
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs().max(1.0),
+                    "x0 = {x0}, order {order}, k = {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn rotation_cycles() -> Result<()> {
+    let model = flow(2, 2, Rotation, Identity)?;
+    let x = [0.4, -1.3];
+    let order = 40;
+    let table = lie_derivatives(&model, &x, order)?;
+    let cycle = [[x[0], x[1]], [x[1], -x[0]], [-x[0], -x[1]], [-x[1], x[0]]];
+    for k in 0..=order {
+        for i in 0..2 {
+            let (got, want) = (table[(k, i)], cycle[k % 4][i]);
+            assert!(
+                (got - want).abs() <= 1e-13,
+                "k = {k}, i = {i}: {got} vs {want}"
+            );
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_operation_agrees_with_the_nested_duals() -> Result<()> {
+    let model = flow(3, 2, Everything, Outputs)?;
+    // Points on both sides of the branch a > b, and on both sides of a = c/2 (the abs).
+    for x in [[0.3, -0.2, 0.5], [-0.6, 0.4, -1.1], [0.1, 0.8, 0.05]] {
+        let nested = nested_rows(&model, &x)?;
+        for order in [0, 1, 4, 6, 11, 15] {
+            let table = lie_derivatives(&model, &x, order)?;
+            assert_eq!(table.shape(), (order + 1, 2));
+            for (k, want) in nested.iter().enumerate().take(order + 1) {
+                let got: Vec<f64> = table.row(k).iter().copied().collect();
+                let what = format!("x = {x:?}, order {order}, k = {k}");
+                assert_row_close(&got, want, 1e-12, &what);
+            }
+            // The constant output: h at k = 0, zero above.
+            assert_eq!(table[(0, 1)], 1.25);
+            assert!((1..=order).all(|k| table[(k, 1)] == 0.0));
+        }
+    }
+    Ok(())
+}
+
+/// A drift that takes a remainder of a state, `%`: it has no graph operation (lieflow-graph's
+/// `record`), and num-dual's `%` of duals is `unimplemented!()`, so it has no nested-dual
+/// reference either — hence not in [`Everything`].
+struct Remainder;
+impl Eval for Remainder {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = x[1] % 1.7;
+        out[1] = -x[0];
+    }
+}
+
+/// A drift that calls a spherical Bessel function of a state, which has no graph rule.
 struct Bessel;
 impl Eval for Bessel {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
@@ -115,224 +224,180 @@ impl Eval for Bessel {
     }
 }
 
-/// A drift whose evaluation calls the engine on `f64` (a nested call during a recording).
+/// [`Bessel`] with the Bessel function of a constant: j₀(0.7) = sin(0.7)/0.7, computed in
+/// `f64` while the model is recorded.
+struct BesselOfAConstant;
+impl Eval for BesselOfAConstant {
+    fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
+        out[0] = S::from(0.7).sph_j0() + x[1];
+        out[1] = -x[0];
+    }
+}
+
+#[test]
+fn functions_without_a_graph_rule_are_an_error_of_the_recording() -> Result<()> {
+    // sph_j0 of a state and a remainder of a state cannot be recorded: the free functions
+    // fail with the recording's error, at every order and in batches, rather than compute
+    // something else (or panic).
+    let x = [0.7, -0.4];
+    let points = [0.7, -0.4, 0.1, 0.2, -0.5, 0.9];
+    let bessel = flow(2, 2, Bessel, Identity)?;
+    let remainder = flow(2, 2, Remainder, Identity)?;
+    for (result, why) in [
+        (
+            lie_derivatives(&bessel, &x, 0).err(),
+            "sph_j0 has no graph rule",
+        ),
+        (
+            lie_derivatives(&bessel, &x, 6).err(),
+            "sph_j0 has no graph rule",
+        ),
+        (
+            lie_derivatives_batch(&bessel, &points, 6).err(),
+            "sph_j0 has no graph rule",
+        ),
+        (
+            lie_derivatives(&remainder, &x, 3).err(),
+            "a % b has no graph rule",
+        ),
+        (
+            lie_derivatives_batch(&remainder, &points, 3).err(),
+            "a % b has no graph rule",
+        ),
+    ] {
+        assert_eq!(
+            result,
+            Some(LieError::Graph(GraphError::Unrecordable(why))),
+            "{why}"
+        );
+    }
+    // Of a constant, they are computed in f64: L_f x₁ = j₀(0.7) + x₂, L_f² x₁ = −x₁,
+    // L_f x₂ = −x₁, L_f² x₂ = −j₀(0.7) − x₂.
+    let constant = flow(2, 2, BesselOfAConstant, Identity)?;
+    let j0 = 0.7f64.sin() / 0.7;
+    let table = lie_derivatives(&constant, &x, 6)?;
+    let nested = nested_rows(&constant, &x)?;
+    let closed = [[x[0], x[1]], [j0 + x[1], -x[0]], [-x[0], -j0 - x[1]]];
+    for (k, want) in closed.iter().enumerate() {
+        let got: Vec<f64> = table.row(k).iter().copied().collect();
+        assert_row_close(&got, want, 1e-15, &format!("k = {k}, closed form"));
+    }
+    for (k, want) in nested.iter().enumerate() {
+        let got: Vec<f64> = table.row(k).iter().copied().collect();
+        assert_row_close(&got, want, 1e-14, &format!("k = {k}, nested duals"));
+    }
+    Ok(())
+}
+
+/// A drift whose evaluation calls the engine on `f64`: L_f^3 x at 0.5 for ẋ = x², which is
+/// 3!·0.5⁴ = 0.375, recorded (a recording nested in the model's own) at every call.
 struct Nested;
 impl Eval for Nested {
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        let inner = Map {
-            n_in: 1,
-            n_out: 1,
-            f: Square,
-        };
-        let h = Map {
-            n_in: 1,
-            n_out: 1,
-            f: Identity,
-        };
-        let l3 = lie_derivatives(&inner, &h, &[0.5], 3).map_or(f64::NAN, |t| t[(3, 0)]);
+        let l3 = flow(1, 1, Square, Identity)
+            .and_then(|inner| lie_derivatives(&inner, &[0.5], 3))
+            .map_or(f64::NAN, |t| t[(3, 0)]);
         out[0] = x[1] * l3;
         out[1] = -x[0].sin();
     }
 }
 
-fn map<F: Eval>(n_in: usize, n_out: usize, f: F) -> Map<F> {
-    Map { n_in, n_out, f }
-}
-
-fn factorial(k: usize) -> f64 {
-    (1..=k).map(|i| i as f64).product()
+#[test]
+fn an_engine_call_inside_a_recording_is_answered() -> Result<()> {
+    let model = flow(2, 2, Nested, Identity)?;
+    let x = [0.2, 0.9];
+    let l3 = 6.0 * 0.5f64.powi(4);
+    assert_eq!(l3, 0.375);
+    let table = lie_derivatives(&model, &x, 5)?;
+    // L_f x₁ = x₂·L_f^3 x(0.5), L_f² x₁ = −sin x₁·L_f^3 x(0.5).
+    assert_eq!(table[(1, 0)], x[1] * l3);
+    assert!((table[(2, 0)] + x[0].sin() * l3).abs() <= 1e-15);
+    let nested = nested_rows(&model, &x)?;
+    for (k, want) in nested.iter().enumerate() {
+        let got: Vec<f64> = table.row(k).iter().copied().collect();
+        assert_row_close(&got, want, 1e-13, &format!("k = {k}"));
+    }
+    // A batch records the model once (300 points: compiled) and gets the same answer.
+    let points: Vec<f64> = (0..600).map(|i| f64::from(i) / 300.0 - 1.0).collect();
+    let batch = lie_derivatives_batch(&model, &points, 2)?;
+    for (p, x) in points.chunks(2).enumerate() {
+        let row = &batch[p * 6..p * 6 + 6];
+        assert!((row[2] - x[1] * l3).abs() <= 1e-15, "point {p}: {row:?}");
+        assert!(
+            (row[4] + x[0].sin() * l3).abs() <= 1e-15,
+            "point {p}: {row:?}"
+        );
+    }
+    Ok(())
 }
 
 #[test]
-fn square_matches_the_closed_form() {
-    let (f, h) = (map(1, 1, Square), map(1, 1, Identity));
-    for &x0 in &[0.3, -0.7, 1.1] {
-        for order in [2, 3, 8, 16, 31] {
-            let table = lie_derivatives(&f, &h, &[x0], order).unwrap();
-            for k in 0..=order {
+fn threads_and_lower_orders_agree() -> Result<()> {
+    let model = flow(3, 2, Everything, Outputs)?;
+    let x = [0.3, -0.2, 0.5];
+    let order = 20;
+    let serial = lie_derivatives(&model, &x, order)?;
+    let threaded = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..2)
+            .map(|_| s.spawn(|| lie_derivatives(&model, &x, order)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|t| {
+                t.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect::<Vec<_>>()
+    });
+    for t in threaded {
+        assert_eq!(t?, serial);
+    }
+    // A lower order is the leading rows of the higher-order table: coefficient k of the
+    // propagation depends on the coefficients below it only.
+    for low in 0..=5 {
+        let table = lie_derivatives(&model, &x, low)?;
+        assert_eq!(table, serial.rows(0, low + 1).into_owned(), "order {low}");
+    }
+    Ok(())
+}
+
+#[test]
+fn batches_equal_the_closed_forms_and_the_single_points() -> Result<()> {
+    // ẋ = x², 300 points (compiled): k!·x^{k+1} at every point.
+    let square = flow(1, 1, Square, Identity)?;
+    let xs: Vec<f64> = (0..300).map(|i| f64::from(i) / 200.0 - 0.75).collect();
+    for order in [0, 2, 8, 20] {
+        let batch = lie_derivatives_batch(&square, &xs, order)?;
+        assert_eq!(batch.len(), xs.len() * (order + 1));
+        for (x0, row) in xs.iter().zip(batch.chunks(order + 1)) {
+            for (k, got) in row.iter().enumerate() {
                 let want = factorial(k) * x0.powi(k as i32 + 1);
-                let got = table[(k, 0)];
                 assert!(
-                    (got - want).abs() <= 1e-13 * want.abs().max(1.0),
-                    "x0 = {x0}, k = {k}: {got} vs {want}"
+                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "x0 = {x0}, order {order}, k = {k}: {got} vs {want}"
                 );
             }
         }
     }
-}
-
-#[test]
-fn rotation_cycles() {
-    let (f, h) = (map(2, 2, Rotation), map(2, 2, Identity));
-    let x = [0.4, -1.3];
-    let table = lie_derivatives(&f, &h, &x, 12).unwrap();
-    let cycle = [[x[0], x[1]], [x[1], -x[0]], [-x[0], -x[1]], [-x[1], x[0]]];
-    for k in 0..=12 {
-        for i in 0..2 {
-            let (got, want) = (table[(k, i)], cycle[k % 4][i]);
-            assert!((got - want).abs() <= 1e-14, "k = {k}: {got} vs {want}");
-        }
-    }
-}
-
-#[test]
-fn every_operation_agrees_with_the_picard_passes() {
-    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
-    for x in [[0.3, -0.2, 0.5], [-0.6, 0.4, -1.1], [0.1, 0.8, 0.05]] {
-        for order in [2, 3, 6, 11, 15] {
-            let swept = lie_derivatives(&f, &h, &x, order).unwrap();
-            let picard = lie_series(&f, &h, &x, order);
-            for k in 0..=order {
-                for i in 0..2 {
-                    let (a, b) = (swept[(k, i)], picard[k * 2 + i]);
-                    let scale = picard[k * 2..k * 2 + 2]
-                        .iter()
-                        .fold(1.0f64, |m, v| m.max(v.abs()));
-                    assert!(
-                        (a - b).abs() <= 1e-12 * scale,
-                        "x = {x:?}, order {order}, k = {k}, i = {i}: {a} vs {b}"
-                    );
-                }
-            }
-            // the constant output: h at k = 0, zero above
-            assert_eq!(swept[(0, 1)], 1.25);
-            assert!((1..=order).all(|k| swept[(k, 1)] == 0.0));
-        }
-    }
-}
-
-#[test]
-fn functions_without_a_tape_rule_use_the_picard_passes() {
-    let (f, h) = (map(2, 2, Bessel), map(2, 2, Identity));
-    let x = [0.7, -0.4];
-    let table = lie_derivatives(&f, &h, &x, 6).unwrap();
-    let picard = lie_series(&f, &h, &x, 6);
-    for k in 0..=6 {
-        for i in 0..2 {
-            assert_eq!(
-                table[(k, i)].to_bits(),
-                picard[k * 2 + i].to_bits(),
-                "k = {k}"
-            );
-        }
-    }
-}
-
-#[test]
-fn an_engine_call_inside_a_recording_is_answered() {
-    let (f, h) = (map(2, 2, Nested), map(2, 2, Identity));
-    let x = [0.2, 0.9];
-    let table = lie_derivatives(&f, &h, &x, 5).unwrap();
-    let picard = lie_series(&f, &h, &x, 5);
-    // L_f^3 x at 0.5 for ẋ = x² is 3!·0.5⁴.
-    assert_eq!(table[(1, 0)], x[1] * 6.0 * 0.5f64.powi(4));
-    for k in 0..=5 {
-        for i in 0..2 {
-            let (a, b) = (table[(k, i)], picard[k * 2 + i]);
-            assert!((a - b).abs() <= 1e-13 * b.abs().max(1.0), "k = {k}");
-        }
-    }
-}
-
-#[test]
-fn low_orders_and_threads_agree() {
-    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
-    let x = [0.3, -0.2, 0.5];
-    let serial = lie_derivatives(&f, &h, &x, 9).unwrap();
-    let threaded = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..2)
-            .map(|_| s.spawn(|| lie_derivatives(&f, &h, &x, 9).unwrap()))
-            .collect();
-        handles
-            .into_iter()
-            .map(|t| t.join().unwrap())
-            .collect::<Vec<_>>()
-    });
-    for t in threaded {
-        assert_eq!(t, serial);
-    }
-    for order in 0..3 {
-        let low = lie_derivatives(&f, &h, &x, order).unwrap();
-        for k in 0..=order {
-            assert!((low[(k, 0)] - serial[(k, 0)]).abs() <= 1e-12 * serial[(k, 0)].abs().max(1.0));
-        }
-    }
-}
-
-#[test]
-fn replayed_batches_equal_single_points_bit_for_bit() {
-    use lieflow_core::taylor::{BATCH_LANES, lie_derivatives_batch};
-    // A model that never reads a value is recorded at the first point of each group and
-    // replayed at the others; every point must still get its own recording's results.
-    let (f, h) = (map(3, 3, Smooth), map(3, 2, Outputs));
-    let count = 3 * BATCH_LANES;
+    // The model that branches goes point by point, each point recorded on its side.
+    let everything = flow(3, 2, Everything, Outputs)?;
+    let count = 129;
     let points: Vec<f64> = (0..count)
         .flat_map(|j| {
-            let t = j as f64 / count as f64;
-            [0.6 - 0.5 * t, -0.4 + 0.3 * t, 0.8 * t - 0.3]
+            let t = f64::from(j) / f64::from(count);
+            [0.65 - 0.9 * t, -0.4 + 0.8 * t, 0.8 * t - 0.3]
         })
         .collect();
-    for order in [2, 5, 8] {
-        let batch = lie_derivatives_batch(&f, &h, &points, order).unwrap();
+    for order in [0, 3, 8] {
+        let batch = lie_derivatives_batch(&everything, &points, order)?;
         let width = (order + 1) * 2;
+        assert_eq!(batch.len(), points.len() / 3 * width);
         for (x, block) in points.chunks(3).zip(batch.chunks(width)) {
-            let single = lie_derivatives(&f, &h, x, order).unwrap();
-            let picard = lie_series(&f, &h, x, order);
-            for k in 0..=order {
-                for i in 0..2 {
-                    let (got, want) = (block[k * 2 + i], single[(k, i)]);
-                    assert_eq!(got.to_bits(), want.to_bits(), "x = {x:?}, k = {k}, i = {i}");
-                    let p = picard[k * 2 + i];
-                    assert!(
-                        (got - p).abs() <= 1e-11 * p.abs().max(1.0),
-                        "x = {x:?}, k = {k}, i = {i}: {got} vs Picard {p}"
-                    );
-                }
-            }
+            let single = lie_derivatives(&everything, x, order)?.transpose();
+            assert_row_close(block, single.as_slice(), 1e-11, &format!("x = {x:?}"));
         }
     }
-}
-
-#[test]
-fn batches_equal_single_points_bit_for_bit() {
-    use lieflow_core::taylor::{BATCH_LANES, lie_derivatives_batch};
-    let (f, h) = (map(3, 3, Everything), map(3, 2, Outputs));
-    // Two groups and one point left over: the first group on one side of the model's branch
-    // a > b (one sweep), the second on both sides (its tapes differ: point by point).
-    let count = 2 * BATCH_LANES + 1;
-    let points: Vec<f64> = (0..count)
-        .flat_map(|j| {
-            let t = j as f64;
-            let b = match j {
-                j if j < BATCH_LANES => -0.5,
-                j if j == BATCH_LANES + 1 => 0.9,
-                _ => 0.1,
-            };
-            [0.2 + 0.05 * t, b + 0.01 * t, 0.4 - 0.1 * t]
-        })
-        .collect();
-    for order in [0, 2, 3, 8] {
-        let batch = lie_derivatives_batch(&f, &h, &points, order).unwrap();
-        let width = (order + 1) * 2;
-        assert_eq!(batch.len(), count * width);
-        for (x, block) in points.chunks(3).zip(batch.chunks(width)) {
-            let single = lie_derivatives(&f, &h, x, order).unwrap();
-            for k in 0..=order {
-                for i in 0..2 {
-                    assert_eq!(
-                        block[k * 2 + i].to_bits(),
-                        single[(k, i)].to_bits(),
-                        "x = {x:?}, order {order}, k = {k}, i = {i}"
-                    );
-                }
-            }
-        }
-    }
-    assert!(lie_derivatives_batch(&f, &h, &points[..4], 3).is_err());
-    let mut bad = points.clone();
-    bad[7] = f64::NAN;
-    assert!(lie_derivatives_batch(&f, &h, &bad, 3).is_err());
-    assert!(lie_derivatives_batch(&f, &h, &[], 3).unwrap().is_empty());
+    Ok(())
 }
 
 /// ẋ = 1/x, not finite at 0.
@@ -344,47 +409,64 @@ impl Eval for Reciprocal {
 }
 
 #[test]
-fn a_drift_that_is_not_finite_is_reported() {
-    use lieflow_core::LieError;
-    use lieflow_core::taylor::lie_derivatives_batch;
-    let (f, h) = (map(1, 1, Reciprocal), map(1, 1, Identity));
-    for order in [1, 3, 7] {
-        match lie_derivatives(&f, &h, &[0.0], order) {
-            Err(LieError::NonFinite { quantity, .. }) => assert_eq!(quantity, "drift"),
-            other => panic!("order {order}: {other:?}"),
-        }
+fn a_drift_that_is_not_finite_is_reported() -> Result<()> {
+    let model = flow(1, 1, Reciprocal, Identity)?;
+    for order in [0, 1, 3, 7] {
+        assert_eq!(
+            lie_derivatives(&model, &[0.0], order).err(),
+            Some(LieError::NonFinite {
+                quantity: "drift",
+                point: vec![0.0]
+            }),
+            "order {order}"
+        );
         let points = [0.5, 1.0, 0.0, 2.0, 1.5];
-        match lie_derivatives_batch(&f, &h, &points, order) {
-            Err(LieError::NonFinite { quantity, point }) => {
-                assert_eq!((quantity, point), ("drift", vec![0.0]));
-            }
-            other => panic!("order {order}: {other:?}"),
-        }
+        assert_eq!(
+            lie_derivatives_batch(&model, &points, order).err(),
+            Some(LieError::NonFinite {
+                quantity: "drift",
+                point: vec![0.0]
+            }),
+            "order {order}"
+        );
     }
     // ẋ = 1/x: L_f x = 1/x, L_f² x = −1/x³, L_f³ x = 3/x⁵.
-    let t = lie_derivatives(&f, &h, &[2.0], 3).unwrap();
+    let t = lie_derivatives(&model, &[2.0], 3)?;
     assert_eq!((t[(1, 0)], t[(2, 0)], t[(3, 0)]), (0.5, -0.125, 3.0 / 32.0));
+    Ok(())
 }
 
-/// No states: f and h on ℝ⁰.
-struct Nothing;
-impl Eval for Nothing {
+/// A constant 1/2 in every component (no states: f and h on ℝ⁰).
+struct Half;
+impl Eval for Half {
     fn eval<S: Scalar>(&self, _x: &[S], out: &mut [S]) {
         out.fill(S::from(0.5));
     }
 }
 
 #[test]
-fn empty_states_and_outputs() {
-    use lieflow_core::taylor::lie_derivatives_batch;
-    // ℝ⁰ with a constant output: h at k = 0, zero above (on the sweep, order ≥ 1).
-    let (f, h) = (map(0, 0, Nothing), map(0, 1, Nothing));
-    let t = lie_derivatives(&f, &h, &[], 4).unwrap();
+fn empty_states_and_outputs() -> Result<()> {
+    // ℝ⁰ with a constant output: h at k = 0, zero above; a batch of states of dimension 0
+    // has no points.
+    let model = flow(0, 1, Half, Half)?;
+    let t = lie_derivatives(&model, &[], 4)?;
     assert_eq!(t.column(0).as_slice(), &[0.5, 0.0, 0.0, 0.0, 0.0]);
-    assert!(lie_derivatives_batch(&f, &h, &[], 4).is_err());
-    // no outputs
-    let (f, h) = (map(1, 1, Square), map(1, 0, Nothing));
-    assert_eq!(lie_derivatives(&f, &h, &[0.3], 5).unwrap().len(), 0);
-    let batch = lie_derivatives_batch(&f, &h, &[0.3; 9], 5).unwrap();
-    assert!(batch.is_empty());
+    assert_eq!(lie_derivatives_batch(&model, &[], 4)?, vec![]);
+    // No outputs: tables of no columns, batches of no values, for 9 points (one by one) and
+    // 300 (compiled).
+    let model = flow(1, 0, Square, Half)?;
+    assert_eq!(lie_derivatives(&model, &[0.3], 5)?.shape(), (6, 0));
+    assert_eq!(lie_derivatives_batch(&model, &[0.3; 9], 5)?, vec![]);
+    assert_eq!(lie_derivatives_batch(&model, &[0.3; 300], 5)?, vec![]);
+    // The points are still checked.
+    let mut xs = [0.3; 300];
+    xs[200] = f64::INFINITY;
+    assert_eq!(
+        lie_derivatives_batch(&model, &xs, 5).err(),
+        Some(LieError::NonFinitePoint {
+            index: 0,
+            value: f64::INFINITY
+        })
+    );
+    Ok(())
 }

@@ -1,10 +1,10 @@
-//! [`CompiledBatch::rust_source`]: the generated functions, compiled by rustc and run, give the
-//! bits of [`CompiledBatch::eval`] at every point they vouch for, and refuse the points whose
-//! checks fail.
+//! [`GraphBatch::rust_source`]: the generated functions, compiled by rustc and run, give the
+//! bits of [`GraphBatch::eval`] at every point they vouch for, and refuse the points whose
+//! checks fail; only a compiled table has a source, under a name that is a Rust identifier.
 
 use lieflow_core::{
-    CompiledBatch, ControlAffine, Domain, LieError, Path, Scalar, Signature, SplitMix64,
-    lie_derivatives,
+    ControlAffine, Domain, GraphBatch, LieError, Scalar, Signature, SplitMix64, System,
+    lie_derivatives, mixed_lie_derivatives,
 };
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -16,14 +16,18 @@ use common::elementary_terms;
 type Result<T> = lieflow_core::Result<T>;
 
 /// A system on ℝ³ with two inputs and two outputs that applies every function a compiled
-/// program can hold (so every template of the generated source is compiled and run; `atan2`
-/// and `%` read their values, and are never compiled), and whose
-/// second output has a pole at b = 1/2 (a divisor the program checks).
-struct Model(Signature);
+/// program can hold — the elementary functions, `powf`, `atan2` and `abs` (so every template
+/// of the generated source is compiled and run) — and whose second output has a pole at
+/// b = 1/2 (a divisor the program checks). With `branch`, its drift also branches on a > b:
+/// its graph then holds only on one side, and its tables are not compiled.
+struct Model {
+    signature: Signature,
+    branch: bool,
+}
 
 impl ControlAffine for Model {
     fn signature(&self) -> &Signature {
-        &self.0
+        &self.signature
     }
 
     fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
@@ -31,10 +35,14 @@ impl ControlAffine for Model {
         let [s, e, l, r] = elementary_terms(a, b, c);
         let t = (a * 0.4).asin() + (b * 0.3).acos() + c.atan() + c.asinh() - (c * c + 2.0).acosh()
             + (a * 0.3).atanh()
-            + b.cosh();
-        f[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip();
+            + b.cosh()
+            + (a + 2.0).atan2(b - 3.0) * 0.1;
+        f[0] = s + e / (b * b + 1.0) - (c * c + 2.0).recip() + (a - b).abs() * 0.1;
         f[1] = l * 0.3 - r * 0.1 + S::from(2.0) - a / 4.0;
         f[2] = -(t * 0.2) - c;
+        if self.branch && a > b {
+            f[2] += a - b;
+        }
     }
 
     fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
@@ -49,10 +57,11 @@ impl ControlAffine for Model {
     }
 }
 
-fn model() -> Result<Model> {
+fn model(branch: bool) -> Result<Model> {
     let domain = Domain::cube(3, 1.0)?;
-    let signature = Signature::new("model", &["a", "b", "c"], &["u", "v"], &["y", "z"], domain)?;
-    Ok(Model(signature))
+    let name = if branch { "branching" } else { "model" };
+    let signature = Signature::new(name, &["a", "b", "c"], &["u", "v"], &["y", "z"], domain)?;
+    Ok(Model { signature, branch })
 }
 
 /// `count` seeded points in [−0.8, 0.8)³, one after the other.
@@ -61,6 +70,20 @@ fn points(count: usize) -> Vec<f64> {
     (0..3 * count)
         .map(|_| -0.8 + 1.6 * rng.next_unit())
         .collect()
+}
+
+/// Asserts that `batch` equals `single` to round-off, max |b − s| ≤ 1e-11·(1 + max |s|): the
+/// contract of a compiled table against the single-point functions (the forward-mode route
+/// sums the same terms in another order than the Taylor sweep).
+fn assert_close(batch: &[f64], single: &[f64], what: &str) {
+    assert_eq!(batch.len(), single.len(), "{what}: length");
+    let scale = 1.0 + single.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (i, (b, s)) in batch.iter().zip(single).enumerate() {
+        assert!(
+            (b - s).abs() <= 1e-11 * scale,
+            "{what}: entry {i} is {b:e} in the batch, {s:e} alone"
+        );
+    }
 }
 
 /// Compiles `sources` (functions of `width` values each, named in `names`) with a `main` that
@@ -129,38 +152,76 @@ fn run_generated(
 
 #[test]
 fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Result<()> {
-    let model = model()?;
+    let model = model(false)?;
+    let system = System::snapshot(&model)?;
     let mut xs = points(40);
     // Point 7 on the pole of the second output.
     xs[7 * 3 + 1] = 0.5;
-    let at = &xs[..3];
     let tables = [
-        CompiledBatch::lie_derivatives(&model, 0..=2, Path::Nested, at)?,
-        CompiledBatch::lie_derivatives(&model, 2..=3, Path::Nested, at)?,
-        CompiledBatch::mixed_lie_derivatives(&model, 0..=1, Path::Nested, at)?,
-        CompiledBatch::ad_sequence(&model, 1..=2, Path::Nested, at)?,
-        CompiledBatch::lie_derivatives(&model, 1..=3, Path::Taylor, at)?,
+        GraphBatch::lie_derivatives(&system, 0..=2)?,
+        GraphBatch::lie_derivatives(&system, 2..=3)?,
+        GraphBatch::mixed_lie_derivatives(&system, 0..=1)?,
+        GraphBatch::ad(&system, 1..=2)?,
     ];
-    let names = ["lie_0_2", "lie_2_3", "mixed_0_1", "ad_1_2", "taylor_1_3"];
+    let names = ["lie_0_2", "lie_2_3", "mixed_0_1", "ad_1_2"];
     let mut sources = Vec::new();
     for (table, name) in tables.iter().zip(names) {
         assert!(table.is_compiled(), "{name}");
-        sources.push(table.rust_source(name)?);
+        let source = table.rust_source(name)?;
+        let signature = format!(
+            "pub fn {name}(x: &[f64; 3], out: &mut [f64; {}]) -> bool {{",
+            table.width()
+        );
+        assert!(
+            source.contains(&signature),
+            "{name}: {signature} in\n{source}"
+        );
+        sources.push(source);
     }
-    let widths: Vec<usize> = tables.iter().map(CompiledBatch::width).collect();
+    assert!(
+        sources[0].starts_with(
+            "/// L_f^k h of `model` for k = 0..=2 at the point `x` (a, b, c), into `out`: \
+             value (k−0)·2 + i is L_f^k h_i.\n"
+        ),
+        "{}",
+        sources[0]
+    );
+    // Every template of the generated source is there, and so compiled and run below.
+    let all = sources.concat();
+    for function in [
+        "sqrt", "cbrt", "exp", "exp_m1", "ln", "ln_1p", "tan", "asin", "acos", "atan", "tanh",
+        "asinh", "acosh", "atanh", "abs", "powf", "atan2", "sin_cos", "sinh", "cosh",
+    ] {
+        assert!(all.contains(&format!("f64::{function}(")), "{function}");
+    }
+    let widths: Vec<usize> = tables.iter().map(GraphBatch::width).collect();
+    assert_eq!(widths, [6, 4, 8, 12]);
     let runs = run_generated(&sources, &names, &widths, &xs);
     for ((table, name), run) in tables.iter().zip(names).zip(runs) {
         assert_eq!(run.len(), 40, "{name}: a line per point");
         for (p, (ok, values)) in run.iter().enumerate() {
             let x = &xs[p * 3..p * 3 + 3];
-            if p == 7 && name != "ad_1_2" {
-                // The table of h: the divisor x₂ − 1/2 is zero, which the program checks.
+            if p == 7 {
+                // The divisor x₂ − 1/2 of h is zero, which every program checks (h is checked
+                // finite by the single-point functions, also by ad_f^k g, which does not
+                // otherwise read it).
                 assert!(!ok, "{name}: the pole is refused");
-                assert!(table.eval(x).is_err(), "{name}: and is an error in lieflow");
+                let err = table.eval(x).err();
+                assert!(
+                    matches!(
+                        err,
+                        Some(LieError::NonFinite {
+                            quantity: "output",
+                            ..
+                        })
+                    ),
+                    "{name}: and is an error in lieflow: {err:?}"
+                );
                 continue;
             }
             assert!(ok, "{name}: point {p} computed");
             let expected = table.eval(x)?;
+            assert_eq!(values.len(), expected.len(), "{name}: point {p}");
             for (i, (g, e)) in values.iter().zip(&expected).enumerate() {
                 assert!(
                     g.to_bits() == e.to_bits(),
@@ -169,38 +230,56 @@ fn the_generated_functions_compute_the_batch_bits_and_refuse_the_poles() -> Resu
             }
         }
     }
-    // The Taylor table's program has the values of the single-point sweep, orders 1..=3.
+    // The programs compute the single-point functions' values, to round-off.
     for (p, x) in xs.chunks(3).enumerate().filter(|(p, _)| *p != 7) {
         let single = lie_derivatives(&model, x, 3)?.transpose();
-        assert_eq!(
-            tables[4].eval(x)?,
-            single.as_slice()[2..],
-            "taylor_1_3: point {p}"
+        let what = |t: &str| format!("{t}: point {p}");
+        assert_close(
+            &tables[0].eval(x)?,
+            &single.as_slice()[..6],
+            &what("lie_0_2"),
         );
+        assert_close(
+            &tables[1].eval(x)?,
+            &single.as_slice()[4..],
+            &what("lie_2_3"),
+        );
+        let mixed: Vec<f64> = mixed_lie_derivatives(&model, x, 1)?
+            .iter()
+            .flat_map(|t| t.transpose().as_slice().to_vec())
+            .collect();
+        assert_close(&tables[2].eval(x)?, &mixed, &what("mixed_0_1"));
     }
     Ok(())
 }
 
 #[test]
 fn only_a_compiled_table_with_an_identifier_has_a_source() -> Result<()> {
-    let model = model()?;
-    let at = [0.1, 0.2, 0.3];
-    // On the Taylor path only L_f^k h from order 1 on is compiled (its sweep).
-    for taylor in [
-        CompiledBatch::lie_derivatives(&model, 0..=0, Path::Taylor, &at)?,
-        CompiledBatch::mixed_lie_derivatives(&model, 0..=2, Path::Taylor, &at)?,
-    ] {
-        assert!(matches!(
-            taylor.rust_source("f"),
-            Err(LieError::NotCompiled { .. })
-        ));
+    // A system whose graph holds only on one side of a branch is not compiled: its tables go
+    // point by point, and have no program to write out.
+    let branching = System::record(model(true)?)?;
+    let not_compiled = [
+        GraphBatch::lie_derivatives(&branching, 0..=1)?,
+        GraphBatch::mixed_lie_derivatives(&branching, 0..=2)?,
+        GraphBatch::ad(&branching, 1..=1)?,
+    ];
+    for (table, what) in not_compiled
+        .iter()
+        .zip(["L_f^k h", "L_g L_f^k h", "ad_f^k g"])
+    {
+        assert!(!table.is_compiled(), "{what}");
+        assert_eq!(
+            table.rust_source("f"),
+            Err(LieError::NotCompiled {
+                what: format!("{what} of branching")
+            })
+        );
     }
-    let taylor = CompiledBatch::lie_derivatives(&model, 0..=1, Path::Taylor, &at)?;
-    assert!(taylor.rust_source("f").is_ok());
-    let nested = CompiledBatch::lie_derivatives(&model, 0..=1, Path::Nested, &at)?;
+    let compiled = GraphBatch::lie_derivatives(&System::snapshot(&model(false)?)?, 0..=1)?;
+    assert!(compiled.is_compiled());
     for bad in ["", "_", "1a", "a-b", "fn", "gen", "lie derivative", "ẋ"] {
         assert_eq!(
-            nested.rust_source(bad),
+            compiled.rust_source(bad),
             Err(LieError::InvalidIdentifier {
                 name: bad.to_string()
             }),
@@ -208,7 +287,7 @@ fn only_a_compiled_table_with_an_identifier_has_a_source() -> Result<()> {
         );
     }
     for good in ["a", "_a", "lie_f_h_2", "A1"] {
-        assert!(nested.rust_source(good).is_ok(), "{good:?}");
+        assert!(compiled.rust_source(good).is_ok(), "{good:?}");
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use lieflow_core::Scalar;
 
-/// Terms of the test models on ℝ³ (`taylor_sweep`'s `Everything` and `Smooth`,
+/// Terms of the test models on ℝ³ (`recorded_models`'s `Everything`,
 /// `compiled_batch`'s `Model`): trigonometric and hyperbolic, exponential,
 /// logarithmic, and power functions of the states.
 pub fn elementary_terms<S: Scalar>(a: S, b: S, c: S) -> [S; 4] {
