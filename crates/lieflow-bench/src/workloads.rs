@@ -263,6 +263,7 @@ pub fn w4<'a>(system: &'a System, at: &[f64]) -> lieflow_core::Result<Prepared<'
     let all: Vec<LieWord> = words.into_iter().chain(brackets).collect();
     let (setup_s, columns) = timed(|| CompiledWords::new(SystemFields(system), &all, at));
     let columns = columns?;
+    let instructions = columns.instructions();
     let n = system.signature().n();
     let work = move |xs: &[f64], out: &mut [f64]| {
         let len = xs.len() / n * columns.width();
@@ -287,7 +288,7 @@ pub fn w4<'a>(system: &'a System, at: &[f64]) -> lieflow_core::Result<Prepared<'
     };
     Ok(Prepared {
         setup_s,
-        instructions: None,
+        instructions,
         work: Box::new(work),
         single: Box::new(single),
     })

@@ -113,6 +113,11 @@ impl<F: FieldFamily> CompiledWords<F> {
         self.program.is_some()
     }
 
+    /// The instructions of the compiled program (`None` if it is not compiled).
+    pub fn instructions(&self) -> Option<usize> {
+        self.program.as_ref().map(Program::instructions)
+    }
+
     /// The words' values at every point of `points` (N states one after the other, length
     /// N·n): [`CompiledWords::width`] values per point, point by point.
     pub fn eval(&self, points: &[f64]) -> Result<Vec<f64>> {

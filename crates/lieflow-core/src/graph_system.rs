@@ -670,8 +670,13 @@ impl System {
 
     /// Evaluates the program part `range` of the fields at a generic scalar point.
     fn eval_part<S: Scalar>(&self, x: &[S], range: std::ops::Range<usize>, out: &mut [S]) {
-        let reals: Vec<f64> = x.iter().map(|v| v.re()).collect();
-        let result = self.at(&reals).and_then(|here| {
+        // A graph that holds everywhere is evaluated without looking at the point, so that a
+        // recording of this evaluation (a family of its fields, say) reads no value.
+        let here = match self.validity {
+            Validity::Everywhere => Ok(Cow::Borrowed(self)),
+            _ => self.at(&x.iter().map(|v| v.re()).collect::<Vec<f64>>()),
+        };
+        let result = here.and_then(|here| {
             let program = &here.programs()?.fields;
             let values = eval(program.graph(), x, &here.params)?;
             for (o, id) in out.iter_mut().zip(&program.outputs()[range.clone()]) {
