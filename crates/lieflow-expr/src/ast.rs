@@ -39,8 +39,12 @@ pub enum ExprKind {
     Name(String),
     /// −a (binds looser than `^`: `-x^2` is −(x²)).
     Neg(Box<Expr>),
-    /// a ∘ b.
+    /// a ∘ b (a power; sums and products of two or more terms are a [`ExprKind::Chain`]).
     Binary(BinaryOp, Box<Expr>, Box<Expr>),
+    /// a₀ ∘₁ a₁ ∘₂ a₂ ⋯, evaluated left to right as ((a₀ ∘₁ a₁) ∘₂ a₂) ⋯: a run of sums and
+    /// differences, or of products and quotients, as one node, so that a sum of k terms adds
+    /// one level to the tree, not k.
+    Chain(Box<Expr>, Vec<(BinaryOp, Expr)>),
     /// A function applied to its arguments, `name(a, b, …)`.
     Call {
         /// The function's name as written.
@@ -71,6 +75,10 @@ impl Expr {
             ExprKind::Number(_) | ExprKind::Name(_) => 0,
             ExprKind::Neg(a) => a.height,
             ExprKind::Binary(_, a, b) => a.height.max(b.height),
+            ExprKind::Chain(first, rest) => rest
+                .iter()
+                .map(|(_, e)| e.height)
+                .fold(first.height, usize::max),
             ExprKind::Call { args, .. } => args.iter().map(|a| a.height).max().unwrap_or(0),
         };
         Self {

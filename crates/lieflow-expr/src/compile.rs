@@ -303,6 +303,10 @@ impl Resolved {
                     stack.push(b);
                     stack.push(a);
                 }
+                ExprKind::Chain(first, rest) => {
+                    stack.extend(rest.iter().rev().map(|(_, e)| e));
+                    stack.push(first);
+                }
                 ExprKind::Call {
                     name,
                     name_span,
@@ -443,6 +447,10 @@ impl Resolved {
                     stack.push(a);
                     stack.push(b);
                 }
+                ExprKind::Chain(first, rest) => {
+                    stack.push(first);
+                    stack.extend(rest.iter().map(|(_, e)| e));
+                }
                 ExprKind::Call { args, .. } => stack.extend(args.iter()),
             }
         }
@@ -471,6 +479,14 @@ impl Resolved {
                 let a = self.emit(tape, a, defs);
                 let b = self.emit(tape, b, defs);
                 tape.arithmetic(*op, a, b)
+            }
+            ExprKind::Chain(first, rest) => {
+                let mut acc = self.emit(tape, first, defs);
+                for (op, e) in rest {
+                    let b = self.emit(tape, e, defs);
+                    acc = tape.arithmetic(*op, acc, b);
+                }
+                acc
             }
             ExprKind::Call { name, args, .. } => {
                 let registers: Vec<usize> = args.iter().map(|a| self.emit(tape, a, defs)).collect();

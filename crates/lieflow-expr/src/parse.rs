@@ -15,6 +15,8 @@
 //! so `-x^2` = −(x²), `2^3^2` = 2⁹ = 512 and `2^-1` = ½, as in mathematics and SymPy. The
 //! parser is total: every input gives a tree or a [`SyntaxError`] (nesting is bounded by
 //! [`MAX_NESTING`] and the tree's height by [`MAX_HEIGHT`], so no input exhausts the stack).
+//! A run of sums or of products is read in a loop into one node, so a sum of 100 000 terms is
+//! as shallow as a sum of two.
 
 use std::ops::Range;
 
@@ -30,8 +32,9 @@ use crate::ast::{BinaryOp, Expr, ExprKind};
 /// The deepest nesting of parentheses, unary signs, exponents and call arguments accepted.
 pub const MAX_NESTING: usize = 64;
 
-/// The greatest height of an expression's tree accepted (a sum of k terms has height k):
-/// longer expressions should be split into `defs`.
+/// The greatest height of an expression's tree accepted (a run of sums or products is one
+/// level; parentheses, signs, powers and calls add one each): deeper expressions should be
+/// split into `defs`.
 pub const MAX_HEIGHT: usize = 512;
 
 /// A syntax error at a byte offset of the expression's text.
@@ -113,40 +116,46 @@ fn ws(i: &mut Input<'_>) -> ModalResult<()> {
 }
 
 fn sum(i: &mut Input<'_>) -> ModalResult<Expr> {
-    let mut lhs = product(i)?;
-    loop {
-        ws(i)?;
-        let Some(op) = opt(one_of(['+', '-'])).parse_next(i)? else {
-            return Ok(lhs);
-        };
-        ws(i)?;
-        let rhs = cut_err(product).parse_next(i)?;
-        let op = if op == '+' {
-            BinaryOp::Add
-        } else {
-            BinaryOp::Sub
-        };
-        let span = lhs.span.start..rhs.span.end;
-        lhs = node(ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)), span)?;
-    }
+    chain(i, ['+', '-'], product)
 }
 
 fn product(i: &mut Input<'_>) -> ModalResult<Expr> {
-    let mut lhs = unary(i)?;
+    chain(i, ['*', '/'], unary)
+}
+
+/// `operand (op operand)*` with the two operators `ops` (`+ -` or `* /`), read in a loop into
+/// one [`ExprKind::Chain`] node (a single operand is itself): a chain of any length adds one
+/// level to the tree.
+fn chain(
+    i: &mut Input<'_>,
+    ops: [char; 2],
+    mut operand: impl FnMut(&mut Input<'_>) -> ModalResult<Expr>,
+) -> ModalResult<Expr> {
+    let first = operand(i)?;
+    let mut rest = Vec::new();
     loop {
+        let checkpoint = i.checkpoint();
         ws(i)?;
-        let Some(op) = opt(one_of(['*', '/'])).parse_next(i)? else {
-            return Ok(lhs);
+        let Some(op) = opt(one_of(ops)).parse_next(i)? else {
+            i.reset(&checkpoint);
+            break;
         };
         ws(i)?;
-        let rhs = cut_err(unary).parse_next(i)?;
-        let op = if op == '*' {
-            BinaryOp::Mul
-        } else {
-            BinaryOp::Div
+        let rhs = cut_err(|i: &mut Input<'_>| operand(i)).parse_next(i)?;
+        let op = match op {
+            '+' => BinaryOp::Add,
+            '-' => BinaryOp::Sub,
+            '*' => BinaryOp::Mul,
+            _ => BinaryOp::Div,
         };
-        let span = lhs.span.start..rhs.span.end;
-        lhs = node(ExprKind::Binary(op, Box::new(lhs), Box::new(rhs)), span)?;
+        rest.push((op, rhs));
+    }
+    match rest.last() {
+        None => Ok(first),
+        Some((_, last)) => {
+            let span = first.span.start..last.span.end;
+            node(ExprKind::Chain(Box::new(first), rest), span)
+        }
     }
 }
 
@@ -304,6 +313,9 @@ mod tests {
             ExprKind::Name(n) => n.clone(),
             ExprKind::Neg(a) => format!("(-{})", show(a)),
             ExprKind::Binary(op, a, b) => format!("({} {} {})", show(a), op.symbol(), show(b)),
+            ExprKind::Chain(first, rest) => rest.iter().fold(show(first), |s, (op, e)| {
+                format!("({s} {} {})", op.symbol(), show(e))
+            }),
             ExprKind::Call { name, args, .. } => {
                 let args: Vec<String> = args.iter().map(show).collect();
                 format!("{name}({})", args.join(", "))
@@ -354,8 +366,11 @@ mod tests {
     fn spans_cover_the_source() -> Result<(), SyntaxError> {
         let e = parse_expression("  a + sin(b)")?;
         assert_eq!(e.span, 2..12);
-        let ExprKind::Binary(_, a, b) = &e.kind else {
+        let ExprKind::Chain(a, rest) = &e.kind else {
             panic!("not a sum: {e:?}");
+        };
+        let [(BinaryOp::Add, b)] = rest.as_slice() else {
+            panic!("not one sum: {rest:?}");
         };
         assert_eq!(a.span, 2..3);
         assert_eq!(b.span, 6..12);
@@ -424,12 +439,9 @@ mod tests {
         assert!(tree(&signs).contains("less nesting"));
         let tower = vec!["2"; 10_000].join("^");
         assert!(tree(&tower).contains("less nesting"));
-        let long = vec!["x"; 10_000].join("+");
-        assert!(
-            tree(&long).contains("a shorter expression"),
-            "{}",
-            tree(&long)
-        );
+        // A long sum is not nesting: one chain, two levels high.
+        let long = parse_expression(&vec!["x"; 10_000].join("+"));
+        assert_eq!(long.map(|e| e.height), Ok(2));
         // Just within the limits.
         let ok = format!(
             "{}x{}",
