@@ -10,7 +10,10 @@
 use std::sync::Arc;
 
 use lieflow_core::graph::{Builder, Fun, Id};
-use lieflow_core::{ControlAffine, Domain, LieError, Result, Scalar, Signature, System};
+use lieflow_core::{
+    CompiledWords, ControlAffine, Domain, LieError, LieWord, RecordedFamily, Result, Scalar,
+    Signature, System, SystemFields,
+};
 
 fn signature(
     name: &str,
@@ -223,6 +226,22 @@ fn a_feedback_through_a_solve_node_composes_into_a_system() -> Result<()> {
         let mixed = closed.mixed_lie_derivatives(&x, 1)?;
         assert!((mixed[1][(0, 0)] - 1.0).abs() < 1e-15);
     }
+    Ok(())
+}
+
+/// A system that holds everywhere is evaluated without reading its point, so its fields
+/// record as a family without a value read: Lie words of them compile into one program.
+#[test]
+fn the_fields_of_a_system_record_as_a_family_that_compiles() -> Result<()> {
+    let system = System::record(Decay(decay()))?;
+    assert!(system.holds_everywhere());
+    let family = RecordedFamily::record(&SystemFields(&system), &[1.3])?;
+    assert!(family.holds_everywhere());
+    let word = LieWord::bracket(LieWord::Generator(0), LieWord::Generator(1));
+    let columns = CompiledWords::new(SystemFields(&system), &[word], &[1.3])?;
+    assert!(columns.is_compiled());
+    // f = −x, g = 1: [f, g] = Dg·f − Df·g = 0 − (−1)·1 = 1.
+    assert_eq!(columns.eval(&[0.7, 1.9])?, [1.0, 1.0]);
     Ok(())
 }
 
