@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
-use crate::ast::{Expr, ExprKind};
+use crate::ast::{BinaryOp, Expr, ExprKind};
 use crate::document::{Document, ExprText, Named};
 use crate::error::{ErrorKind, Location, Result};
 use crate::function::{self, Function};
@@ -431,6 +431,52 @@ impl Resolved {
         (tape, labels)
     }
 
+    /// Refuses a denominator that is zero by its construction: a literal 0, a parameter
+    /// expression equal to 0, or one that cancels structurally (the same subexpression
+    /// subtracted from itself, a product with such a factor). The expressions are built into
+    /// one graph, whose builder merges equal subexpressions and folds a − a, a·0 and
+    /// constants, so a denominator whose node is the constant 0 is zero at every point. The
+    /// error names the denominator's line and column. (A denominator that vanishes
+    /// identically only by an identity the builder does not apply, sin² x + cos² x − 1, is left
+    /// to evaluation, where it is a non-finite value.)
+    pub fn check_denominators(&self, source: &Source<'_>, n_states: usize) -> Result<()> {
+        let mut tape = Tape::new();
+        let mut registers: Vec<Option<usize>> = vec![None; self.defs.len()];
+        let mut divisions: Vec<(usize, usize)> = Vec::new();
+        let ordered = self.def_order.iter().map(|&d| (Some(d), &self.defs[d]));
+        let roots = self
+            .f
+            .iter()
+            .chain(&self.g)
+            .chain(&self.h)
+            .map(|e| (None, e));
+        for (def, parsed) in ordered.chain(roots) {
+            let at = |span: &Range<usize>| {
+                source.offset_in_string(&parsed.span, &parsed.text, span.start)
+            };
+            let r = self.emit_noting(&mut tape, &parsed.expr, &registers, &mut |span, b| {
+                divisions.push((at(span), b));
+            });
+            if let Some(d) = def {
+                registers[d] = Some(r);
+            }
+        }
+        let mut builder = lieflow_core::graph::Builder::new(n_states, 0);
+        let Ok(nodes) = tape.build_registers(&mut builder) else {
+            return Ok(());
+        };
+        for (offset, register) in divisions {
+            let zero = nodes
+                .get(register)
+                .and_then(|&node| builder.constant_value(node))
+                .is_some_and(|c| c == 0.0);
+            if zero {
+                return Err(source.error_at(offset, ErrorKind::ZeroDenominator));
+            }
+        }
+        Ok(())
+    }
+
     fn direct_uses(&self, expr: &Expr) -> Vec<usize> {
         let mut found = Vec::new();
         let mut stack = vec![expr];
@@ -460,6 +506,18 @@ impl Resolved {
     /// Appends `expr` to the tape (the tree's height is bounded by the parser, so the
     /// recursion is shallow); names were checked by [`Resolved::new`].
     fn emit(&self, tape: &mut Tape, expr: &Expr, defs: &[Option<usize>]) -> usize {
+        self.emit_noting(tape, expr, defs, &mut |_, _| {})
+    }
+
+    /// [`Resolved::emit`], calling `division(span, register)` with the span and the register of
+    /// every denominator it emits.
+    fn emit_noting(
+        &self,
+        tape: &mut Tape,
+        expr: &Expr,
+        defs: &[Option<usize>],
+        division: &mut dyn FnMut(&Range<usize>, usize),
+    ) -> usize {
         match &expr.kind {
             ExprKind::Number(v) => tape.constant_register(*v),
             ExprKind::Name(name) => match self.symbols.get(name) {
@@ -472,24 +530,33 @@ impl Resolved {
                 None => tape.constant_register(f64::NAN),
             },
             ExprKind::Neg(a) => {
-                let a = self.emit(tape, a, defs);
+                let a = self.emit_noting(tape, a, defs, division);
                 tape.neg(a)
             }
-            ExprKind::Binary(op, a, b) => {
-                let a = self.emit(tape, a, defs);
-                let b = self.emit(tape, b, defs);
+            ExprKind::Binary(op, a, b_expr) => {
+                let a = self.emit_noting(tape, a, defs, division);
+                let b = self.emit_noting(tape, b_expr, defs, division);
+                if *op == BinaryOp::Div {
+                    division(&b_expr.span, b);
+                }
                 tape.arithmetic(*op, a, b)
             }
             ExprKind::Chain(first, rest) => {
-                let mut acc = self.emit(tape, first, defs);
+                let mut acc = self.emit_noting(tape, first, defs, division);
                 for (op, e) in rest {
-                    let b = self.emit(tape, e, defs);
+                    let b = self.emit_noting(tape, e, defs, division);
+                    if *op == BinaryOp::Div {
+                        division(&e.span, b);
+                    }
                     acc = tape.arithmetic(*op, acc, b);
                 }
                 acc
             }
             ExprKind::Call { name, args, .. } => {
-                let registers: Vec<usize> = args.iter().map(|a| self.emit(tape, a, defs)).collect();
+                let registers: Vec<usize> = args
+                    .iter()
+                    .map(|a| self.emit_noting(tape, a, defs, division))
+                    .collect();
                 match (Function::named(name), registers.as_slice()) {
                     (Some(Function::Unary(f)), [a]) => tape.unary(f, *a),
                     (Some(Function::Binary(f)), [a, b]) => tape.binary(f, *a, *b),

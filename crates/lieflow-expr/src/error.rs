@@ -105,6 +105,12 @@ pub enum ErrorKind {
     /// `states = []`: a model has at least one state.
     #[error("`states` is empty: a model needs at least one state")]
     NoStates,
+    /// A denominator that is zero by its construction (a literal 0, the same subexpression
+    /// subtracted from itself): the expression is not defined anywhere.
+    #[error(
+        "this denominator is identically zero (zero by its construction), so the expression is defined nowhere"
+    )]
+    ZeroDenominator,
     /// A name given twice (among states, inputs, params, defs and outputs of its kind).
     #[error("`{name}` is defined twice: first at {first}")]
     DuplicateName {

@@ -105,6 +105,21 @@ impl Tape {
     /// registers and states below [`Builder::n_inputs`] (a model's tapes do), else the error
     /// names the first that does not.
     pub fn build(&self, builder: &mut Builder) -> Result<Vec<Id>> {
+        let nodes = self.build_registers(builder)?;
+        self.output_registers()
+            .iter()
+            .map(|&o| {
+                nodes.get(o).copied().ok_or(LieError::IndexOutOfRange {
+                    what: "tape output register",
+                    index: o,
+                    count: nodes.len(),
+                })
+            })
+            .collect()
+    }
+
+    /// [`Tape::build`], returning the node of every register (register k is node `[k]`).
+    pub fn build_registers(&self, builder: &mut Builder) -> Result<Vec<Id>> {
         let instrs = self.instructions();
         let mut nodes: Vec<Id> = Vec::with_capacity(instrs.len());
         for (k, instr) in instrs.iter().enumerate() {
@@ -149,16 +164,7 @@ impl Tape {
             };
             nodes.push(node);
         }
-        self.output_registers()
-            .iter()
-            .map(|&o| {
-                nodes.get(o).copied().ok_or(LieError::IndexOutOfRange {
-                    what: "tape output register",
-                    index: o,
-                    count: nodes.len(),
-                })
-            })
-            .collect()
+        Ok(nodes)
     }
 }
 

@@ -78,6 +78,7 @@ impl ExprModel {
             params[slot].1 = *value;
         }
         let resolved = Resolved::new(&source, &doc, &params)?;
+        resolved.check_denominators(&source, doc.states.len())?;
         let domain = domain(&source, &doc)?;
         let outputs = output_names(&source, &doc)?;
         let names = |v: &[crate::document::Named]| v.iter().map(|s| s.name.clone()).collect();

@@ -350,3 +350,34 @@ fn unreadable_files() {
         })
     ));
 }
+
+/// A denominator that is zero by its construction is a model error at the denominator; one
+/// that vanishes only at some points, or only by an identity, is left to evaluation.
+#[test]
+fn denominators_zero_by_construction() {
+    for (to, column) in [
+        // The same subexpression subtracted from itself.
+        ("f = [\"1/(y - y)\"", 9),
+        ("f = [\"1/(cos(theta) - cos(theta))\"", 9),
+        // A literal 0, and a parameter expression equal to 0 (L = 0.5).
+        ("f = [\"theta/0\"", 13),
+        ("f = [\"x/(L - 0.5)\"", 9),
+        // A product with such a factor, in a chain of quotients.
+        ("f = [\"x/2/((y - y)*theta)\"", 11),
+    ] {
+        let e = error("f = [\"0\"", to);
+        assert_eq!(e.kind, ErrorKind::ZeroDenominator, "{to}: {e}");
+        assert_eq!(at(&e), (6, column), "{to}: {e}");
+    }
+    // Through a def.
+    let e = error("py = \"y + L*sin(theta)\"", "py = \"x / (theta - theta)\"");
+    assert_eq!(e.kind, ErrorKind::ZeroDenominator, "{e}");
+    assert_eq!(at(&e), (5, 45));
+    for accepted in [
+        "f = [\"1/theta\"",
+        "f = [\"1/(sin(theta)^2 + cos(theta)^2 - 1)\"",
+    ] {
+        let text = GOOD.replacen("f = [\"0\"", accepted, 1);
+        assert!(ExprModel::parse(&text, "m.toml").is_ok(), "{accepted}");
+    }
+}
