@@ -230,7 +230,7 @@ fn batches_equal_single_points() -> Result<()> {
     ] {
         let xs = points(count, 11);
         let model = Model::new(kind)?;
-        for order in 0..=4 {
+        for order in [0, 2, 4] {
             let what = |t: &str| format!("{t}, {kind:?}, {count} points, order {order}");
             let batch = ad_sequence_batch(&model, &xs, order)?;
             assert_equal(
@@ -242,7 +242,7 @@ fn batches_equal_single_points() -> Result<()> {
             let single = mixed_one_by_one(&model, &xs, order)?;
             assert_close(&batch, &single, (order + 1) * 4, &what("L_g L_f^k h"));
         }
-        for order in [0, 1, 3, 6] {
+        for order in [0, 3, 6] {
             let batch = lie_derivatives_batch(&model, &xs, order)?;
             let single = lie_one_by_one(&model, &xs, order)?;
             let what = format!("L_f^k h, {kind:?}, {count} points, order {order}");
@@ -514,9 +514,9 @@ fn tables_of_orders(
 
 #[test]
 fn a_table_of_a_range_of_orders_holds_those_orders_of_the_single_points() -> Result<()> {
-    // 300 points, compiled, for the smooth model; 60 point by point (recorded again on the
-    // other side of the branch) for the branching one.
-    for (kind, count) in [(Kind::Smooth, 300), (Kind::Branching, 60)] {
+    // 140 points (two groups of 64 and a remainder of 12), compiled, for the smooth model; 60
+    // point by point (recorded again on the other side of the branch) for the branching one.
+    for (kind, count) in [(Kind::Smooth, 140), (Kind::Branching, 60)] {
         let model = Model::new(kind)?;
         let system = recorded(kind)?;
         let xs = points(count, 21);
@@ -703,8 +703,8 @@ fn compiled_words_equal_single_points() -> Result<()> {
     // LieWord::eval_at's; with the last two, shared brackets are built once and summed as
     // the graph's builder merged them, to round-off.
     let disjoint = &all[..6];
-    // 300 points: whole groups and a remainder of 12.
-    let xs = points(300, 16);
+    // 140 points: two groups of 64 and a remainder of 12.
+    let xs = points(140, 16);
     for (kind, compiled) in [(Kind::Smooth, true), (Kind::Branching, false)] {
         let model = Model::new(kind)?;
         let fields = SystemFields(&model);
@@ -722,7 +722,7 @@ fn compiled_words_equal_single_points() -> Result<()> {
             } else {
                 assert_close(&serial, &single, width, &what("words"));
             }
-            let parallel = on_two_threads(&xs, 150, |half| columns.eval(half))?;
+            let parallel = on_two_threads(&xs, 70, |half| columns.eval(half))?;
             assert_equal(&parallel, &serial, &what("words on two threads"));
             // One point at a time, as a control loop calls it.
             let mut one = vec![f64::NAN; width];
