@@ -1,13 +1,13 @@
 //! Lie derivatives and brackets of the Yun–Yamamoto mobile robot.
 //!
 //! Run with `cargo run --release --example robot_lie`. Prints, at one state of the reduced
-//! system (30): the Lie derivatives of the look-ahead output on both engine paths, the
-//! decoupling matrices of both outputs, the fields ad_f^k g, and the constraint analysis of
-//! section 2.1 (Δ* and the number of holonomic constraints).
+//! system (30): the Lie derivatives of the look-ahead output (orders up to 3 also by nested
+//! dual numbers, for comparison), the decoupling matrices of both outputs, the fields ad_f^k g,
+//! and the constraint analysis of section 2.1 (Δ* and the number of holonomic constraints).
 
 use lieflow::core::{
-    Algebra, LieWord, RankPolicy, Sampling, accessibility, ad_sequence, involutive_closure,
-    lie_derivatives, mixed_lie_derivatives,
+    Algebra, Drift, LieDerivative, LieWord, Output, RankPolicy, Sampling, accessibility,
+    ad_sequence, eval_at, involutive_closure, lie_derivatives, mixed_lie_derivatives,
 };
 use lieflow::models::{ConstraintFields, ReducedRobot, RobotOutput, RobotParams};
 
@@ -20,18 +20,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("Yun & Yamamoto (1992), reduced system (30), parameters {params:?}");
     println!("state x = {x:?}\n");
 
-    println!("L_f^k h of the look-ahead output (46), Taylor path; nested path for comparison");
-    let taylor = lie_derivatives(&look, &x, 8)?;
-    let nested = lie_derivatives(&look, &x, 8)?;
+    println!(
+        "L_f^k h of the look-ahead output (46): Taylor propagation on the recorded graph; k <= 3 against nested dual numbers"
+    );
+    let table = lie_derivatives(&look, &x, 8)?;
+    // The same derivatives by one dual level per order on the model's own code.
+    let (f, h) = (Drift(&look), Output(&look));
+    let l1 = LieDerivative::new(&f, &h)?;
+    let l2 = LieDerivative::new(&f, &l1)?;
+    let l3 = LieDerivative::new(&f, &l2)?;
+    let nested = [
+        eval_at(&h, &x)?,
+        eval_at(&l1, &x)?,
+        eval_at(&l2, &x)?,
+        eval_at(&l3, &x)?,
+    ];
     for k in 0..=8 {
-        let diff = (0..2)
-            .map(|i| (taylor[(k, i)] - nested[(k, i)]).abs() / taylor.row(k).amax().max(1e-300))
-            .fold(0.0, f64::max);
+        let against = match nested.get(k) {
+            Some(dual) => {
+                let diff = (0..2)
+                    .map(|i| (table[(k, i)] - dual[i]).abs() / table.row(k).amax().max(1e-300))
+                    .fold(0.0, f64::max);
+                let verdict = if diff < 1e-12 { "< 1e-12" } else { "LARGE" };
+                format!("   |graph - duals| / |graph| = {verdict}")
+            }
+            None => String::new(),
+        };
         println!(
-            "  k = {k}:  {:+.12e}  {:+.12e}   |taylor - nested| / |taylor| = {}",
-            taylor[(k, 0)],
-            taylor[(k, 1)],
-            if diff < 1e-12 { "< 1e-12" } else { "LARGE" }
+            "  k = {k}:  {:+.12e}  {:+.12e}{against}",
+            table[(k, 0)],
+            table[(k, 1)]
         );
     }
 

@@ -1,7 +1,7 @@
 //! The engine against independent reference values: `tests/reference/derive_core.py` derives
 //! them with SymPy (exact rationals, 40-digit evaluation) into `tests/reference/core.json`.
-//! Every quantity must agree to 1e-12 normwise relative error, on both engine paths and on
-//! the runtime form (the model recorded into a graph).
+//! Every quantity must agree to 1e-12 normwise relative error, on the runtime form recorded
+//! once (`System::snapshot`) and through the free functions (the model recorded at the point).
 
 #![expect(
     clippy::expect_used,
@@ -27,7 +27,7 @@ fn robot(output: RobotOutput) -> ReducedRobot {
     ReducedRobot::new(RobotParams::default(), output).expect("valid robot")
 }
 
-/// Checks one system against its reference entry, on both paths.
+/// Checks one system against its reference entry, on both routes.
 fn check_system<Sys: ControlAffine>(system: &Sys, reference: &Value) -> Result<()> {
     let name = system.signature().name().to_string();
     let (n, m) = (system.signature().n(), system.signature().m());

@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use lieflow_core::{ControlAffine, LieError, Path, ad_sequence, lie_derivatives};
+use lieflow_core::{ControlAffine, LieError, ad_sequence, lie_derivatives};
 use lieflow_expr::{ErrorKind, ExprModel};
 
 fuzz_target!(|data: &[u8]| {
@@ -28,15 +28,13 @@ fuzz_target!(|data: &[u8]| {
         .zip(domain.hi())
         .map(|(lo, hi)| 0.5 * (lo + hi))
         .collect();
-    for path in [Path::Taylor, Path::Nested] {
-        match lie_derivatives(&model, &centre, 3, path) {
-            Ok(v) => assert!(v.iter().all(|v| v.is_finite()), "silent non-finite value"),
-            Err(e) => assert!(matches!(e, LieError::NonFinite { .. }), "{e}"),
-        }
-        match ad_sequence(&model, &centre, 2, path) {
-            Ok(v) => assert!(v.iter().all(|a| a.iter().all(|v| v.is_finite()))),
-            Err(e) => assert!(matches!(e, LieError::NonFinite { .. }), "{e}"),
-        }
+    match lie_derivatives(&model, &centre, 3) {
+        Ok(v) => assert!(v.iter().all(|v| v.is_finite()), "silent non-finite value"),
+        Err(e) => assert!(matches!(e, LieError::NonFinite { .. }), "{e}"),
+    }
+    match ad_sequence(&model, &centre, 2) {
+        Ok(v) => assert!(v.iter().all(|a| a.iter().all(|v| v.is_finite()))),
+        Err(e) => assert!(matches!(e, LieError::NonFinite { .. }), "{e}"),
     }
     let _ = model.diagnose(&centre);
 });

@@ -87,7 +87,7 @@ pub enum BenchError {
         /// The reference value.
         expected: f64,
     },
-    /// A result differs from the reference (or from the other engine path) beyond the
+    /// A result differs from the reference (or from the single-point functions) beyond the
     /// tolerance.
     #[error(
         "{key}: point {point}, quantity {quantity}: normwise relative error {err:.3e} exceeds {tol:e} (against {against})"

@@ -134,8 +134,8 @@ pub enum LieError {
         /// The repeated name.
         name: String,
     },
-    /// A computation asked for as a compiled program was not compiled (it reads its values, or
-    /// runs on the Taylor path).
+    /// A computation asked for as a compiled program was not compiled (its graph has a guard,
+    /// reads a value or holds a linear solve: see `GraphBatch::is_compiled`).
     #[error("{what} is not compiled: it has no program to write out")]
     NotCompiled {
         /// The computation.
