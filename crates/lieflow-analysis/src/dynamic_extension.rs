@@ -457,6 +457,12 @@ fn extend(
     for step in 1..=max_steps {
         let degrees = &report.relative_degree;
         let plan = plan(&current, degrees, config)?;
+        if plan.rows.is_empty() {
+            return Err(AnalysisError::NoPivot {
+                step,
+                rank: report.generic_rank,
+            });
+        }
         steps.push(step_report(
             &current,
             degrees,

@@ -60,6 +60,19 @@ pub enum AnalysisError {
         /// n.
         n: usize,
     },
+    /// A step of the dynamic extension found no pivot: no row of the decoupling matrix is
+    /// generically nonzero by the zero test of its entries (its generic rank is `rank`),
+    /// although the relative degrees say that every row is — the two decisions disagree, with
+    /// entries at the zero test's threshold.
+    #[error(
+        "step {step} of the dynamic extension found no pivot: the decoupling matrix has generic rank {rank} by the zero test of its entries, although every output has a relative degree"
+    )]
+    NoPivot {
+        /// The step (1 for the first).
+        step: usize,
+        /// The generic rank the decoupling report decided.
+        rank: usize,
+    },
     /// A part of a [`crate::StructuralReport`] that was not computed, because what it needs
     /// is not there (e.g. the dynamic extension of a system that static feedback decouples).
     #[error("the {part} was not computed: {reason}")]

@@ -153,8 +153,9 @@ fn the_centre_points_extension_in_rotated_coordinates() -> Result<()> {
     check(&centre, &[], true).map(|_| ())
 }
 
-/// Known defect: in rotated coordinates the PVTOL aircraft's extension builds a step with no
-/// pivot, and its solve of a 0 × 0 block is refused ("dimension mismatch in solve matrix").
+/// Known defect: in rotated coordinates the PVTOL aircraft's extension reaches, at step 3, a
+/// decoupling matrix of generic rank 0 although every output has a relative degree, and stops
+/// with `AnalysisError::NoPivot` (it built a 0 × 0 solve before).
 #[test]
 #[ignore = "known defect, issue 29: the PVTOL's extension in rotated coordinates"]
 fn the_pvtols_extension_in_rotated_coordinates() -> Result<()> {
