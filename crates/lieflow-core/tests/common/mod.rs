@@ -16,3 +16,28 @@ pub fn elementary_terms<S: Scalar>(a: S, b: S, c: S) -> [S; 4] {
         + (b * b + 1.0).powi(-2);
     [s, e, l, r]
 }
+
+/// Asserts that `batch` equals `single` to round-off, point by point (`width` values each):
+/// max |b − s| ≤ 1e-11·(1 + max |s|) over the point's table, the contract of a compiled table
+/// (the forward-mode route sums the same terms in another order than the single-point Taylor
+/// sweep). Names the first entry that differs.
+#[allow(
+    dead_code,
+    reason = "used by the batch tests, not by every test binary that shares this module"
+)]
+pub fn assert_close(batch: &[f64], single: &[f64], width: usize, what: &str) {
+    assert_eq!(batch.len(), single.len(), "{what}: length");
+    for (p, (b, s)) in batch
+        .chunks(width.max(1))
+        .zip(single.chunks(width.max(1)))
+        .enumerate()
+    {
+        let scale = 1.0 + s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (b, s)) in b.iter().zip(s).enumerate() {
+            assert!(
+                (b - s).abs() <= 1e-11 * scale,
+                "{what}: point {p}, entry {i} is {b:e} in the batch, {s:e} alone"
+            );
+        }
+    }
+}
