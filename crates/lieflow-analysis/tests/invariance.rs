@@ -2,10 +2,11 @@
 //! (millimetres instead of metres, milliseconds or kiloseconds instead of seconds), nor with
 //! the seed of the samples, nor with a random rotation of the state coordinates.
 
+mod common;
+
+use common::random_rotation;
 use lieflow_analysis::{AnalysisConfig, Result, decoupling, input_state_linearizability};
-use lieflow_core::{
-    Algebra, ControlAffine, LieError, OrthogonalChange, Rescaled, SplitMix64, accessibility,
-};
+use lieflow_core::{Algebra, ControlAffine, LieError, OrthogonalChange, Rescaled, accessibility};
 use lieflow_models::{
     BallBeam, FlexibleJoint, LinearSystem, Pvtol, ReducedRobot, RobotOutput, RobotParams, Unicycle,
 };
@@ -86,13 +87,6 @@ fn check_invariance<Sys: ControlAffine>(system: &Sys) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// A random orthogonal n × n matrix: the Q factor of a matrix of uniform entries in [−1, 1].
-fn random_rotation(n: usize, seed: u64) -> DMatrix<f64> {
-    let mut rng = SplitMix64::new(seed);
-    let a = DMatrix::from_fn(n, n, |_, _| 2.0 * rng.next_unit() - 1.0);
-    a.qr().q()
 }
 
 #[test]

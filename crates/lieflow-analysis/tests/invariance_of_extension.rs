@@ -3,12 +3,14 @@
 //! state coordinates, as the other verdicts do not (`invariance.rs`). Three cases where they
 //! do are known defects, kept as ignored tests with their reproduction.
 
+mod common;
+
+use common::random_rotation;
 use lieflow_analysis::{AnalysisConfig, ExtensionOutcome, Part, Result, structural_report};
-use lieflow_core::{ControlAffine, OrthogonalChange, Rescaled, SplitMix64};
+use lieflow_core::{ControlAffine, OrthogonalChange, Rescaled};
 use lieflow_models::{
     BallBeam, FlexibleJoint, Pvtol, ReducedRobot, RobotOutput, RobotParams, Unicycle,
 };
-use nalgebra::DMatrix;
 
 /// The dynamic extension where it runs (how it ended, dim ξ, the extended relative degrees,
 /// full linearizability, the differential output rank) and the normal form where it applies
@@ -53,13 +55,6 @@ fn verdicts(system: &impl ControlAffine, config: &AnalysisConfig) -> Result<Verd
 
 fn config() -> Result<AnalysisConfig> {
     AnalysisConfig::default().with_samples(24)
-}
-
-/// A random orthogonal n × n matrix: the Q factor of a matrix of uniform entries in [−1, 1].
-fn random_rotation(n: usize, seed: u64) -> DMatrix<f64> {
-    let mut rng = SplitMix64::new(seed);
-    let a = DMatrix::from_fn(n, n, |_, _| 2.0 * rng.next_unit() - 1.0);
-    a.qr().q()
 }
 
 /// The units of `invariance.rs`: all states ×10³ with the time unit 10⁻³, mixed ×10^±3 with
