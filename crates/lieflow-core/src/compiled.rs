@@ -110,13 +110,6 @@ enum Key {
     Pair(usize, Val),
 }
 
-/// What must hold of a value at a point for the point to count as computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Check {
-    /// Finite (an input, or a value the caller checks).
-    Finite,
-}
-
 /// Where a program instruction reads or writes: a slot, `[f64; L]` per slot.
 type Slot = u32;
 
@@ -146,8 +139,8 @@ enum Instr {
     Binary(&'static Binary, Operand, Operand, Slot),
     /// (dst, partner) = φ(a).
     Pair(&'static Pair, Slot, Slot, Slot),
-    /// A lane fails where the slot's value breaks the check.
-    Check(Check, Slot),
+    /// A lane fails where the slot's value is not finite.
+    Check(Slot),
 }
 
 /// An instruction operand or a program result: a slot or a constant.
@@ -178,7 +171,9 @@ pub(crate) struct Program {
 #[derive(Default)]
 struct Numbering {
     defs: Vec<Def>,
-    checks: Vec<Option<Check>>,
+    /// Whether each value must be finite at a point for the point to count as computed (an
+    /// input, or a value the caller checks).
+    checks: Vec<bool>,
     known: WordMap<Key, u32>,
 }
 
@@ -213,16 +208,15 @@ impl Numbering {
     fn push(&mut self, def: Def) -> Val {
         let i = self.defs.len() as u32;
         self.defs.push(def);
-        self.checks.push(None);
+        self.checks.push(false);
         Val::Node(i)
     }
 
-    /// Requires `check` of the value `v` (nothing for constants, which folding never drops
+    /// Requires the value `v` finite (nothing for constants, which folding never drops
     /// unchecked).
-    fn require(&mut self, v: Val, check: Check) {
+    fn require_finite(&mut self, v: Val) {
         if let Val::Node(i) = v {
-            let c = &mut self.checks[i as usize];
-            *c = (*c).max(Some(check));
+            self.checks[i as usize] = true;
         }
     }
 
@@ -340,13 +334,13 @@ impl Program {
         let outputs: Vec<Val> = program.outputs().iter().map(|id| map[id.index()]).collect();
         let (results, checked) = outputs.split_at(results.min(outputs.len()));
         for &v in checked {
-            numbering.require(v, Check::Finite);
+            numbering.require_finite(v);
         }
         // Every input is checked, also one that no result reads: a point is computed only
         // where the single-point functions, which check the whole point, compute it.
         for i in 0..graph.n_inputs() {
             let input = numbering.value(Def::Var(i));
-            numbering.require(input, Check::Finite);
+            numbering.require_finite(input);
         }
         Some(Self::emit(graph.n_inputs(), &numbering, results))
     }
@@ -364,7 +358,7 @@ impl Program {
             }
         }
         for i in (0..count).rev() {
-            live[i] |= checks[i].is_some();
+            live[i] |= checks[i];
             if !live[i] {
                 continue;
             }
@@ -386,7 +380,7 @@ impl Program {
             }
         }
         for i in (0..count).rev() {
-            if !(is_result[i] || finite_by_use[i] || checks[i].is_some()) {
+            if !(is_result[i] || finite_by_use[i] || checks[i]) {
                 continue;
             }
             if let Def::Arith(o, a, b) = defs[i] {
@@ -402,7 +396,7 @@ impl Program {
         // live values, the checks and the results.
         let mut uses = vec![0u32; count];
         for i in (0..count).filter(|&i| live[i]) {
-            uses[i] += u32::from(checks[i].is_some());
+            uses[i] += u32::from(checks[i]);
             for j in defs[i].operands().into_iter().flatten() {
                 uses[j as usize] += 1;
             }
@@ -506,10 +500,8 @@ impl Program {
                     instrs.push(Self::instr(def, a, b, dst));
                 }
             }
-            match checks[i] {
-                Some(Check::Finite) if finite_by_use[i] => {}
-                Some(check) => instrs.push(Instr::Check(check, slot_of[i])),
-                None => {}
+            if checks[i] && !finite_by_use[i] {
+                instrs.push(Instr::Check(slot_of[i]));
             }
             // A value nothing reads (only checked, or an unread pair half) frees its slot.
             if last_use[i].is_none() && slot_of[i] != Slot::MAX {
@@ -638,13 +630,13 @@ impl Program {
                     slots[d as usize] = pairs.map(|p| p.0);
                     slots[e as usize] = pairs.map(|p| p.1);
                 }
-                Instr::Check(check, s) => poison_where(&mut poison, check, &slots[s as usize]),
+                Instr::Check(s) => poison_unless_finite(&mut poison, &slots[s as usize]),
             }
         }
         for result in &self.results {
             match *result {
-                Operand::Slot(s) => poison_where(&mut poison, Check::Finite, &slots[s as usize]),
-                Operand::Const(c) => poison_where(&mut poison, Check::Finite, &[c; L]),
+                Operand::Slot(s) => poison_unless_finite(&mut poison, &slots[s as usize]),
+                Operand::Const(c) => poison_unless_finite(&mut poison, &[c; L]),
             }
         }
         // W points at a time, result by result: a result's W values go to their places in the
@@ -686,18 +678,13 @@ impl<const L: usize, const W: usize> WithSimd for Group<'_, L, W> {
     }
 }
 
-/// Makes `poison` NaN in the lanes where `v` fails `check`, and leaves it alone elsewhere:
-/// v·0 is ±0 for a finite v and NaN for ±∞ and NaN, and 0/v is ±0 for a nonzero v (∞
-/// included) and NaN for ±0 and NaN. A lane's poison is thus 0 while every check holds there,
-/// and NaN ever after — a test without branches, over all lanes at once.
+/// Makes `poison` NaN in the lanes where `v` is not finite, and leaves it alone elsewhere:
+/// v·0 is ±0 for a finite v and NaN for ±∞ and NaN. A lane's poison is thus 0 while every
+/// check holds there, and NaN ever after — a test without branches, over all lanes at once.
 #[inline(always)]
-fn poison_where<const L: usize>(poison: &mut [f64; L], check: Check, v: &[f64; L]) {
-    match check {
-        Check::Finite => {
-            for (p, v) in poison.iter_mut().zip(v) {
-                *p += v * 0.0;
-            }
-        }
+fn poison_unless_finite<const L: usize>(poison: &mut [f64; L], v: &[f64; L]) {
+    for (p, v) in poison.iter_mut().zip(v) {
+        *p += v * 0.0;
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::{Check, Instr, Operand, Program, Slot};
+use super::{Instr, Operand, Program, Slot};
 use crate::f64_fn::Arith;
 
 impl Program {
@@ -66,12 +66,9 @@ impl Program {
                 Instr::Pair(phi, a, d, e) => {
                     format!("({}, {}) = {};", slot(d), slot(e), phi.code(&[&slot(a)]))
                 }
-                Instr::Check(check, s) => {
+                Instr::Check(s) => {
                     checked = true;
-                    let v = slot(s);
-                    match check {
-                        Check::Finite => format!("ok &= {v}.is_finite();"),
-                    }
+                    format!("ok &= {}.is_finite();", slot(s))
                 }
             });
         }
