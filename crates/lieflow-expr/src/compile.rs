@@ -412,36 +412,23 @@ impl Resolved {
 
     /// A tape computing every def (in dependency order) and then every entry of f, g and h,
     /// with the label of each output: the evaluation that finds the first non-finite
-    /// expression.
-    pub fn diagnostic_tape(&self) -> (Tape, Vec<&Parsed>) {
+    /// expression. Built once, it also refuses a denominator that is zero by its construction:
+    /// a literal 0, a parameter expression equal to 0, or one that cancels structurally (the
+    /// same subexpression subtracted from itself, a product with such a factor). The tape is
+    /// built into a graph, whose builder merges equal subexpressions and folds a − a, a·0 and
+    /// constants, so a denominator whose node is the constant 0 is zero at every point; the
+    /// error names the denominator's line and column. (A denominator that vanishes identically
+    /// only by an identity the builder does not apply, sin² x + cos² x − 1, is left to
+    /// evaluation, where it is a non-finite value.)
+    pub fn diagnostic_tape(
+        &self,
+        source: &Source<'_>,
+        n_states: usize,
+    ) -> Result<(Tape, Vec<&Parsed>)> {
         let mut tape = Tape::new();
         let mut registers: Vec<Option<usize>> = vec![None; self.defs.len()];
         let mut labels = Vec::new();
-        for &d in &self.def_order {
-            let r = self.emit(&mut tape, &self.defs[d].expr, &registers);
-            registers[d] = Some(r);
-            tape.push_output(r);
-            labels.push(&self.defs[d]);
-        }
-        for e in self.f.iter().chain(&self.g).chain(&self.h) {
-            let r = self.emit(&mut tape, &e.expr, &registers);
-            tape.push_output(r);
-            labels.push(e);
-        }
-        (tape, labels)
-    }
-
-    /// Refuses a denominator that is zero by its construction: a literal 0, a parameter
-    /// expression equal to 0, or one that cancels structurally (the same subexpression
-    /// subtracted from itself, a product with such a factor). The expressions are built into
-    /// one graph, whose builder merges equal subexpressions and folds a − a, a·0 and
-    /// constants, so a denominator whose node is the constant 0 is zero at every point. The
-    /// error names the denominator's line and column. (A denominator that vanishes
-    /// identically only by an identity the builder does not apply, sin² x + cos² x − 1, is left
-    /// to evaluation, where it is a non-finite value.)
-    pub fn check_denominators(&self, source: &Source<'_>, n_states: usize) -> Result<()> {
-        let mut tape = Tape::new();
-        let mut registers: Vec<Option<usize>> = vec![None; self.defs.len()];
+        // (offset in the file, register) of every denominator.
         let mut divisions: Vec<(usize, usize)> = Vec::new();
         let ordered = self.def_order.iter().map(|&d| (Some(d), &self.defs[d]));
         let roots = self
@@ -460,21 +447,22 @@ impl Resolved {
             if let Some(d) = def {
                 registers[d] = Some(r);
             }
+            tape.push_output(r);
+            labels.push(parsed);
         }
         let mut builder = lieflow_core::graph::Builder::new(n_states, 0);
-        let Ok(nodes) = tape.build_registers(&mut builder) else {
-            return Ok(());
-        };
-        for (offset, register) in divisions {
-            let zero = nodes
-                .get(register)
-                .and_then(|&node| builder.constant_value(node))
-                .is_some_and(|c| c == 0.0);
-            if zero {
-                return Err(source.error_at(offset, ErrorKind::ZeroDenominator));
+        if let Ok(nodes) = tape.build_registers(&mut builder) {
+            for (offset, register) in divisions {
+                let zero = nodes
+                    .get(register)
+                    .and_then(|&node| builder.constant_value(node))
+                    .is_some_and(|c| c == 0.0);
+                if zero {
+                    return Err(source.error_at(offset, ErrorKind::ZeroDenominator));
+                }
             }
         }
-        Ok(())
+        Ok((tape, labels))
     }
 
     fn direct_uses(&self, expr: &Expr) -> Vec<usize> {

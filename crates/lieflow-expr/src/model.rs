@@ -78,7 +78,6 @@ impl ExprModel {
             params[slot].1 = *value;
         }
         let resolved = Resolved::new(&source, &doc, &params)?;
-        resolved.check_denominators(&source, doc.states.len())?;
         let domain = domain(&source, &doc)?;
         let outputs = output_names(&source, &doc)?;
         let names = |v: &[crate::document::Named]| v.iter().map(|s| s.name.clone()).collect();
@@ -95,7 +94,7 @@ impl ExprModel {
                 message: e.to_string(),
             })
         })?;
-        let (diagnostic, labels) = resolved.diagnostic_tape();
+        let (diagnostic, labels) = resolved.diagnostic_tape(&source, doc.states.len())?;
         let diagnostics = Diagnostics::new(&source, diagnostic, &labels);
         Ok(Self {
             drift: resolved.tape(&resolved.f),
