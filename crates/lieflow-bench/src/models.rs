@@ -294,7 +294,7 @@ impl ControlAffine for Family {
 }
 
 /// Model A ("kin") with the look-ahead output as a lieflow model file (lieflow-expr), with
-/// the literals of §2, for the model-file target of issue 9 (W1 kin through the compiled tape).
+/// the literals of §2, for the model-file target of issue 9 (W1 kin through the file's graph).
 pub const KIN_LOOK_MODEL_FILE: &str = r#"
 name = "kin_look"
 states = ["x1", "x2", "theta1", "theta2", "eta1", "eta2"]

@@ -449,7 +449,9 @@ impl Bench {
     /// the file, building its graph and compiling the table.
     fn w1_model_file(&mut self, points: &PointSet, key: &str, reference: &[f64]) -> Result<()> {
         let start = Instant::now();
-        let system = ExprModel::parse(KIN_LOOK_MODEL_FILE, "kin_look.toml")?.to_system()?;
+        let system = ExprModel::parse(KIN_LOOK_MODEL_FILE, "kin_look.toml")?
+            .system()
+            .clone();
         let work = workloads::lie(&system, 1..=W1_ORDER)?.work;
         let setup_s = start.elapsed().as_secs_f64();
         let width = 2 * W1_ORDER;

@@ -42,9 +42,7 @@ impl LoadedModel {
         let path = Path::new(model);
         if path.is_file() {
             let file = ExprModel::load(path, params)?;
-            let system = file
-                .to_system()
-                .map_err(|e| CliError::Model(format!("{model}: {e}")))?;
+            let system = file.system().clone();
             return Ok(Self {
                 system,
                 file: Some(file),

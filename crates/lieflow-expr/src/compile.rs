@@ -1,4 +1,5 @@
-//! From a [`Document`] to tapes: names resolved, defs ordered, expressions compiled.
+//! From a [`Document`] to expressions ready for the graph: names resolved, defs ordered,
+//! shape parameters found (the compilation itself is [`crate::emit`]).
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -9,14 +10,15 @@ use crate::error::{ErrorKind, Location, Result};
 use crate::function::{self, Function};
 use crate::parse::parse_expression;
 use crate::source::Source;
-use crate::tape::Tape;
 
 /// What a name in an expression stands for.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Symbol {
+pub enum Symbol {
     /// The state xᵢ.
     State(usize),
-    /// A parameter or a constant: its value.
+    /// Graph parameter j.
+    Param(usize),
+    /// A shape parameter or a constant: its value.
     Value(f64),
     /// Def number k.
     Def(usize),
@@ -35,9 +37,14 @@ pub struct Parsed {
     pub expr: Expr,
 }
 
-/// A model file's expressions, parsed and resolved, ready to compile into tapes.
+/// A model file's expressions, parsed and resolved, ready to compile into a graph.
 pub struct Resolved {
     symbols: HashMap<String, Symbol>,
+    /// The parameters of the graph (those that fix no exponent), in the file's order, with
+    /// their values.
+    graph_params: Vec<(String, f64)>,
+    /// Whether each def reads no state (directly or through other defs).
+    def_state_free: Vec<bool>,
     /// The defs, in the file's order.
     pub defs: Vec<Parsed>,
     /// The defs in an order where each comes after the defs it uses.
@@ -216,8 +223,8 @@ impl Resolved {
         for (i, s) in doc.states.iter().enumerate() {
             symbols.insert(s.name.clone(), Symbol::State(i));
         }
-        for (name, value) in params {
-            symbols.insert(name.clone(), Symbol::Value(*value));
+        for (j, (name, _)) in params.iter().enumerate() {
+            symbols.insert(name.clone(), Symbol::Param(j));
         }
         for (k, (d, _)) in doc.defs.iter().enumerate() {
             symbols.insert(d.name.clone(), Symbol::Def(k));
@@ -256,6 +263,8 @@ impl Resolved {
 
         let mut resolved = Self {
             symbols,
+            graph_params: Vec::new(),
+            def_state_free: Vec::new(),
             def_uses: Vec::new(),
             def_order: Vec::new(),
             defs,
@@ -272,7 +281,129 @@ impl Resolved {
             .map(|d| resolved.uses(source, d))
             .collect::<Result<Vec<_>>>()?;
         resolved.def_order = resolved.order_defs(source, doc)?;
+        resolved.def_state_free = vec![true; resolved.defs.len()];
+        for k in resolved.def_order.clone() {
+            resolved.def_state_free[k] = !resolved.reads_state(&resolved.defs[k].expr);
+        }
+        resolved.split_params(params);
         Ok(resolved)
+    }
+
+    /// The parameters of the graph, in the file's order, with their values: every parameter
+    /// but the shape parameters (see [`crate::emit`]).
+    pub fn graph_params(&self) -> &[(String, f64)] {
+        &self.graph_params
+    }
+
+    /// What `name` stands for.
+    pub fn symbol(&self, name: &str) -> Option<Symbol> {
+        self.symbols.get(name).copied()
+    }
+
+    /// Whether `expr` reads a state, directly or through a def (after the defs are ordered).
+    pub fn reads_state(&self, expr: &Expr) -> bool {
+        let mut stack = vec![expr];
+        while let Some(e) = stack.pop() {
+            match &e.kind {
+                ExprKind::Number(_) => {}
+                ExprKind::Name(name) => match self.symbols.get(name) {
+                    Some(Symbol::State(_)) => return true,
+                    Some(Symbol::Def(k))
+                        if !self.def_state_free.get(*k).copied().unwrap_or(true) =>
+                    {
+                        return true;
+                    }
+                    _ => {}
+                },
+                ExprKind::Neg(a) => stack.push(a),
+                ExprKind::Binary(_, a, b) => {
+                    stack.push(a);
+                    stack.push(b);
+                }
+                ExprKind::Chain(first, rest) => {
+                    stack.push(first);
+                    stack.extend(rest.iter().map(|(_, e)| e));
+                }
+                ExprKind::Call { args, .. } => stack.extend(args.iter()),
+            }
+        }
+        false
+    }
+
+    /// Splits the parameters (`Symbol::Param` by their index in `params` until now) into
+    /// shape parameters — those read, directly or through defs, by an exponent that reads no
+    /// state — which become their values, and graph parameters, numbered in order.
+    fn split_params(&mut self, params: &[(String, f64)]) {
+        let mut shape = vec![false; params.len()];
+        let mut seen_defs = vec![false; self.defs.len()];
+        let mut exponents: Vec<&Expr> = Vec::new();
+        let mut stack: Vec<&Expr> = self
+            .defs
+            .iter()
+            .chain(&self.f)
+            .chain(&self.g)
+            .chain(&self.h)
+            .map(|p| &p.expr)
+            .collect();
+        while let Some(e) = stack.pop() {
+            match &e.kind {
+                ExprKind::Number(_) | ExprKind::Name(_) => {}
+                ExprKind::Neg(a) => stack.push(a),
+                ExprKind::Binary(op, a, b) => {
+                    if *op == BinaryOp::Pow && !self.reads_state(b) {
+                        exponents.push(b);
+                    }
+                    stack.push(a);
+                    stack.push(b);
+                }
+                ExprKind::Chain(first, rest) => {
+                    stack.push(first);
+                    stack.extend(rest.iter().map(|(_, e)| e));
+                }
+                ExprKind::Call { name, args, .. } => {
+                    if let (Some(Function::Binary(function::Binary::Pow)), [_, b]) =
+                        (Function::named(name), args.as_slice())
+                        && !self.reads_state(b)
+                    {
+                        exponents.push(b);
+                    }
+                    stack.extend(args.iter());
+                }
+            }
+        }
+        // The parameters the exponents read, through defs too (each def walked once).
+        while let Some(e) = exponents.pop() {
+            match &e.kind {
+                ExprKind::Number(_) => {}
+                ExprKind::Name(name) => match self.symbols.get(name) {
+                    Some(Symbol::Param(j)) => shape[*j] = true,
+                    Some(Symbol::Def(k)) if !seen_defs[*k] => {
+                        seen_defs[*k] = true;
+                        exponents.push(&self.defs[*k].expr);
+                    }
+                    _ => {}
+                },
+                ExprKind::Neg(a) => exponents.push(a),
+                ExprKind::Binary(_, a, b) => {
+                    exponents.push(a);
+                    exponents.push(b);
+                }
+                ExprKind::Chain(first, rest) => {
+                    exponents.push(first);
+                    exponents.extend(rest.iter().map(|(_, e)| e));
+                }
+                ExprKind::Call { args, .. } => exponents.extend(args.iter()),
+            }
+        }
+        for (j, (name, value)) in params.iter().enumerate() {
+            let symbol = if shape[j] {
+                Symbol::Value(*value)
+            } else {
+                self.graph_params.push((name.clone(), *value));
+                Symbol::Param(self.graph_params.len() - 1)
+            };
+            self.symbols.insert(name.clone(), symbol);
+        }
     }
 
     /// The defs an expression uses directly, after checking every name and call in it.
@@ -381,177 +512,6 @@ impl Resolved {
             }
         }
         Ok(order)
-    }
-
-    /// A tape computing `roots` (in order) and the defs they need, each def once.
-    pub fn tape<'p>(&self, roots: impl IntoIterator<Item = &'p Parsed> + Clone) -> Tape {
-        let mut needed = vec![false; self.defs.len()];
-        let mut stack: Vec<usize> = Vec::new();
-        for r in roots.clone() {
-            stack.extend(self.direct_uses(&r.expr));
-        }
-        while let Some(d) = stack.pop() {
-            if !needed[d] {
-                needed[d] = true;
-                stack.extend(self.def_uses[d].iter().copied());
-            }
-        }
-        let mut tape = Tape::new();
-        let mut registers: Vec<Option<usize>> = vec![None; self.defs.len()];
-        for &d in &self.def_order {
-            if needed[d] {
-                registers[d] = Some(self.emit(&mut tape, &self.defs[d].expr, &registers));
-            }
-        }
-        for r in roots {
-            let out = self.emit(&mut tape, &r.expr, &registers);
-            tape.push_output(out);
-        }
-        tape
-    }
-
-    /// A tape computing every def (in dependency order) and then every entry of f, g and h,
-    /// with the label of each output: the evaluation that finds the first non-finite
-    /// expression. Built once, it also refuses a denominator that is zero by its construction:
-    /// a literal 0, a parameter expression equal to 0, or one that cancels structurally (the
-    /// same subexpression subtracted from itself, a product with such a factor). The tape is
-    /// built into a graph, whose builder merges equal subexpressions and folds a − a, a·0 and
-    /// constants, so a denominator whose node is the constant 0 is zero at every point; the
-    /// error names the denominator's line and column. (A denominator that vanishes identically
-    /// only by an identity the builder does not apply, sin² x + cos² x − 1, is left to
-    /// evaluation, where it is a non-finite value.)
-    pub fn diagnostic_tape(
-        &self,
-        source: &Source<'_>,
-        n_states: usize,
-    ) -> Result<(Tape, Vec<&Parsed>)> {
-        let mut tape = Tape::new();
-        let mut registers: Vec<Option<usize>> = vec![None; self.defs.len()];
-        let mut labels = Vec::new();
-        // (offset in the file, register) of every denominator.
-        let mut divisions: Vec<(usize, usize)> = Vec::new();
-        let ordered = self.def_order.iter().map(|&d| (Some(d), &self.defs[d]));
-        let roots = self
-            .f
-            .iter()
-            .chain(&self.g)
-            .chain(&self.h)
-            .map(|e| (None, e));
-        for (def, parsed) in ordered.chain(roots) {
-            let at = |span: &Range<usize>| {
-                source.offset_in_string(&parsed.span, &parsed.text, span.start)
-            };
-            let r = self.emit_noting(&mut tape, &parsed.expr, &registers, &mut |span, b| {
-                divisions.push((at(span), b));
-            });
-            if let Some(d) = def {
-                registers[d] = Some(r);
-            }
-            tape.push_output(r);
-            labels.push(parsed);
-        }
-        let mut builder = lieflow_core::graph::Builder::new(n_states, 0);
-        if let Ok(nodes) = tape.build_registers(&mut builder) {
-            for (offset, register) in divisions {
-                let zero = nodes
-                    .get(register)
-                    .and_then(|&node| builder.constant_value(node))
-                    .is_some_and(|c| c == 0.0);
-                if zero {
-                    return Err(source.error_at(offset, ErrorKind::ZeroDenominator));
-                }
-            }
-        }
-        Ok((tape, labels))
-    }
-
-    fn direct_uses(&self, expr: &Expr) -> Vec<usize> {
-        let mut found = Vec::new();
-        let mut stack = vec![expr];
-        while let Some(e) = stack.pop() {
-            match &e.kind {
-                ExprKind::Name(name) => {
-                    if let Some(Symbol::Def(k)) = self.symbols.get(name) {
-                        found.push(*k);
-                    }
-                }
-                ExprKind::Number(_) => {}
-                ExprKind::Neg(a) => stack.push(a),
-                ExprKind::Binary(_, a, b) => {
-                    stack.push(a);
-                    stack.push(b);
-                }
-                ExprKind::Chain(first, rest) => {
-                    stack.push(first);
-                    stack.extend(rest.iter().map(|(_, e)| e));
-                }
-                ExprKind::Call { args, .. } => stack.extend(args.iter()),
-            }
-        }
-        found
-    }
-
-    /// Appends `expr` to the tape (the tree's height is bounded by the parser, so the
-    /// recursion is shallow); names were checked by [`Resolved::new`].
-    fn emit(&self, tape: &mut Tape, expr: &Expr, defs: &[Option<usize>]) -> usize {
-        self.emit_noting(tape, expr, defs, &mut |_, _| {})
-    }
-
-    /// [`Resolved::emit`], calling `division(span, register)` with the span and the register of
-    /// every denominator it emits.
-    fn emit_noting(
-        &self,
-        tape: &mut Tape,
-        expr: &Expr,
-        defs: &[Option<usize>],
-        division: &mut dyn FnMut(&Range<usize>, usize),
-    ) -> usize {
-        match &expr.kind {
-            ExprKind::Number(v) => tape.constant_register(*v),
-            ExprKind::Name(name) => match self.symbols.get(name) {
-                Some(Symbol::State(i)) => tape.state(*i),
-                Some(Symbol::Value(v)) => tape.constant_register(*v),
-                Some(Symbol::Def(k)) => match defs.get(*k).copied().flatten() {
-                    Some(r) => r,
-                    None => tape.constant_register(f64::NAN),
-                },
-                None => tape.constant_register(f64::NAN),
-            },
-            ExprKind::Neg(a) => {
-                let a = self.emit_noting(tape, a, defs, division);
-                tape.neg(a)
-            }
-            ExprKind::Binary(op, a, b_expr) => {
-                let a = self.emit_noting(tape, a, defs, division);
-                let b = self.emit_noting(tape, b_expr, defs, division);
-                if *op == BinaryOp::Div {
-                    division(&b_expr.span, b);
-                }
-                tape.arithmetic(*op, a, b)
-            }
-            ExprKind::Chain(first, rest) => {
-                let mut acc = self.emit_noting(tape, first, defs, division);
-                for (op, e) in rest {
-                    let b = self.emit_noting(tape, e, defs, division);
-                    if *op == BinaryOp::Div {
-                        division(&e.span, b);
-                    }
-                    acc = tape.arithmetic(*op, acc, b);
-                }
-                acc
-            }
-            ExprKind::Call { name, args, .. } => {
-                let registers: Vec<usize> = args
-                    .iter()
-                    .map(|a| self.emit_noting(tape, a, defs, division))
-                    .collect();
-                match (Function::named(name), registers.as_slice()) {
-                    (Some(Function::Unary(f)), [a]) => tape.unary(f, *a),
-                    (Some(Function::Binary(f)), [a, b]) => tape.binary(f, *a, *b),
-                    _ => tape.constant_register(f64::NAN),
-                }
-            }
-        }
     }
 }
 

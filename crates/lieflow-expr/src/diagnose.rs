@@ -1,13 +1,14 @@
 //! Which expression made an evaluation non-finite.
 
 use std::fmt;
+use std::sync::Arc;
 
+use lieflow_core::graph::{Graph, Id, eval};
 use num_dual::Dual64;
 
 use crate::compile::Parsed;
 use crate::error::Location;
 use crate::source::Source;
-use crate::tape::Tape;
 
 /// An expression of a model file whose value, or first derivative along a state, is not
 /// finite at a point.
@@ -46,22 +47,32 @@ impl fmt::Display for NonFiniteExpression {
     }
 }
 
-/// The tape of every expression (defs in dependency order, then f, g, h) with their labels.
+/// The node of every expression of a model (defs in dependency order, then f, g, h) in the
+/// model's graph, with their labels.
 #[derive(Debug, Clone)]
 pub struct Diagnostics {
-    tape: Tape,
+    graph: Arc<Graph>,
+    params: Vec<f64>,
+    nodes: Vec<Id>,
     labels: Vec<(String, String, Location)>,
     file: String,
 }
 
 impl Diagnostics {
-    /// From the diagnostic tape of [`crate::compile::Resolved`] and its labels.
-    pub fn new(source: &Source<'_>, tape: Tape, labels: &[&Parsed]) -> Self {
+    /// From the model's graph, its parameter values and its labelled expressions.
+    pub fn new(
+        source: &Source<'_>,
+        graph: Arc<Graph>,
+        params: Vec<f64>,
+        labelled: &[(&Parsed, Id)],
+    ) -> Self {
         Self {
-            tape,
-            labels: labels
+            graph,
+            params,
+            nodes: labelled.iter().map(|(_, id)| *id).collect(),
+            labels: labelled
                 .iter()
-                .map(|p| {
+                .map(|(p, _)| {
                     (
                         p.label.clone(),
                         p.text.clone(),
@@ -87,22 +98,27 @@ impl Diagnostics {
                     derivative_along,
                 })
         };
-        let mut values = vec![0.0; self.tape.outputs()];
-        self.tape.eval(x, &mut values);
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        let values = eval(&self.graph, x, &self.params).ok()?;
+        if let Some(k) = self
+            .nodes
+            .iter()
+            .position(|id| !values[id.index()].is_finite())
+        {
             return report(k, None);
         }
-        // The first output whose derivative along some state is not finite.
+        // The first expression whose derivative along some state is not finite.
         let mut first: Option<(usize, usize)> = None;
-        for (i, _) in states.iter().enumerate() {
+        for i in 0..states.len() {
             let seeded: Vec<Dual64> = x
                 .iter()
                 .enumerate()
                 .map(|(l, &v)| Dual64::new(v, if l == i { 1.0 } else { 0.0 }))
                 .collect();
-            let mut out = vec![Dual64::from(0.0); self.tape.outputs()];
-            self.tape.eval(&seeded, &mut out);
-            if let Some(k) = out.iter().position(|v| !v.eps.is_finite())
+            let values = eval(&self.graph, &seeded, &self.params).ok()?;
+            if let Some(k) = self
+                .nodes
+                .iter()
+                .position(|id| !values[id.index()].eps.is_finite())
                 && first.is_none_or(|(k0, _)| k < k0)
             {
                 first = Some((k, i));

@@ -1,5 +1,5 @@
 //! A runtime system printed as a model file: [`ModelFile::from_system`], the inverse of
-//! [`ExprModel::to_system`](crate::ExprModel::to_system).
+//! [`ExprModel::system`](crate::ExprModel::system).
 //!
 //! The printer walks the nodes of f, g and h in the system's graph. A node that one other
 //! node (or one entry of f, g or h) reads is written inline into its reader's expression; a
@@ -264,11 +264,11 @@ impl ModelFile {
     ///     g = [["0", "1"]]
     ///     h = ["theta"]
     /// "#;
-    /// let system = ExprModel::parse(text, "pendulum.toml")?.to_system()?;
+    /// let system = ExprModel::parse(text, "pendulum.toml")?.system().clone();
     /// let file = ModelFile::from_system(&system)?;
     /// // sin(theta) is read twice: it is a def.
     /// assert_eq!(file.defs, [("t1".to_string(), "sin(theta)".to_string())]);
-    /// let back = ExprModel::parse(&file.to_toml(), "back.toml")?.to_system()?;
+    /// let back = ExprModel::parse(&file.to_toml(), "back.toml")?.system().clone();
     /// assert_eq!(back.fields_at(&[0.3, 0.2])?, system.fields_at(&[0.3, 0.2])?);
     /// # Ok(())
     /// # }

@@ -1,6 +1,4 @@
-//! The elementary functions and constants of the expression language, evaluated generically.
-
-use lieflow_core::Scalar;
+//! The elementary functions and constants of the expression language.
 
 /// A function of one argument.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,65 +98,4 @@ pub fn constant(name: &str) -> Option<f64> {
         "e" => Some(std::f64::consts::E),
         _ => None,
     }
-}
-
-impl Unary {
-    /// f(a) on any scalar.
-    pub fn apply<S: Scalar>(self, a: S) -> S {
-        match self {
-            Unary::Sin => a.sin(),
-            Unary::Cos => a.cos(),
-            Unary::Tan => a.tan(),
-            Unary::Asin => a.asin(),
-            Unary::Acos => a.acos(),
-            Unary::Atan => a.atan(),
-            Unary::Sinh => a.sinh(),
-            Unary::Cosh => a.cosh(),
-            Unary::Tanh => a.tanh(),
-            Unary::Exp => a.exp(),
-            Unary::Ln => a.ln(),
-            Unary::Log10 => a.log10(),
-            Unary::Sqrt => a.sqrt(),
-            Unary::Abs => {
-                if a.re() >= 0.0 {
-                    a
-                } else {
-                    -a
-                }
-            }
-        }
-    }
-}
-
-/// atan2(y, x) on any scalar, with derivatives defined wherever (x, y) ≠ 0:
-///
-/// ```text
-/// |x| ≥ |y|:  atan(y/x) + (0 if x > 0, π if x < 0 and y ≥ 0, −π if x < 0 and y < 0)
-/// |x| < |y|:  sign(y) π/2 − atan(x/y)
-/// ```
-///
-/// (the branch is chosen on the values; both branches have the derivative
-/// (x dy − y dx)/(x² + y²), and the quotient never divides by a vanishing number). The value
-/// is the one of `f64::atan2`, at (0, 0) too (±0 or ±π by the zeros' signs), where there is
-/// no derivative: a scalar that carries derivatives is NaN there, value included, so that a
-/// derivative of the model at that point is an error.
-pub fn atan2<S: Scalar>(y: S, x: S) -> S {
-    let (y0, x0) = (y.re(), x.re());
-    let angle = y0.atan2(x0);
-    if S::NDERIV == 0 && y0 == 0.0 && x0 == 0.0 {
-        // A value alone: nothing to differentiate, and both branches would divide 0 by 0.
-        return S::from(angle);
-    }
-    let branch = if x0.abs() >= y0.abs() {
-        (y / x).atan()
-    } else {
-        -(x / y).atan()
-    };
-    // Replace the value by f64's, keeping the derivatives: branch − branch₀ + angle.
-    branch - branch.re() + angle
-}
-
-/// aᵇ for a variable exponent: exp(b ln a), defined for a > 0.
-pub fn pow<S: Scalar>(a: S, b: S) -> S {
-    a.powd(b)
 }

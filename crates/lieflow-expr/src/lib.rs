@@ -1,9 +1,10 @@
 //! # lieflow-expr: model files
 //!
 //! A control-affine system $\dot x = f(x) + \sum_j g_j(x) u_j$, $y = h(x)$ written as a TOML file
-//! (the format is documented in `docs/model-format.md`), compiled once to flat tapes and
-//! evaluated generically over the engine's [`Scalar`](lieflow_core::Scalar)s — so the Lie
-//! derivatives of a model file are as exact as those of a model written in Rust.
+//! (the format is documented in `docs/model-format.md`), compiled once straight into the
+//! engine's runtime form, a [`System`](lieflow_core::System) — so the Lie derivatives of a
+//! model file are as exact as those of a model written in Rust, and computed on the same
+//! graph.
 //!
 //! ```
 //! use lieflow_core::{ControlAffine, lie_derivatives, mixed_lie_derivatives};
@@ -46,11 +47,11 @@
 //!
 //! - [`parse::parse_expression`]: the expression grammar (winnow), `^` right-associative and
 //!   above unary minus, total on every input;
-//! - [`tape::Tape`]: the compiled form, instruction k writing register k, constants folded;
-//! - [`ExprModel`]: the file compiled, a [`ControlAffine`](lieflow_core::ControlAffine)
-//!   system, with [`ExprModel::diagnose`] naming the expression behind a non-finite value;
-//! - [`graph`]: the model compiled straight into the runtime graph, a
-//!   [`System`](lieflow_core::System) ([`ExprModel::to_system`], or `System::try_from(&model)`);
+//! - [`emit`]: every expression compiled into one graph (defs computed once, parameters
+//!   as graph parameters but where they fix an exponent);
+//! - [`ExprModel`]: the file compiled, its graph a [`System`](lieflow_core::System)
+//!   ([`ExprModel::system`]), with [`ExprModel::diagnose`] naming the expression behind a
+//!   non-finite value;
 //! - [`ExprMap`]: a list of expressions as a [`SmoothMap`](lieflow_core::SmoothMap);
 //! - [`ModelFile`]: a model's parts as text, printed as a model file, and
 //!   [`ModelFile::from_system`]: any runtime system's graph written as one (defs for the
@@ -61,15 +62,14 @@ pub mod ast;
 mod compile;
 mod diagnose;
 mod document;
+pub mod emit;
 mod error;
 mod from_system;
 pub mod function;
-pub mod graph;
 mod map;
 mod model;
 pub mod parse;
 mod source;
-pub mod tape;
 mod writer;
 
 pub use diagnose::NonFiniteExpression;

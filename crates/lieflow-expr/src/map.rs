@@ -1,15 +1,18 @@
 //! A list of expressions of named variables as a [`SmoothMap`].
 
+use std::sync::Arc;
+
+use lieflow_core::graph::{Builder, Graph, Id, eval};
 use lieflow_core::{Scalar, SmoothMap};
 
 use crate::compile::Resolved;
 use crate::document::{Columns, Document, ExprList, ExprText, Named};
 use crate::error::Result;
 use crate::source::Source;
-use crate::tape::Tape;
 
 /// φ: ℝⁿ → ℝᵖ given by p expressions of n named variables (no parameters, no defs),
-/// compiled to one tape: the smallest way to differentiate a formula.
+/// compiled into one graph (shared sub-expressions once): the smallest way to differentiate
+/// a formula.
 ///
 /// ```
 /// use lieflow_core::{SmoothMap, eval_at};
@@ -26,7 +29,8 @@ use crate::tape::Tape;
 #[derive(Debug, Clone)]
 pub struct ExprMap {
     n: usize,
-    tape: Tape,
+    graph: Arc<Graph>,
+    outputs: Vec<Id>,
 }
 
 impl ExprMap {
@@ -37,7 +41,9 @@ impl ExprMap {
             name: name.to_string(),
             span: 0..0,
         };
-        let mut tapes = Vec::new();
+        let mut builder = Builder::new(names.len(), 0);
+        let mut outputs = Vec::with_capacity(expressions.len());
+        let mut denominators = Vec::with_capacity(expressions.len());
         // Each expression is its own source, so errors have the expression's columns.
         for (k, text) in expressions.iter().enumerate() {
             let file = format!("<expression {}>", k + 1);
@@ -64,7 +70,7 @@ impl ExprMap {
                 },
                 domain: Vec::new(),
             };
-            // f must have one entry per state: give it zeros, they are not compiled.
+            // f must have one entry per state: give it zeros (constant nodes, not read).
             doc.f.items = names
                 .iter()
                 .map(|_| ExprText {
@@ -73,13 +79,19 @@ impl ExprMap {
                 })
                 .collect();
             let resolved = Resolved::new(&source, &doc, &[])?;
-            tapes.push(resolved);
+            let emitted = resolved.emit(&source, &mut builder);
+            outputs.extend_from_slice(&emitted.fields[2]);
+            denominators.push((file, quoted, emitted.denominators));
         }
-        let singles: Vec<Tape> = tapes.iter().map(|r| r.tape(&r.h)).collect();
-        let tape = Tape::concat(&singles);
+        let graph = Arc::new(builder.finish());
+        for (file, text, zero_checked) in &denominators {
+            let source = Source { file, text };
+            zero_checked.check(&source, &graph, &[])?;
+        }
         Ok(Self {
             n: names.len(),
-            tape,
+            graph,
+            outputs,
         })
     }
 }
@@ -89,9 +101,18 @@ impl SmoothMap for ExprMap {
         self.n
     }
     fn dim_out(&self) -> usize {
-        self.tape.outputs()
+        self.outputs.len()
     }
+    /// The graph's values at x (NaN everywhere if x does not have [`SmoothMap::dim_in`]
+    /// entries).
     fn eval<S: Scalar>(&self, x: &[S], out: &mut [S]) {
-        self.tape.eval(x, out);
+        match eval(&self.graph, x, &[]) {
+            Ok(values) => {
+                for (o, id) in out.iter_mut().zip(&self.outputs) {
+                    *o = values[id.index()];
+                }
+            }
+            Err(_) => out.fill(S::from(f64::NAN)),
+        }
     }
 }

@@ -1,35 +1,36 @@
-//! A model file compiled: a [`ControlAffine`] system whose f, g and h are tapes.
+//! A model file compiled: a [`ControlAffine`] system whose runtime form is one graph.
 
 use std::path::Path;
+use std::sync::Arc;
 
-use lieflow_core::{ControlAffine, Domain, Scalar, Signature};
+use lieflow_core::graph::Builder;
+use lieflow_core::{ControlAffine, Domain, Scalar, Signature, System};
 
 use crate::compile::{Resolved, output_names};
 use crate::diagnose::{Diagnostics, NonFiniteExpression};
 use crate::document::Document;
 use crate::error::{ErrorKind, ModelError, Result};
 use crate::source::Source;
-use crate::tape::Tape;
 
 /// The default sampling interval of a state the file's `domain` does not mention.
 pub const DEFAULT_INTERVAL: [f64; 2] = [-1.0, 1.0];
 
-/// A model file compiled to tapes: a control-affine system
+/// A model file compiled: a control-affine system
 ///
 /// ```text
 /// ẋ = f(x) + Σⱼ gⱼ(x) uⱼ,   y = h(x)
 /// ```
 ///
-/// with f, g and h given as expressions of the states and parameters. Each of f, g and h is
-/// one [`Tape`] (the defs it needs computed once, in dependency order), evaluated generically
-/// on the engine's scalars, so every Lie derivative of the model is exact.
+/// with f, g and h given as expressions of the states and parameters, compiled straight into
+/// one runtime graph ([`ExprModel::system`]; the translation is in [`crate::emit`]): the
+/// states are its inputs, the parameters its parameters (but those that fix an exponent), and
+/// the defs nodes computed once. Every analysis of the model runs on that graph, so its Lie
+/// derivatives are exact.
 #[derive(Debug, Clone)]
 pub struct ExprModel {
-    signature: Signature,
+    system: System,
     params: Vec<(String, f64)>,
-    drift: Tape,
-    fields: Tape,
-    output: Tape,
+    graph_params: Vec<String>,
     diagnostics: Diagnostics,
 }
 
@@ -94,13 +95,29 @@ impl ExprModel {
                 message: e.to_string(),
             })
         })?;
-        let (diagnostic, labels) = resolved.diagnostic_tape(&source, doc.states.len())?;
-        let diagnostics = Diagnostics::new(&source, diagnostic, &labels);
+        let graph_params: Vec<f64> = resolved.graph_params().iter().map(|(_, v)| *v).collect();
+        let mut builder = Builder::new(doc.states.len(), graph_params.len());
+        let emitted = resolved.emit(&source, &mut builder);
+        let graph = Arc::new(builder.finish());
+        emitted.denominators.check(&source, &graph, &graph_params)?;
+        let [f, g, h] = emitted.fields;
+        let system =
+            System::from_graph(signature, Arc::clone(&graph), f, g, h, graph_params.clone())
+                .map_err(|e| {
+                    // The counts were checked and the parameters are finite; keep the engine's
+                    // message if it still objects.
+                    source.error(ErrorKind::Toml {
+                        message: e.to_string(),
+                    })
+                })?;
+        let diagnostics = Diagnostics::new(&source, graph, graph_params, &emitted.labelled);
         Ok(Self {
-            drift: resolved.tape(&resolved.f),
-            fields: resolved.tape(&resolved.g),
-            output: resolved.tape(&resolved.h),
-            signature,
+            system,
+            graph_params: resolved
+                .graph_params()
+                .iter()
+                .map(|(name, _)| name.clone())
+                .collect(),
             params,
             diagnostics,
         })
@@ -124,19 +141,55 @@ impl ExprModel {
         &self.params
     }
 
+    /// The names of the graph's parameters, in the order of [`System::params`]: every
+    /// parameter of the file but the shape parameters, which fix an exponent and are compiled
+    /// as their values (see [`crate::emit`]).
+    pub fn graph_params(&self) -> &[String] {
+        &self.graph_params
+    }
+
+    /// The model's runtime form: one graph of f, g (column-major) and h, with the model's
+    /// [`Signature`] (names and domain) and its graph parameters.
+    ///
+    /// ```
+    /// use lieflow_expr::ExprModel;
+    ///
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// let model = ExprModel::parse(
+    ///     r#"
+    ///     name = "pendulum"
+    ///     states = ["theta", "omega"]
+    ///     inputs = ["tau"]
+    ///     params = { k = 2.0 }
+    ///     f = ["omega", "-k*sin(theta)"]
+    ///     g = [["0", "1"]]
+    ///     h = ["theta"]
+    ///     "#,
+    ///     "pendulum.toml",
+    /// )?;
+    /// let system = model.system();
+    /// // L_f² h = −k sin θ, and k is a parameter of the graph.
+    /// let l = system.lie_derivatives(&[0.3, 0.1], 2)?;
+    /// assert!((l[(2, 0)] + 2.0 * 0.3f64.sin()).abs() < 1e-15);
+    /// let stiffer = system.with_params(vec![5.0])?;
+    /// let l = stiffer.lie_derivatives(&[0.3, 0.1], 2)?;
+    /// assert!((l[(2, 0)] + 5.0 * 0.3f64.sin()).abs() < 1e-15);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
     /// The first expression (defs first, in dependency order, then f, g, h) whose value or
     /// first derivative is not finite at `x`, if any: the explanation of a non-finite
     /// evaluation. `None` also when `x` has the wrong length.
     pub fn diagnose(&self, x: &[f64]) -> Option<NonFiniteExpression> {
-        if x.len() != self.signature.n() {
+        let states = self.system.signature().states();
+        if x.len() != states.len() {
             return None;
         }
-        self.diagnostics.diagnose(x, self.signature.states())
-    }
-
-    /// The tapes of f, g (column-major) and h.
-    pub fn tapes(&self) -> [&Tape; 3] {
-        [&self.drift, &self.fields, &self.output]
+        self.diagnostics.diagnose(x, states)
     }
 }
 
@@ -179,17 +232,29 @@ fn domain(source: &Source<'_>, doc: &Document) -> Result<Domain> {
     })
 }
 
+/// The model is its graph: every generic entry point of the engine and the analyses takes
+/// [`ExprModel::system`] as it is.
 impl ControlAffine for ExprModel {
     fn signature(&self) -> &Signature {
-        &self.signature
+        self.system.signature()
+    }
+    fn as_system(&self) -> Option<&System> {
+        Some(&self.system)
     }
     fn drift<S: Scalar>(&self, x: &[S], f: &mut [S]) {
-        self.drift.eval(x, f);
+        self.system.drift(x, f);
     }
     fn input_fields<S: Scalar>(&self, x: &[S], g: &mut [S]) {
-        self.fields.eval(x, g);
+        self.system.input_fields(x, g);
     }
     fn output<S: Scalar>(&self, x: &[S], y: &mut [S]) {
-        self.output.eval(x, y);
+        self.system.output(x, y);
+    }
+}
+
+/// [`ExprModel::system`], cloned (the graph is shared).
+impl From<&ExprModel> for System {
+    fn from(model: &ExprModel) -> Self {
+        model.system.clone()
     }
 }

@@ -101,14 +101,13 @@ fn atan2_is_differentiable_on_the_axes() -> TestResult {
 #[test]
 fn abs_at_zero_has_the_right_derivative_on_duals_and_on_the_graph() -> TestResult {
     // |x| at 0: the value decides the branch, x ≥ 0 gives +x, so d/dx |x| = +1 at 0 — on
-    // dual numbers, on the model's tapes recorded into a graph, and on its direct graph.
+    // dual numbers (the graph evaluated on them) and by Taylor propagation on the graph.
     assert_eq!(derivative("abs(x)", 0.0)?, 1.0);
     let text =
         "name = \"a\"\nstates = [\"x\"]\ninputs = []\nf = [\"1\"]\ng = []\nh = [\"abs(x)\"]\n";
     let model = ExprModel::parse(text, "a.toml")?;
-    let recorded = lie_derivatives(&model, &[0.0], 1)?;
-    let direct = model.to_system()?.lie_derivatives(&[0.0], 1)?;
-    assert_eq!((recorded[(1, 0)], direct[(1, 0)]), (1.0, 1.0));
+    let lie = lie_derivatives(&model, &[0.0], 1)?;
+    assert_eq!(lie[(1, 0)], 1.0);
     Ok(())
 }
 

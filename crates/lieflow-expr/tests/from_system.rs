@@ -16,7 +16,7 @@ type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 fn round_trip(system: &System) -> Result<System> {
     let text = ModelFile::from_system(system)?.to_toml();
     let model = ExprModel::parse(&text, "exported.toml").map_err(|e| format!("{e}\n{text}"))?;
-    Ok(model.to_system()?)
+    Ok(model.system().clone())
 }
 
 /// |a − b| ≤ tol · max(|a|, |b|), absolute near zero (below 1).
@@ -103,7 +103,7 @@ fn nodes_read_twice_are_defs_and_the_rest_is_inline() -> Result<()> {
         g = [["1", "-y/(x^2 + 1)"]]
         h = ["atan2(y, x + 2)"]
     "#;
-    let system = ExprModel::parse(text, "shared.toml")?.to_system()?;
+    let system = ExprModel::parse(text, "shared.toml")?.system().clone();
     let file = ModelFile::from_system(&system)?;
     assert_eq!(file.defs, [("t1".to_string(), "sin(x)".to_string())]);
     assert_eq!(file.h, ["atan2(y, x + 2)"]);
@@ -201,7 +201,7 @@ fn powers_parameters_and_deep_expressions() -> Result<()> {
     assert!(!file.defs.is_empty());
     assert!(file.h[1].contains("x^(-0.5)"), "{}", file.h[1]);
     let model = ExprModel::parse(&file.to_toml(), "deep.toml")?;
-    let back = model.to_system()?;
+    let back = model.system();
     for x in [[0.7, 0.3], [1.9, -0.8]] {
         let (_, _, want) = system.fields_at(&x)?;
         let (_, _, got) = back.fields_at(&x)?;

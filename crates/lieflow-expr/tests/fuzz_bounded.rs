@@ -447,7 +447,7 @@ fn run_file(text: &str) -> Result<Outcome, String> {
 }
 
 /// Compiles one expression of (x, y) and evaluates it at finite and non-finite points, on
-/// f64 and on dual numbers (raw tape evaluation), and through the checked entry points.
+/// f64 and on dual numbers (the raw graph evaluation), and through the checked entry points.
 fn run_expression(text: &str, rng: &mut SplitMix64) -> Result<Outcome, String> {
     let map = match ExprMap::new(&["x", "y"], &[text]) {
         Ok(map) => map,

@@ -1,5 +1,5 @@
-//! Property tests: the parser and the compiler are total (no input panics), and the tape
-//! agrees with a direct evaluation of the same formula and with finite differences.
+//! Property tests: the parser and the compiler are total (no input panics), and the compiled
+//! graph agrees with a direct evaluation of the same formula and with finite differences.
 
 use lieflow_core::SmoothMap;
 use lieflow_expr::parse::parse_expression;
@@ -189,7 +189,7 @@ proptest! {
     }
 
     #[test]
-    fn the_tape_equals_direct_evaluation(t in tree(), x in -2.0..2.0f64, y in -2.0..2.0f64) {
+    fn the_graph_equals_direct_evaluation(t in tree(), x in -2.0..2.0f64, y in -2.0..2.0f64) {
         let map = ExprMap::new(&["x", "y"], &[&t.text()]).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let mut out = [0.0];
         map.eval(&[x, y], &mut out);
@@ -198,8 +198,8 @@ proptest! {
     }
 
     #[test]
-    fn tape_derivatives_match_finite_differences(t in tree(), x in -2.0..2.0f64, y in -2.0..2.0f64) {
-        // atan2 has no derivative at (0, 0), where the tape's is NaN.
+    fn graph_derivatives_match_finite_differences(t in tree(), x in -2.0..2.0f64, y in -2.0..2.0f64) {
+        // atan2 has no derivative at (0, 0), where the graph's is NaN.
         prop_assume!(t.differentiable_at(x, y));
         let map = ExprMap::new(&["x", "y"], &[&t.text()]).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for (dir, at) in [(0, [x, y]), (1, [x, y])] {

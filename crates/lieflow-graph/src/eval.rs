@@ -36,6 +36,34 @@ pub(crate) fn apply<S: DualNum<Primitive = f64> + Copy>(fun: Fun, u: S) -> S {
     }
 }
 
+/// atan2(y, x) on a num-dual number, with derivatives defined wherever (x, y) ≠ 0:
+///
+/// ```text
+/// |x| ≥ |y|:  atan(y/x) + (0 if x > 0, π if x < 0 and y ≥ 0, −π if x < 0 and y < 0)
+/// |x| < |y|:  sign(y) π/2 − atan(x/y)
+/// ```
+///
+/// The branch is chosen on the values; both have the derivative (x dy − y dx)/(x² + y²), and
+/// the quotient never divides by a vanishing number (num-dual's own `atan2` is atan(y/x), whose
+/// derivatives are NaN on the y-axis). The value is `f64::atan2`'s, at (0, 0) too (±0 or ±π by
+/// the zeros' signs), where there is no derivative: a number that carries derivatives is NaN
+/// there, value included, so that a derivative at that point is an error.
+fn atan2<S: DualNum<Primitive = f64> + Copy>(y: S, x: S) -> S {
+    let (y0, x0) = (y.re(), x.re());
+    let angle = y0.atan2(x0);
+    if S::NDERIV == 0 && y0 == 0.0 && x0 == 0.0 {
+        // A value alone: nothing to differentiate, and both branches would divide 0 by 0.
+        return S::from(angle);
+    }
+    let branch = if x0.abs() >= y0.abs() {
+        (y / x).atan()
+    } else {
+        -(x / y).atan()
+    };
+    // Replace the value by f64's, keeping the derivatives: branch − branch₀ + angle.
+    branch - branch.re() + angle
+}
+
 /// The values of every node of `graph` at the inputs `x` and parameters `p`, written to
 /// `values` (resized to the graph's length).
 ///
@@ -65,7 +93,7 @@ pub fn eval_into<S: DualNum<Primitive = f64> + Copy>(
             Op::Neg(a) => -v(a),
             Op::Powf(a, e) => v(a).powf(*e),
             Op::Unary(f, a) => apply(*f, v(a)),
-            Op::Atan2(y, x) => v(y).atan2(v(x)),
+            Op::Atan2(y, x) => atan2(v(y), v(x)),
             Op::Solve { n, r, args } => {
                 let (n, r) = (*n as usize, *r as usize);
                 let mut a: Vec<S> = args[..n * n].iter().map(v).collect();
