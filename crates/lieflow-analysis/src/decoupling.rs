@@ -23,7 +23,9 @@ pub struct DecouplingAt {
     pub a: DMatrix<f64>,
     /// b(x) = [L_f^rᵢ hᵢ(x)].
     pub b: DVector<f64>,
-    /// The size Σₗ |∂ₗ(L_f^(rᵢ−1) hᵢ)| |gⱼₗ| of the terms behind each entry of A (zero test).
+    /// The size of the terms behind each entry of A (the zero test's scale): at least
+    /// Σₗ |∂ₗ(L_f^(rᵢ−1) hᵢ)| |gⱼₗ|, and at least the size carried through the whole derivative
+    /// ([`InputReach::refine`](crate::InputReach::refine)), as the relative degree uses.
     pub terms: DMatrix<f64>,
 }
 
@@ -60,7 +62,13 @@ pub(crate) fn decoupling_matrix_of(
             count: signature.n(),
         });
     }
-    let reach = input_reach_of(system, x, r_max)?;
+    let mut reach = input_reach_of(system, x, r_max)?;
+    let mut orders: Vec<usize> = degrees.iter().map(|r| r - 1).collect();
+    orders.sort_unstable();
+    orders.dedup();
+    for k in orders {
+        reach.refine(system, x, k)?;
+    }
     let lie = system.lie_derivatives(x, r_max)?;
     let mut a = DMatrix::zeros(p, m);
     let mut terms = DMatrix::zeros(p, m);

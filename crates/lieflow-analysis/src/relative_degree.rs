@@ -15,12 +15,34 @@ use crate::{AnalysisConfig, Result};
 pub struct InputReach {
     /// `values[k]` is the p × m matrix [L_gⱼ L_f^k hᵢ(x)].
     pub values: Vec<DMatrix<f64>>,
-    /// `terms[k][(i, j)]` = Σₗ |∂ₗ(L_f^k hᵢ)| |gⱼₗ|: the scale of the zero test.
+    /// `terms[k][(i, j)]`: the scale of the zero test, at least Σₗ |∂ₗ(L_f^k hᵢ)| |gⱼₗ| (the
+    /// terms of the last product), and, once the order is [refined](InputReach::refine), at
+    /// least the size of the terms carried through the whole derivative
+    /// ([`System::mixed_lie_term_sizes`]), which sees cancellations inside ∂ₗ(L_f^k hᵢ) too.
     pub terms: Vec<DMatrix<f64>>,
 }
 
 impl InputReach {
-    /// The zero-test ratio of entry (i, j) at order k: |L_gⱼ L_f^k hᵢ| / Σₗ |∂ₗ(L_f^k hᵢ)| |gⱼₗ|
+    /// Raises the term sizes of order k to those carried through the derivative,
+    /// [`System::mixed_lie_term_sizes`], where they are larger. Where those sizes are not
+    /// finite the terms of the last product are kept.
+    pub fn refine(
+        &mut self,
+        system: &System,
+        x: &[f64],
+        k: usize,
+    ) -> std::result::Result<(), LieError> {
+        match system.mixed_lie_term_sizes(x, k) {
+            Ok(sizes) => {
+                self.terms[k] = self.terms[k].zip_map(&sizes, f64::max);
+                Ok(())
+            }
+            Err(LieError::NonFinite { .. }) => Ok(()),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The zero-test ratio of entry (i, j) at order k: |L_gⱼ L_f^k hᵢ| / `terms[k][(i, j)]`
     /// (0 for an exact zero). It does not depend on the units of states, inputs or time.
     pub fn entry_ratio(&self, k: usize, i: usize, j: usize) -> f64 {
         let terms = self.terms[k][(i, j)];
@@ -39,17 +61,23 @@ impl InputReach {
     }
 }
 
-/// L_gⱼ L_f^k hᵢ(x) for k = 0..orders−1 as ∇(L_f^k hᵢ) · gⱼ, with the term sizes, on the
-/// system's runtime form ([`System::of`]).
+/// L_gⱼ L_f^k hᵢ(x) for k = 0..orders−1 as ∇(L_f^k hᵢ) · gⱼ, with the term sizes of every
+/// order [refined](InputReach::refine), on the system's runtime form ([`System::of`]).
 pub fn input_reach(
     system: &impl ControlAffine,
     x: &[f64],
     orders: usize,
 ) -> std::result::Result<InputReach, LieError> {
-    input_reach_of(&*System::of(system)?, x, orders)
+    let system = System::of(system)?;
+    let mut reach = input_reach_of(&system, x, orders)?;
+    for k in 0..orders {
+        reach.refine(&system, x, k)?;
+    }
+    Ok(reach)
 }
 
-/// [`input_reach`] on the graph: the gradients of L_f^k h by Taylor propagation, at any order.
+/// [`input_reach`] on the graph, with the terms of the last product only: the gradients of
+/// L_f^k h by Taylor propagation, at any order.
 pub(crate) fn input_reach_of(
     system: &System,
     x: &[f64],
@@ -115,7 +143,9 @@ pub struct RelativeDegreeReport {
 /// r_i = \min \lbrace k \ge 1 : L_{g_j} L_f^{k-1} h_i \not\equiv 0 \text{ for some } j \rbrace,
 /// ```
 ///
-/// decided with the zero test of [`AnalysisConfig`] at every sample; orders up to $n$ are
+/// decided with the zero test of [`AnalysisConfig`] at every sample, against the size of the
+/// terms carried through the derivative ([`InputReach::refine`]), so that an entry whose
+/// terms cancel identically is zero however the cancellation happens; orders up to $n$ are
 /// examined.
 pub fn relative_degree(
     system: &impl ControlAffine,
@@ -131,15 +161,37 @@ pub(crate) fn relative_degree_of(
 ) -> Result<RelativeDegreeReport> {
     let signature = system.signature();
     let (n, p) = (signature.n(), signature.p());
-    let evaluated = over_samples(system, config, |x| input_reach_of(system, x, n))?;
+    let mut evaluated = over_samples(system, config, |x| input_reach_of(system, x, n))?;
+    // The orders refined so far (the same at every sample).
+    let mut refined = vec![false; n];
     let mut outputs = Vec::with_capacity(p);
     for i in 0..p {
-        let degree = (0..n).find(|&k| {
-            evaluated
+        let mut degree = None;
+        for (k, refined) in refined.iter_mut().enumerate() {
+            // Term sizes only make ratios smaller: refine an order only where the last
+            // product's terms alone call an entry nonzero.
+            let candidate = evaluated
+                .values
+                .iter()
+                .any(|(_, _, reach)| !config.vanishes(reach.ratio(k, i), 1.0));
+            if !candidate {
+                continue;
+            }
+            if !*refined {
+                for (_, x, reach) in &mut evaluated.values {
+                    reach.refine(system, x, k)?;
+                }
+                *refined = true;
+            }
+            if evaluated
                 .values
                 .iter()
                 .any(|(_, _, reach)| !config.vanishes(reach.ratio(k, i), 1.0))
-        });
+            {
+                degree = Some(k);
+                break;
+            }
+        }
         let mut not_well_defined = Vec::new();
         let mut margin = f64::INFINITY;
         if let Some(k) = degree {

@@ -1,6 +1,6 @@
 //! The verdicts the decisions build on — the dynamic extension's and the normal form's — do
 //! not change with the units of states and time, the seed of the samples, or a rotation of the
-//! state coordinates, as the other verdicts do not (`invariance.rs`). Three cases where they
+//! state coordinates, as the other verdicts do not (`invariance.rs`). Two cases where they
 //! do are known defects, kept as ignored tests with their reproduction.
 
 mod common;
@@ -92,11 +92,10 @@ fn check(system: &impl ControlAffine, units: &[(Vec<f64>, f64)], rotate: bool) -
 #[test]
 fn the_robots_extension_and_normal_form_do_not_depend_on_units() -> Result<()> {
     // The centre point: one integrator, y⁽³⁾ = v, one-dimensional internal dynamics. Its
-    // extension in the units ×10³ with time 10⁻³ and in rotated coordinates are known
-    // defects (below).
+    // extension in the units ×10³ with time 10⁻³ is a known defect (below).
     let centre = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
     let units_centre: Vec<_> = units(6).into_iter().skip(1).collect();
-    let v = check(&centre, &units_centre, false)?;
+    let v = check(&centre, &units_centre, true)?;
     assert_eq!(
         v.extension,
         Some((ExtensionOutcome::Decoupled, 1, vec![3, 3], false, 2))
@@ -129,23 +128,14 @@ fn the_catalogues_extensions_and_normal_forms_do_not_depend_on_units() -> Result
     Ok(())
 }
 
-/// Known defect: in the units ×10³ with time unit 10⁻³ the extended centre-point robot is not
-/// finite at 51 of 61 samples, so the extension fails ("only 10 of 61 sample points are
-/// usable"), where in its own units it decides one integrator.
+/// Known defect: in the units ×10³ with time unit 10⁻³ the centre-point robot's extension
+/// takes two integrators and ends with extended relative degrees (4, 3), where in its own
+/// units it takes one and ends with (3, 3).
 #[test]
 #[ignore = "known defect, issue 29: the extension of the robot's centre point in units ×10³, time 10⁻³"]
 fn the_centre_points_extension_in_milli_units() -> Result<()> {
     let centre = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
     check(&centre, &units(6)[..1], false).map(|_| ())
-}
-
-/// Known defect: in rotated coordinates the centre-point robot's extension takes two
-/// integrators instead of one (the same extended relative degrees, (3, 3)).
-#[test]
-#[ignore = "known defect, issue 29: the extension of the robot's centre point in rotated coordinates"]
-fn the_centre_points_extension_in_rotated_coordinates() -> Result<()> {
-    let centre = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
-    check(&centre, &[], true).map(|_| ())
 }
 
 /// Known defect: in rotated coordinates the PVTOL aircraft's extension reaches, at step 3, a

@@ -11,6 +11,7 @@ use nalgebra::DMatrix;
 use num_dual::Dual;
 
 use crate::map::{check_point, check_table};
+use crate::term_sizes::TermSizesCache;
 use crate::{ControlAffine, LieError, Result, Scalar, Signature};
 
 /// Records the model again at a point (for graphs with guards or value reads).
@@ -80,6 +81,8 @@ pub struct System {
     /// composed system has none).
     rerecord: Option<Arc<Rerecord>>,
     programs: Arc<OnceLock<std::result::Result<Programs, lieflow_graph::GraphError>>>,
+    /// The term sizes of L_g L_f^k h, built on first use ([`System::mixed_lie_term_sizes`]).
+    term_sizes: TermSizesCache,
 }
 
 impl fmt::Debug for System {
@@ -155,6 +158,7 @@ impl System {
             },
             rerecord: None,
             programs: Arc::new(OnceLock::new()),
+            term_sizes: TermSizesCache::default(),
         })
     }
 
@@ -233,6 +237,11 @@ impl System {
     /// The nodes of h(x).
     pub fn output_nodes(&self) -> &[Id] {
         &self.h
+    }
+
+    /// The kept table of [`System::mixed_lie_term_sizes`].
+    pub(crate) fn term_sizes_cache(&self) -> &TermSizesCache {
+        &self.term_sizes
     }
 
     /// The values of the graph's parameters.

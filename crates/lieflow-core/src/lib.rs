@@ -97,6 +97,7 @@ mod recorded_family;
 mod rescaled;
 mod scalar;
 mod system;
+mod term_sizes;
 mod word_hash;
 
 pub use accessibility::{AccessibilityReport, Algebra, accessibility};

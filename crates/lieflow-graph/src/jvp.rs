@@ -248,7 +248,7 @@ fn node_tangent(b: &mut Builder, v: Id, op: &Op, d: impl Fn(Id) -> Id) -> Id {
 }
 
 /// d φ(u) = φ′(u)·du for the node v = φ(u).
-fn fun_tangent(b: &mut Builder, fun: Fun, u: Id, v: Id, du: Id) -> Id {
+pub(crate) fn fun_tangent(b: &mut Builder, fun: Fun, u: Id, v: Id, du: Id) -> Id {
     let one = b.constant(1.0);
     match fun {
         // du/(2v).

@@ -13,6 +13,8 @@
 //! - [`jvp`]: forward mode as a graph → graph transform — Lie derivatives L_X h = (∂h/∂x)·X,
 //!   Lie brackets [X, Y] = (∂Y/∂x)·X − (∂X/∂x)·Y and Jacobians are graphs again, so they nest to
 //!   any depth with no type growing;
+//! - [`magnitude`]: the size of the terms behind every value, as a graph again, so that a
+//!   quantity that vanishes identically is told from round-off by the terms that produced it;
 //! - [`Op::Solve`]: the linear solve X = A⁻¹B as one node (one factorization per point, with
 //!   its own Taylor and tangent rules), so feedback laws u = A(x)⁻¹(v − b(x)) compose into new
 //!   graphs.
@@ -26,6 +28,7 @@ mod graph;
 mod guard;
 pub mod jvp;
 mod lu;
+pub mod magnitude;
 mod op;
 mod program;
 pub mod record;
