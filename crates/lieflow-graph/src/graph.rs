@@ -188,6 +188,25 @@ impl Builder {
         }
     }
 
+    /// Which nodes below the highest of `outputs` the outputs depend on (an output itself, an
+    /// operand of a node that is; a solve entry depends on its head, an operand). `outputs`
+    /// must be nodes of the builder.
+    pub(crate) fn live(&self, outputs: &[Id]) -> Vec<bool> {
+        let limit = outputs.iter().map(|id| id.index() + 1).max().unwrap_or(0);
+        let mut live = vec![false; limit];
+        for id in outputs {
+            live[id.index()] = true;
+        }
+        for i in (0..limit).rev() {
+            if live[i] {
+                for a in self.nodes[i].operands().as_slice() {
+                    live[a.index()] = true;
+                }
+            }
+        }
+        live
+    }
+
     /// The value of a constant node.
     pub fn constant_value(&self, id: Id) -> Option<f64> {
         match self.nodes[id.index()] {

@@ -78,22 +78,8 @@ pub fn jvp(b: &mut Builder, outputs: &[Id], seeds: &[Id]) -> Result<Vec<Id>> {
         });
     }
     let zero = b.constant(0.0);
-    let Some(limit) = outputs.iter().map(|id| id.index() + 1).max() else {
-        return Ok(Vec::new());
-    };
-
-    // The nodes the outputs depend on (a solve entry depends on its head, an operand).
-    let mut live = vec![false; limit];
-    for id in outputs {
-        live[id.index()] = true;
-    }
-    for i in (0..limit).rev() {
-        if live[i] {
-            for a in b.op(Id(i as u32)).operands().as_slice() {
-                live[a.index()] = true;
-            }
-        }
-    }
+    let live = b.live(outputs);
+    let limit = live.len();
 
     // tangent[i] is the node of dvᵢ for live i; the entries of each solve's tangent, by head.
     let mut tangent = vec![zero; limit];

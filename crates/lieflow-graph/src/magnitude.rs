@@ -50,20 +50,8 @@ pub fn magnitudes(b: &mut Builder, outputs: &[Id]) -> Result<Vec<Id>> {
             len: b.len(),
         });
     }
-    let Some(limit) = outputs.iter().map(|id| id.index() + 1).max() else {
-        return Ok(Vec::new());
-    };
-    let mut live = vec![false; limit];
-    for id in outputs {
-        live[id.index()] = true;
-    }
-    for i in (0..limit).rev() {
-        if live[i] {
-            for a in b.op(Id(i as u32)).operands().as_slice() {
-                live[a.index()] = true;
-            }
-        }
-    }
+    let live = b.live(outputs);
+    let limit = live.len();
     let zero = b.constant(0.0);
     let mut size = vec![zero; limit];
     let mut solve_sizes: HashMap<Id, Vec<Id>> = HashMap::new();
