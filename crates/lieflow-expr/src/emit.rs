@@ -73,7 +73,8 @@ impl Resolved {
             defs: vec![None; self.defs.len()],
             denominators: Denominators::default(),
         };
-        let mut labelled = Vec::with_capacity(self.defs.len() + self.f.len() + self.g.len());
+        let mut labelled =
+            Vec::with_capacity(self.defs.len() + self.f.len() + self.g.len() + self.h.len());
         for &d in &self.def_order {
             let node = emitter.parsed(source, &self.defs[d]);
             emitter.defs[d] = Some(node);
