@@ -69,6 +69,19 @@ pub struct Expr {
 }
 
 impl Expr {
+    /// The node's operands and arguments, in order.
+    pub fn children(&self) -> Vec<&Expr> {
+        match &self.kind {
+            ExprKind::Number(_) | ExprKind::Name(_) => Vec::new(),
+            ExprKind::Neg(a) => vec![a],
+            ExprKind::Binary(_, a, b) => vec![a, b],
+            ExprKind::Chain(first, rest) => std::iter::once(&**first)
+                .chain(rest.iter().map(|(_, e)| e))
+                .collect(),
+            ExprKind::Call { args, .. } => args.iter().collect(),
+        }
+    }
+
     /// A node with its height computed from its children.
     pub fn new(kind: ExprKind, span: Range<usize>) -> Self {
         let below = match &kind {

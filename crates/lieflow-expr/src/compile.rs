@@ -315,16 +315,7 @@ impl Resolved {
                     }
                     _ => {}
                 },
-                ExprKind::Neg(a) => stack.push(a),
-                ExprKind::Binary(_, a, b) => {
-                    stack.push(a);
-                    stack.push(b);
-                }
-                ExprKind::Chain(first, rest) => {
-                    stack.push(first);
-                    stack.extend(rest.iter().map(|(_, e)| e));
-                }
-                ExprKind::Call { args, .. } => stack.extend(args.iter()),
+                _ => stack.extend(e.children()),
             }
         }
         false
@@ -346,30 +337,19 @@ impl Resolved {
             .map(|p| &p.expr)
             .collect();
         while let Some(e) = stack.pop() {
-            match &e.kind {
-                ExprKind::Number(_) | ExprKind::Name(_) => {}
-                ExprKind::Neg(a) => stack.push(a),
-                ExprKind::Binary(op, a, b) => {
-                    if *op == BinaryOp::Pow && !self.reads_state(b) {
-                        exponents.push(b);
-                    }
-                    stack.push(a);
-                    stack.push(b);
-                }
-                ExprKind::Chain(first, rest) => {
-                    stack.push(first);
-                    stack.extend(rest.iter().map(|(_, e)| e));
-                }
-                ExprKind::Call { name, args, .. } => {
-                    if let (Some(Function::Binary(function::Binary::Pow)), [_, b]) =
-                        (Function::named(name), args.as_slice())
-                        && !self.reads_state(b)
-                    {
-                        exponents.push(b);
-                    }
-                    stack.extend(args.iter());
-                }
+            let exponent = match &e.kind {
+                ExprKind::Binary(BinaryOp::Pow, _, b) => Some(&**b),
+                ExprKind::Call { name, args, .. } => match (Function::named(name), args.as_slice())
+                {
+                    (Some(Function::Binary(function::Binary::Pow)), [_, b]) => Some(b),
+                    _ => None,
+                },
+                _ => None,
+            };
+            if let Some(b) = exponent.filter(|b| !self.reads_state(b)) {
+                exponents.push(b);
             }
+            stack.extend(e.children());
         }
         // The parameters the exponents read, through defs too (each def walked once).
         while let Some(e) = exponents.pop() {
@@ -383,16 +363,7 @@ impl Resolved {
                     }
                     _ => {}
                 },
-                ExprKind::Neg(a) => exponents.push(a),
-                ExprKind::Binary(_, a, b) => {
-                    exponents.push(a);
-                    exponents.push(b);
-                }
-                ExprKind::Chain(first, rest) => {
-                    exponents.push(first);
-                    exponents.extend(rest.iter().map(|(_, e)| e));
-                }
-                ExprKind::Call { args, .. } => exponents.extend(args.iter()),
+                _ => exponents.extend(e.children()),
             }
         }
         for (j, (name, value)) in params.iter().enumerate() {
