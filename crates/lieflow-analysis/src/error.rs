@@ -73,6 +73,20 @@ pub enum AnalysisError {
         /// The generic rank the decoupling report decided.
         rank: usize,
     },
+    /// More samples than the memory budget allows for this system.
+    #[error(
+        "{samples} samples are more than the memory budget allows: at most {max} for this system ({per_sample} bytes each of {budget} bytes)"
+    )]
+    TooManySamples {
+        /// The samples asked for.
+        samples: usize,
+        /// The most the budget allows.
+        max: usize,
+        /// The estimate per sample ([`crate::sample_bytes`]).
+        per_sample: usize,
+        /// [`crate::SAMPLE_MEMORY_BUDGET`].
+        budget: usize,
+    },
     /// A part of a [`crate::StructuralReport`] that was not computed, because what it needs
     /// is not there (e.g. the dynamic extension of a system that static feedback decouples).
     #[error("the {part} was not computed: {reason}")]

@@ -88,7 +88,7 @@ pub use part::Part;
 pub use relative_degree::{
     InputReach, OutputDegree, RelativeDegreeReport, input_reach, relative_degree,
 };
-pub use samples::SingularSample;
+pub use samples::{SAMPLE_MEMORY_BUDGET, SingularSample, sample_bytes};
 pub use static_feedback::StaticDecoupling;
 pub use structure::{
     Decoupler, StructuralReport, ZeroDynamics, structural_report, structural_report_for_output,

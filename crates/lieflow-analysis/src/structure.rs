@@ -8,6 +8,7 @@ use std::fmt;
 use lieflow_core::{AccessibilityReport, Algebra, ControlAffine, System, accessibility};
 use serde::Serialize;
 
+use crate::samples::check_sample_budget;
 use crate::{
     AnalysisConfig, AnalysisError, DecouplingReport, DynamicExtension, ExtensionOutcome,
     InputStateReport, NormalFormReport, Part, RelativeDegreeReport, Result,
@@ -159,6 +160,7 @@ pub fn structural_report(
 
 /// [`structural_report`] on the runtime form.
 fn structural_report_of(system: &System, config: &AnalysisConfig) -> Result<StructuralReport> {
+    check_sample_budget(system.signature(), config)?;
     config.sampling().points(system.signature().domain())?;
     let (accessibility, input_state) = state_parts(system, config);
     Ok(with_output(system, config, accessibility, input_state))
@@ -181,6 +183,7 @@ pub fn structural_report_for_output(
     if (other.n, other.m, &other.config) != (s.n(), s.m(), config) {
         return structural_report_of(system, config);
     }
+    check_sample_budget(s, config)?;
     config.sampling().points(s.domain())?;
     Ok(with_output(
         system,

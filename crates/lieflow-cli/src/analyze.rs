@@ -19,7 +19,9 @@ use crate::model::{LoadedModel, parse_param};
 pub struct Args {
     /// A model file or the name of a built-in model.
     model: String,
-    /// Number of random sample points of the domain (the probes are added).
+    /// Number of random sample points of the domain (the probes are added). At most what
+    /// 8 GiB holds at (2048 + n·(1024 + 32·p·m)) bytes a sample: 1.5 million for the
+    /// unicycle.
     #[arg(long, default_value_t = Sampling::DEFAULT_COUNT, value_name = "N")]
     samples: usize,
     /// Seed of the sample points.

@@ -70,7 +70,11 @@ impl From<LieError> for CliError {
 
 impl From<AnalysisError> for CliError {
     fn from(e: AnalysisError) -> Self {
-        CliError::Numerical(e.to_string())
+        match e {
+            // The sample count came from the command line.
+            AnalysisError::TooManySamples { .. } => CliError::Usage(e.to_string()),
+            _ => CliError::Numerical(e.to_string()),
+        }
     }
 }
 

@@ -20,7 +20,8 @@ pub struct Args {
     /// Set a robot parameter: b, d, r, m_c, m_w, I_c, I_w, I_m or L (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_setting)]
     params: Vec<(String, String)>,
-    /// Samples per sampled analysis (plus the probes).
+    /// Samples per sampled analysis (plus the probes). At most what 8 GiB holds at
+    /// (2048 + n·(1024 + 32·p·m)) bytes a sample: about 960 000 for the robot.
     #[arg(long, default_value_t = Sampling::DEFAULT_COUNT)]
     samples: usize,
     /// Seed of the samples.
@@ -47,6 +48,7 @@ impl From<PaperError> for CliError {
             PaperError::UnknownParameter { .. } | PaperError::InvalidParameter { .. } => {
                 CliError::Usage(e.to_string())
             }
+            PaperError::Analysis(e) => CliError::from(e),
             other => CliError::Numerical(other.to_string()),
         }
     }

@@ -201,6 +201,16 @@ fn exit_code_2_for_usage_errors() {
             "18446744073709551615",
         ],
         vec!["analyze", "unicycle", "--samples", "0"],
+        // Beyond the memory budget (it grew to 19 GB within a minute before).
+        vec!["analyze", "unicycle", "--samples", "100000000"],
+        vec!["analyze", "unicycle", "--samples", "18446744073709551615"],
+        vec![
+            "paper",
+            "--samples",
+            "100000000",
+            "--out",
+            "target/too-many-samples",
+        ],
         vec!["analyze", "unicycle", "--param", "L"],
         vec!["analyze", "unicycle", "--param", "L=0.5"],
         vec!["analyze", "models/unicycle.toml", "--param", "L=0.5"],
@@ -216,6 +226,16 @@ fn exit_code_2_for_usage_errors() {
     }
     let help = lieflow(&["--help"]);
     assert_eq!(help.code, 0);
+    let refused = lieflow(&["analyze", "unicycle", "--samples", "100000000"]);
+    assert!(
+        refused
+            .stderr
+            .contains("memory budget allows: at most 1560671"),
+        "{}",
+        refused.stderr
+    );
+    let help = lieflow(&["analyze", "--help"]);
+    assert!(help.stdout.contains("8 GiB"), "{}", help.stdout);
 }
 
 #[test]
