@@ -45,7 +45,9 @@ fn sub_rank(
 }
 
 /// Chooses pivot outputs and inputs greedily (in order, each raising the generic rank), and
-/// the slots whose w still appears in the other outputs: C = A_OJ A_IJ⁻¹ generically ≠ 0.
+/// the slots whose w still appears in the other outputs: C = A_OJ A_IJ⁻¹ generically ≠ 0,
+/// by the zero test against the term sizes T of A carried through the product and the
+/// inverse to first order, T_C = T_OJ |A_IJ⁻¹| + |A_OJ| |A_IJ⁻¹| T_IJ |A_IJ⁻¹|.
 fn plan(system: &System, degrees: &[usize], config: &AnalysisConfig) -> Result<Plan> {
     let (m, p) = (system.signature().m(), system.signature().p());
     let evaluated = over_samples(system, config, |x| {
@@ -89,14 +91,14 @@ fn plan(system: &System, degrees: &[usize], config: &AnalysisConfig) -> Result<P
         let Some(inverse) = a_ij.clone().try_inverse() else {
             continue;
         };
+        let a_oj = DMatrix::from_fn(others.len(), rho, |r, c| a[(others[r], columns[c])]);
+        let t_oj = DMatrix::from_fn(others.len(), rho, |r, c| t[(others[r], columns[c])]);
+        let coupling = &a_oj * &inverse;
+        let spread = inverse.abs();
+        let coupling_terms = &t_oj * &spread + a_oj.abs() * &spread * &t_ij * &spread;
         for (s, vote) in votes.iter_mut().enumerate() {
-            let appears = others.iter().any(|&o| {
-                let (value, terms) = (0..rho).fold((0.0, 0.0), |(v, t), c| {
-                    let term = a[(o, columns[c])] * inverse[(c, s)];
-                    (v + term, t + term.abs())
-                });
-                !config.vanishes(value, terms)
-            });
+            let appears = (0..others.len())
+                .any(|r| !config.vanishes(coupling[(r, s)], coupling_terms[(r, s)]));
             if appears {
                 *vote += 1;
             }

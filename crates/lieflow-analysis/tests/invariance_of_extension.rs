@@ -1,7 +1,7 @@
 //! The verdicts the decisions build on — the dynamic extension's and the normal form's — do
 //! not change with the units of states and time, the seed of the samples, or a rotation of the
-//! state coordinates, as the other verdicts do not (`invariance.rs`). Two cases where they
-//! do are known defects, kept as ignored tests with their reproduction.
+//! state coordinates, as the other verdicts do not (`invariance.rs`). One case where they do
+//! is a known defect, kept as an ignored test with its reproduction.
 
 mod common;
 
@@ -121,9 +121,10 @@ fn the_catalogues_extensions_and_normal_forms_do_not_depend_on_units() -> Result
     let joint = check(&FlexibleJoint::new(1.2, 0.8, 0.4, 2.5)?, &units(4), true)?;
     assert_eq!(joint.normal_form, Some((4, true, 0)));
     check(&BallBeam::new(0.7143, 9.81)?, &units(4), true)?;
-    // PVTOL in rotated coordinates is a known defect (below).
+    // PVTOL in rotated coordinates stopped with `NoPivot` at step 3 while the integrated
+    // slots were chosen against the terms of A's entries alone, not their term sizes.
     for epsilon in [0.0, 0.1] {
-        check(&Pvtol::new(epsilon)?, &units(6), false)?;
+        check(&Pvtol::new(epsilon)?, &units(6), true)?;
     }
     Ok(())
 }
@@ -136,13 +137,4 @@ fn the_catalogues_extensions_and_normal_forms_do_not_depend_on_units() -> Result
 fn the_centre_points_extension_in_milli_units() -> Result<()> {
     let centre = ReducedRobot::new(RobotParams::default(), RobotOutput::Center)?;
     check(&centre, &units(6)[..1], false).map(|_| ())
-}
-
-/// Known defect: in rotated coordinates the PVTOL aircraft's extension reaches, at step 3, a
-/// decoupling matrix of generic rank 0 although every output has a relative degree, and stops
-/// with `AnalysisError::NoPivot` (it built a 0 × 0 solve before).
-#[test]
-#[ignore = "known defect, issue 29: the PVTOL's extension in rotated coordinates"]
-fn the_pvtols_extension_in_rotated_coordinates() -> Result<()> {
-    check(&Pvtol::new(0.0)?, &[], true).map(|_| ())
 }
