@@ -131,7 +131,8 @@ fn the_catalogues_extensions_and_normal_forms_do_not_depend_on_units() -> Result
 
 /// Known defect: in the units ×10³ with time unit 10⁻³ the centre-point robot's extension
 /// takes two integrators and ends with extended relative degrees (4, 3), where in its own
-/// units it takes one and ends with (3, 3).
+/// units it takes one and ends with (3, 3). The integrator state ξ is sampled in [−1, 1] in
+/// every unit, so here near ξ = 0, where the extended decoupling matrix is singular.
 #[test]
 #[ignore = "known defect, issue 29: the extension of the robot's centre point in units ×10³, time 10⁻³"]
 fn the_centre_points_extension_in_milli_units() -> Result<()> {
